@@ -1,0 +1,2 @@
+//! analysis binary (filled by a later issue).
+fn main() {}

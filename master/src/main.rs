@@ -1,0 +1,2 @@
+//! master binary (filled by a later issue).
+fn main() {}

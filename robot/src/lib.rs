@@ -1,0 +1,12 @@
+//! Modular robot bodies on an integer grid, genetic encodings and their variation operators, and morphological traits.
+//!
+//! `robot` knows nothing of gRPC, SQL or physics: it turns genotypes into bodies and brains and measures bodies.
+
+pub mod body;
+pub mod grid;
+pub mod rng;
+pub mod traits;
+
+pub use body::{Body, BodyError, BodyTree, ModuleKind, Node};
+pub use grid::{Cell, Frame, Rotation, Slot};
+pub use traits::Morphology;

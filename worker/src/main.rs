@@ -1,0 +1,2 @@
+//! worker binary (filled by a later issue).
+fn main() {}
