@@ -1,1 +1,7 @@
-//! heredity.v1 protobuf messages and the worker gRPC service; `convert` maps them to and from `robot`/`sim` types.
+//! heredity.v1 protobuf messages and the worker gRPC service; [`convert`] maps them to and from domain types.
+
+/// Generated `heredity.v1` messages, client and server.
+pub mod v1 {
+    #![allow(missing_docs, clippy::all)]
+    tonic::include_proto!("heredity.v1");
+}

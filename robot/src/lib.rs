@@ -3,10 +3,16 @@
 //! `robot` knows nothing of gRPC, SQL or physics: it turns genotypes into bodies and brains and measures bodies.
 
 pub mod body;
+pub mod brain;
+pub mod genotype;
 pub mod grid;
 pub mod rng;
 pub mod traits;
+pub mod tree;
 
 pub use body::{Body, BodyError, BodyTree, ModuleKind, Node};
+pub use brain::{Brain, Phenotype};
+pub use genotype::Genotype;
 pub use grid::{Cell, Frame, Rotation, Slot};
 pub use traits::Morphology;
+pub use tree::{TreeGenome, TreeParams};

@@ -1,0 +1,21 @@
+//! A genotype of any encoding, and what every encoding offers: decoding into a phenotype.
+
+use crate::body::BodyError;
+use crate::brain::Phenotype;
+use crate::tree::TreeGenome;
+
+/// A genotype of one of heredity's encodings.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Genotype {
+    /// The direct tree encoding.
+    Tree(TreeGenome),
+}
+
+impl Genotype {
+    /// The robot this genotype grows into, with bodies capped at `max_modules`.
+    pub fn decode(&self, max_modules: usize) -> Result<Phenotype, BodyError> {
+        match self {
+            Genotype::Tree(g) => g.decode(max_modules),
+        }
+    }
+}
