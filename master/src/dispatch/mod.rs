@@ -1,0 +1,7 @@
+//! Where evaluations run: a pool of gRPC workers, local or remote.
+
+mod local;
+mod pool;
+
+pub use local::LocalWorkers;
+pub use pool::{Job, JobResult, Policy, Pool};

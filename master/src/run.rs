@@ -1,0 +1,331 @@
+//! Drives the runs of an experiment generation by generation, resuming from whatever the database holds.
+//!
+//! A generation is always written whole before any of it is dispatched, and the next generation is bred only
+//! from stored results, so a stopped run continues into exactly the database an uninterrupted one produces.
+
+use crate::config::Config;
+use crate::dispatch::{Job, JobResult, Pool};
+use crate::evolution::{Breeder, Fitness};
+use crate::progress::GenerationProgress;
+use crate::store::{
+    EvalRecord, ExperimentRow, NewExperiment, NewIndividual, Store, StoredIndividual,
+};
+use anyhow::{Context, bail};
+use prost::Message;
+use proto::convert::{self, EvaluateJob, Outcome};
+use robot::Genotype;
+use robot::rng::{Purpose, stream};
+use std::time::{Duration, Instant};
+use tokio::sync::mpsc;
+
+/// Results are written at least this often, and in batches of at most `FLUSH_ROWS`.
+const FLUSH_EVERY: Duration = Duration::from_secs(1);
+const FLUSH_ROWS: usize = 200;
+
+/// The seed of run `run` of a config: the config's seed for the first, derived streams for the others.
+pub fn run_seed(config_seed: u64, run: u32) -> u64 {
+    use rand::RngExt;
+    if run == 0 {
+        config_seed
+    } else {
+        stream(config_seed, Purpose::Run, 0, run.into()).random()
+    }
+}
+
+/// The parts of a config that change results; two runs may share a database only if these agree.
+pub fn result_defining_json(config: &Config) -> anyhow::Result<String> {
+    let mut c = config.clone();
+    // Where results are stored and who computes them does not change them.
+    c.database = Default::default();
+    c.dispatch = Default::default();
+    c.runs = 1;
+    Ok(serde_json::to_string(&c)?)
+}
+
+/// Refuses a database that holds runs of a different experiment, before anything is written to it.
+pub fn check_compatible(existing: &[ExperimentRow], config: &Config) -> anyhow::Result<()> {
+    let ours = result_defining_json(config)?;
+    for e in existing {
+        if e.name != config.name || e.config_json != ours {
+            bail!(
+                "the database belongs to another experiment: it holds run {} of {:?} ({} encoding) with a different \
+                 config; use another --db or the config that made it",
+                e.run,
+                e.name,
+                e.encoding
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Runs (or resumes) one run of the experiment to its last generation.
+pub async fn run_one(
+    store: &Store,
+    pool: &mut Pool,
+    config: &Config,
+    config_text: &str,
+    run: u32,
+) -> anyhow::Result<()> {
+    let seed = run_seed(config.seed, run);
+    let existing = store
+        .experiments()
+        .await?
+        .into_iter()
+        .find(|e| e.run == run);
+    let experiment_id = match existing {
+        Some(e) if e.finished => {
+            tracing::info!(run, "run already complete");
+            return Ok(());
+        }
+        Some(e) => {
+            anyhow::ensure!(
+                e.seed == seed,
+                "run {run} in the database has seed {}, but the config gives {seed}",
+                e.seed
+            );
+            tracing::info!(run, experiment = e.id, "resuming run");
+            e.id
+        }
+        None => {
+            let json = result_defining_json(config)?;
+            store
+                .create_experiment(&NewExperiment {
+                    name: &config.name,
+                    encoding: config.encoding.name(),
+                    run,
+                    runs: config.runs,
+                    seed,
+                    population_size: config.population_size,
+                    generations: config.generations,
+                    config_text,
+                    config_json: &json,
+                })
+                .await?
+        }
+    };
+    let breeder = Breeder::new(config, seed);
+    let mut generation = match store.last_generation(experiment_id).await? {
+        Some(g) => g,
+        None => {
+            let t = Instant::now();
+            let born: Vec<_> = (0..config.population_size)
+                .map(|p| (breeder.genesis(p), None))
+                .collect();
+            write_generation(store, &breeder, experiment_id, 0, born).await?;
+            store
+                .add_master_seconds(experiment_id, 0, t.elapsed().as_secs_f64())
+                .await?;
+            0
+        }
+    };
+    loop {
+        let individuals = store.load_generation(experiment_id, generation).await?;
+        let in_order = individuals
+            .iter()
+            .enumerate()
+            .all(|(i, ind)| ind.position as usize == i);
+        if individuals.len() != config.population_size as usize || !in_order {
+            bail!(
+                "generation {generation} of run {run} has {} individuals (positions in order: {in_order}), expected {}: the database is damaged",
+                individuals.len(),
+                config.population_size
+            );
+        }
+        evaluate_generation(
+            store,
+            pool,
+            config,
+            &breeder,
+            (experiment_id, run, generation),
+            &individuals,
+        )
+        .await?;
+        let next = generation + 1;
+        if next >= config.generations {
+            break;
+        }
+        let t = Instant::now();
+        let parents = store.load_generation(experiment_id, generation).await?;
+        let parents: Vec<(Genotype, Fitness)> = parents
+            .iter()
+            .map(|p| Ok((decode_stored(p, &breeder)?, p.fitness)))
+            .collect::<anyhow::Result<_>>()?;
+        let born: Vec<_> = (0..config.population_size)
+            .map(|p| {
+                let o = breeder.offspring(next, p, &parents);
+                (
+                    o.genotype,
+                    Some((individuals[o.parents.0].id, individuals[o.parents.1].id)),
+                )
+            })
+            .collect();
+        write_generation(store, &breeder, experiment_id, next, born).await?;
+        store
+            .add_master_seconds(experiment_id, next, t.elapsed().as_secs_f64())
+            .await?;
+        generation = next;
+    }
+    store.finish_experiment(experiment_id).await?;
+    Ok(())
+}
+
+fn decode_stored(p: &StoredIndividual, breeder: &Breeder) -> anyhow::Result<Genotype> {
+    let message = proto::v1::Genotype::decode(p.genotype.as_slice())
+        .with_context(|| format!("genotype of individual {} is not valid protobuf", p.id))?;
+    convert::genotype_from_proto(&message, breeder.max_modules())
+        .with_context(|| format!("genotype of individual {} is invalid", p.id))
+}
+
+async fn write_generation(
+    store: &Store,
+    breeder: &Breeder,
+    experiment_id: i64,
+    generation: u32,
+    born: Vec<(Genotype, Option<(i64, i64)>)>,
+) -> anyhow::Result<()> {
+    let rows: Vec<NewIndividual> = born
+        .into_iter()
+        .enumerate()
+        .map(|(p, (genotype, parents))| NewIndividual {
+            position: p as u32,
+            parents,
+            genotype: convert::genotype_to_proto(&genotype).encode_to_vec(),
+            genotype_json: genotype.to_json(),
+            eval_seed: breeder.eval_seed(generation, p as u32),
+        })
+        .collect();
+    store
+        .insert_generation(experiment_id, generation, None, &rows)
+        .await?;
+    Ok(())
+}
+
+async fn evaluate_generation(
+    store: &Store,
+    pool: &mut Pool,
+    config: &Config,
+    breeder: &Breeder,
+    (experiment_id, run, generation): (i64, u32, u32),
+    individuals: &[StoredIndividual],
+) -> anyhow::Result<()> {
+    let pending: Vec<&StoredIndividual> = individuals
+        .iter()
+        .filter(|i| i.status == crate::store::Status::Pending)
+        .collect();
+    let mut fitness: Vec<f64> = individuals.iter().filter_map(|i| i.fitness).collect();
+    let mut failed = individuals
+        .iter()
+        .filter(|i| i.status == crate::store::Status::Failed)
+        .count();
+    if pending.is_empty() {
+        return Ok(());
+    }
+    let started = Instant::now();
+    let jobs = pending
+        .iter()
+        .map(|i| {
+            Ok(Job {
+                individual_id: i.id,
+                request: convert::evaluate_request(&EvaluateJob {
+                    individual_id: i.id as u64,
+                    seed: i.eval_seed,
+                    genotype: decode_stored(i, breeder)?,
+                    max_modules: breeder.max_modules(),
+                    settings: config.sim.clone(),
+                }),
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let progress = GenerationProgress::new(run, generation, config.generations, pending.len());
+    let (tx, mut rx) = mpsc::unbounded_channel::<JobResult>();
+    let alive = pool.alive_counter();
+    let writer = async {
+        let mut batch = Vec::new();
+        let mut db_seconds = 0.0;
+        let mut last_flush = Instant::now();
+        let mut ticker = tokio::time::interval(FLUSH_EVERY);
+        loop {
+            tokio::select! {
+                r = rx.recv() => match r {
+                    Some(r) => {
+                        let record = to_record(r);
+                        match &record.outcome {
+                            Ok(t) => fitness.push(t.speed),
+                            Err(_) => failed += 1,
+                        }
+                        progress.advance(&fitness, failed, alive.load(std::sync::atomic::Ordering::Relaxed));
+                        batch.push(record);
+                        if batch.len() >= FLUSH_ROWS {
+                            let t = Instant::now();
+                            store.record_results(&batch).await?;
+                            db_seconds += t.elapsed().as_secs_f64();
+                            batch.clear();
+                            last_flush = Instant::now();
+                        }
+                    }
+                    None => break,
+                },
+                _ = ticker.tick() => {
+                    if !batch.is_empty() && last_flush.elapsed() >= FLUSH_EVERY {
+                        let t = Instant::now();
+                        store.record_results(&batch).await?;
+                        db_seconds += t.elapsed().as_secs_f64();
+                        batch.clear();
+                        last_flush = Instant::now();
+                    }
+                }
+            }
+        }
+        let t = Instant::now();
+        store.record_results(&batch).await?;
+        db_seconds += t.elapsed().as_secs_f64();
+        anyhow::Ok(db_seconds)
+    };
+    let dispatch = async {
+        pool.run(jobs, tx).await;
+    };
+    let ((), db_seconds) = tokio::join!(dispatch, writer);
+    let db_seconds = db_seconds?;
+    let wall = started.elapsed().as_secs_f64();
+    let summary = progress.finish();
+    store
+        .complete_generation(experiment_id, generation, wall)
+        .await?;
+    store
+        .add_master_seconds(experiment_id, generation, db_seconds)
+        .await?;
+    tracing::info!(
+        run,
+        generation,
+        evaluated = pending.len(),
+        failed = summary.failed,
+        best = summary.best,
+        median = summary.median,
+        wall_s = format!("{wall:.2}"),
+        evals_per_s = format!("{:.1}", pending.len() as f64 / wall.max(1e-9)),
+        "generation done"
+    );
+    Ok(())
+}
+
+fn to_record(r: JobResult) -> EvalRecord {
+    let (outcome, wall) = match r.outcome {
+        Ok(resp) => {
+            let wall = Some(resp.wall_seconds);
+            match convert::outcome_from_proto(&resp) {
+                Ok(Outcome::Evaluated(e)) => (Ok(e.traits), wall),
+                Ok(Outcome::Failed(reason)) => (Err(format!("simulation failed: {reason}")), wall),
+                Err(e) => (Err(format!("worker sent an invalid response: {e}")), wall),
+            }
+        }
+        Err(reason) => (Err(reason), None),
+    };
+    EvalRecord {
+        id: r.individual_id,
+        outcome,
+        attempts: r.attempts,
+        worker: r.worker,
+        wall_seconds: wall,
+    }
+}
