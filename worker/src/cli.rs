@@ -1,0 +1,124 @@
+//! Command-line arguments.
+
+use clap::{Args, Parser, Subcommand};
+use std::num::NonZeroUsize;
+use std::path::PathBuf;
+
+/// heredity's stateless evaluation worker: decodes genotypes, simulates the robots in rapier3d and
+/// returns their traits over gRPC (heredity.v1.Worker). With no subcommand it serves.
+#[derive(Debug, Parser)]
+#[command(
+    name = "worker",
+    version,
+    args_conflicts_with_subcommands = true,
+    after_help = "Examples:\n  worker --listen 0.0.0.0:50051\n  worker serve --listen 127.0.0.1:0 --concurrency 2\n  worker eval --body bodies/spider.json --seed 7 --json\n\nLogs go to stderr; set RUST_LOG (e.g. RUST_LOG=worker=debug) for one line per evaluation."
+)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    /// Serving options, when no subcommand is given.
+    #[command(flatten)]
+    pub serve: ServeArgs,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Serve the gRPC worker service (the default).
+    Serve(ServeArgs),
+    /// Evaluate one body or genome file here and print its traits.
+    Eval(EvalArgs),
+}
+
+/// Options of `worker serve`.
+#[derive(Debug, Clone, Args)]
+pub struct ServeArgs {
+    /// Address to listen on; port 0 picks a free port. The bound address is printed on stdout as
+    /// "listening on ADDR".
+    #[arg(long, env = "WORKER_LISTEN", default_value = "0.0.0.0:50051")]
+    pub listen: String,
+    /// Simulations run at once; further requests get RESOURCE_EXHAUSTED. Defaults to the number of cores.
+    #[arg(long, env = "WORKER_CONCURRENCY")]
+    pub concurrency: Option<NonZeroUsize>,
+    /// Largest request accepted, in bytes; larger ones get INVALID_ARGUMENT.
+    #[arg(long, env = "WORKER_MAX_MESSAGE_BYTES", default_value_t = crate::limits::DEFAULT_MAX_MESSAGE_BYTES)]
+    pub max_message_bytes: usize,
+}
+
+/// Options of `worker eval`.
+#[derive(Debug, Clone, Args)]
+#[command(group(clap::ArgGroup::new("input").required(true).args(["body", "genome"])))]
+pub struct EvalArgs {
+    /// A body file (see bodies/); its joints are driven by the fixed reference gait.
+    #[arg(long, value_name = "FILE")]
+    pub body: Option<PathBuf>,
+    /// A tree genome file: the body format with an "oscillator" object on every joint.
+    #[arg(long, value_name = "FILE")]
+    pub genome: Option<PathBuf>,
+    /// Seed of the individual (reported; the simulation itself is deterministic).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Simulated seconds (default 30).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Physics step in seconds (default: the simulator's).
+    #[arg(long, value_name = "S")]
+    pub timestep: Option<f64>,
+    /// Controller updates per second (default 8).
+    #[arg(long, value_name = "HZ")]
+    pub control_rate: Option<f64>,
+    /// Pose samples per second (default 5).
+    #[arg(long, value_name = "HZ")]
+    pub sample_rate: Option<f64>,
+    /// Most modules the body may have.
+    #[arg(long, default_value_t = robot::body::MAX_MODULES)]
+    pub max_modules: usize,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Include the sampled core trajectory (JSON output only).
+    #[arg(long, requires = "json")]
+    pub trajectory: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_cli_is_well_formed() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn serving_is_the_default() {
+        let cli = Cli::try_parse_from(["worker", "--listen", "127.0.0.1:0"]).unwrap();
+        assert!(cli.command.is_none());
+        assert_eq!(cli.serve.listen, "127.0.0.1:0");
+        let cli = Cli::try_parse_from(["worker", "serve", "--concurrency", "3"]).unwrap();
+        match cli.command {
+            Some(Command::Serve(s)) => assert_eq!(s.concurrency.map(|n| n.get()), Some(3)),
+            other => panic!("{other:?}"),
+        }
+        assert!(Cli::try_parse_from(["worker", "serve", "--concurrency", "0"]).is_err());
+    }
+
+    #[test]
+    fn eval_needs_exactly_one_input() {
+        let cli = Cli::try_parse_from([
+            "worker", "eval", "--body", "b.json", "--seed", "7", "--json",
+        ])
+        .unwrap();
+        match cli.command {
+            Some(Command::Eval(e)) => {
+                assert_eq!(e.body, Some(PathBuf::from("b.json")));
+                assert_eq!((e.seed, e.json), (7, true));
+            }
+            other => panic!("{other:?}"),
+        }
+        assert!(Cli::try_parse_from(["worker", "eval"]).is_err());
+        assert!(Cli::try_parse_from(["worker", "eval", "--body", "a", "--genome", "b"]).is_err());
+    }
+}

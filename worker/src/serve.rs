@@ -1,0 +1,111 @@
+//! `worker serve`: bind, announce the address, serve the worker and health services, stop gracefully.
+
+use crate::cli::ServeArgs;
+use crate::limits::OversizeIsInvalid;
+use crate::service::{self, WorkerService};
+use anyhow::{Context, Result, anyhow};
+use proto::v1::worker_server::WorkerServer;
+use std::io::Write;
+use std::net::{SocketAddr, ToSocketAddrs};
+use tonic::transport::Server;
+use tonic::transport::server::TcpIncoming;
+use tonic_health::server::HealthReporter;
+
+/// Serves until SIGTERM or ctrl-c, then lets in-flight evaluations finish before returning.
+pub async fn serve(args: &ServeArgs) -> Result<()> {
+    let cores = service::cores();
+    let concurrency = args.concurrency.map_or(cores, |n| n.get());
+    let addr = resolve(&args.listen)?;
+    // TCP_NODELAY: without it small unary replies wait for Nagle, ~0.75 ms instead of ~0.2 ms a call.
+    let incoming = TcpIncoming::bind(addr)
+        .with_context(|| format!("cannot listen on {addr}"))?
+        .with_nodelay(Some(true));
+    let local = incoming
+        .local_addr()
+        .context("cannot read the bound address")?;
+
+    let (reporter, health) = tonic_health::server::health_reporter();
+    reporter.set_serving::<WorkerServer<WorkerService>>().await;
+    let worker = WorkerServer::new(WorkerService::new(concurrency, cores))
+        .max_decoding_message_size(args.max_message_bytes);
+
+    // Tests and the master read this line to learn the port when listening on port 0.
+    println!("listening on {local}");
+    std::io::stdout()
+        .flush()
+        .context("cannot write to stdout")?;
+    tracing::info!(
+        %local,
+        cores,
+        concurrency,
+        determinism = sim::DETERMINISM,
+        max_message_bytes = args.max_message_bytes,
+        "worker {} serving",
+        env!("CARGO_PKG_VERSION")
+    );
+
+    Server::builder()
+        .add_service(health)
+        .add_service(OversizeIsInvalid::new(worker))
+        .serve_with_incoming_shutdown(incoming, shutdown(reporter))
+        .await
+        .context("server failed")?;
+    tracing::info!("stopped");
+    Ok(())
+}
+
+/// `host:port` to a socket address (the first one a host name resolves to).
+fn resolve(listen: &str) -> Result<SocketAddr> {
+    listen
+        .to_socket_addrs()
+        .with_context(|| format!("--listen {listen:?} is not an address like 0.0.0.0:50051"))?
+        .next()
+        .ok_or_else(|| anyhow!("--listen {listen:?} resolves to no address"))
+}
+
+/// Resolves on SIGTERM or ctrl-c; from then on health reports NOT_SERVING and no new connection is
+/// accepted, while requests already running finish.
+async fn shutdown(reporter: HealthReporter) {
+    let ctrl_c = async {
+        if let Err(e) = tokio::signal::ctrl_c().await {
+            tracing::warn!("cannot listen for ctrl-c: {e}");
+            std::future::pending::<()>().await;
+        }
+    };
+    #[cfg(unix)]
+    let term = async {
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            Ok(mut s) => {
+                s.recv().await;
+            }
+            Err(e) => {
+                tracing::warn!("cannot listen for SIGTERM: {e}");
+                std::future::pending::<()>().await;
+            }
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        () = ctrl_c => tracing::info!("ctrl-c: finishing in-flight evaluations"),
+        () = term => tracing::info!("SIGTERM: finishing in-flight evaluations"),
+    }
+    reporter
+        .set_not_serving::<WorkerServer<WorkerService>>()
+        .await;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn listen_addresses_resolve_or_say_why_not() {
+        assert_eq!(
+            resolve("127.0.0.1:0").unwrap(),
+            "127.0.0.1:0".parse::<SocketAddr>().unwrap()
+        );
+        let err = resolve("no-port").unwrap_err().to_string();
+        assert!(err.contains("\"no-port\""), "{err}");
+    }
+}

@@ -1,0 +1,148 @@
+//! The `heredity.v1.Worker` gRPC service: stateless, every request carries all it needs.
+
+use crate::evaluate::{self, Rejection};
+use crate::limits::Gate;
+use proto::v1;
+use proto::v1::worker_server::Worker;
+use tonic::{Request, Response, Status};
+
+/// Encodings this worker can decode.
+pub const ENCODINGS: &[&str] = &["tree"];
+
+/// The worker: a gate of simulation slots and what Info reports.
+#[derive(Debug, Clone)]
+pub struct WorkerService {
+    gate: Gate,
+    cores: usize,
+}
+
+impl WorkerService {
+    /// A worker running at most `concurrency` simulations at once on a machine with `cores` cores.
+    pub fn new(concurrency: usize, cores: usize) -> WorkerService {
+        WorkerService {
+            gate: Gate::new(concurrency),
+            cores,
+        }
+    }
+
+    /// The simulation slots.
+    #[cfg(test)]
+    pub fn gate(&self) -> &Gate {
+        &self.gate
+    }
+}
+
+/// Which determinism the simulator in this binary offers, as the sim crate was built.
+pub fn determinism() -> v1::DeterminismMode {
+    if sim::DETERMINISM.starts_with("enhanced") {
+        v1::DeterminismMode::CrossPlatform
+    } else {
+        v1::DeterminismMode::SameBinary
+    }
+}
+
+/// Cores of this machine (1 if the platform cannot tell).
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+fn invalid(e: &Rejection, id: u64) -> Status {
+    tracing::warn!(id, "rejected: {e}");
+    Status::invalid_argument(e.to_string())
+}
+
+#[tonic::async_trait]
+impl Worker for WorkerService {
+    async fn evaluate(
+        &self,
+        request: Request<v1::EvaluateRequest>,
+    ) -> Result<Response<v1::EvaluateResponse>, Status> {
+        let req = request.into_inner();
+        // Checking and decoding cost microseconds: do it first, so a bad request is reported as such even
+        // when the worker is full.
+        let prepared = evaluate::prepare(&req).map_err(|e| invalid(&e, req.individual_id))?;
+        let permit = self.gate.try_enter().map_err(|busy| {
+            tracing::debug!(id = req.individual_id, "refused: {busy}");
+            Status::resource_exhausted(busy.to_string())
+        })?;
+        let resp = tokio::task::spawn_blocking(move || {
+            // Held until the simulation ends, even if the caller has gone away meanwhile.
+            let _permit = permit;
+            evaluate::simulate(&prepared)
+        })
+        .await
+        .map_err(|e| {
+            tracing::warn!(id = req.individual_id, "simulation task died: {e}");
+            Status::internal(format!("simulation task died: {e}"))
+        })?;
+        Ok(Response::new(resp))
+    }
+
+    async fn info(
+        &self,
+        _request: Request<v1::InfoRequest>,
+    ) -> Result<Response<v1::InfoResponse>, Status> {
+        Ok(Response::new(v1::InfoResponse {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            cores: u32::try_from(self.cores).unwrap_or(u32::MAX),
+            concurrency: u32::try_from(self.gate.capacity()).unwrap_or(u32::MAX),
+            determinism: determinism() as i32,
+            arch: std::env::consts::ARCH.to_string(),
+            encodings: ENCODINGS.iter().map(|s| s.to_string()).collect(),
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn determinism_follows_the_feature_this_crate_forwards_to_sim() {
+        let enhanced = determinism() == v1::DeterminismMode::CrossPlatform;
+        // Feature unification can only turn sim's feature on, never off.
+        if cfg!(feature = "enhanced-determinism") {
+            assert!(enhanced);
+        }
+        assert_eq!(enhanced, sim::DETERMINISM.starts_with("enhanced"));
+    }
+
+    #[tokio::test]
+    async fn info_reports_the_build_and_the_slots() {
+        let w = WorkerService::new(3, 8);
+        let info = w
+            .info(Request::new(v1::InfoRequest {}))
+            .await
+            .unwrap()
+            .into_inner();
+        assert_eq!(info.version, env!("CARGO_PKG_VERSION"));
+        assert_eq!((info.cores, info.concurrency), (8, 3));
+        assert_eq!(info.arch, std::env::consts::ARCH);
+        assert_eq!(info.encodings, vec!["tree".to_string()]);
+        assert_ne!(info.determinism, v1::DeterminismMode::Unspecified as i32);
+    }
+
+    #[tokio::test]
+    async fn a_full_worker_refuses_with_resource_exhausted() {
+        let w = WorkerService::new(1, 1);
+        let _held = w.gate().try_enter().unwrap();
+        let body = robot::body::from_json(r#"{"module":"core"}"#).unwrap();
+        let genome = robot::TreeGenome::from_body(&body, &[]).unwrap();
+        let req = proto::convert::evaluate_request(&proto::convert::EvaluateJob {
+            individual_id: 1,
+            seed: 1,
+            genotype: robot::Genotype::Tree(genome),
+            max_modules: 50,
+            settings: sim::Settings::default(),
+        });
+        let status = w.evaluate(Request::new(req.clone())).await.unwrap_err();
+        assert_eq!(status.code(), tonic::Code::ResourceExhausted);
+        assert!(status.message().contains("busy"), "{}", status.message());
+        // A bad request is still named as bad when the worker is full.
+        let mut bad = req;
+        bad.sim = None;
+        let status = w.evaluate(Request::new(bad)).await.unwrap_err();
+        assert_eq!(status.code(), tonic::Code::InvalidArgument);
+        assert_eq!(status.message(), "missing sim settings");
+    }
+}
