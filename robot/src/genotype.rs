@@ -1,8 +1,7 @@
 //! A genotype of any encoding, and what every encoding offers: decoding into a phenotype.
 
-use crate::body::BodyError;
 use crate::brain::Phenotype;
-use crate::tree::TreeGenome;
+use crate::tree::{TreeError, TreeGenome};
 
 /// A genotype of one of heredity's encodings.
 #[derive(Debug, Clone, PartialEq)]
@@ -13,7 +12,7 @@ pub enum Genotype {
 
 impl Genotype {
     /// The robot this genotype grows into, with bodies capped at `max_modules`.
-    pub fn decode(&self, max_modules: usize) -> Result<Phenotype, BodyError> {
+    pub fn decode(&self, max_modules: usize) -> Result<Phenotype, TreeError> {
         match self {
             Genotype::Tree(g) => g.decode(max_modules),
         }

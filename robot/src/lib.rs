@@ -15,4 +15,4 @@ pub use brain::{Brain, Phenotype};
 pub use genotype::Genotype;
 pub use grid::{Cell, Frame, Rotation, Slot};
 pub use traits::Morphology;
-pub use tree::{TreeGenome, TreeParams};
+pub use tree::{TreeError, TreeGenome, TreeParams};

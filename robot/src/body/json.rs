@@ -37,11 +37,18 @@ pub fn to_value<P>(tree: &Node<P>) -> Value {
     write_tree(tree, &mut |_, _| {})
 }
 
+/// Turns a module's kind, extra keys and path into its payload (see [`read_tree`]).
+pub type PayloadReader<'a, P> =
+    dyn FnMut(ModuleKind, &Map<String, Value>, &str) -> Result<P, BodyError> + 'a;
+
+/// Adds a module's payload keys to its JSON object (see [`write_tree`]).
+pub type PayloadWriter<'a, P> = dyn FnMut(&Node<P>, &mut Map<String, Value>) + 'a;
+
 /// Reads a tree whose modules may carry extra keys; `payload` turns a module's extra keys (everything but
 /// `module`, `rotation`, `children`) into its payload and rejects keys it does not know.
 pub fn read_tree<P>(
     value: &Value,
-    payload: &mut dyn FnMut(ModuleKind, &Map<String, Value>, &str) -> Result<P, BodyError>,
+    payload: &mut PayloadReader<'_, P>,
 ) -> Result<Node<P>, BodyError> {
     let node = read_node(value, &mut Vec::new(), payload)?;
     if node.kind != ModuleKind::Core {
@@ -51,10 +58,7 @@ pub fn read_tree<P>(
 }
 
 /// Writes a tree, letting `extra` add payload keys to each module's object.
-pub fn write_tree<P>(
-    tree: &Node<P>,
-    extra: &mut dyn FnMut(&Node<P>, &mut Map<String, Value>),
-) -> Value {
+pub fn write_tree<P>(tree: &Node<P>, extra: &mut PayloadWriter<'_, P>) -> Value {
     let mut obj = Map::new();
     obj.insert("module".into(), Value::from(tree.kind.name()));
     if tree.kind != ModuleKind::Core {
@@ -74,7 +78,7 @@ pub fn write_tree<P>(
 fn read_node<P>(
     value: &Value,
     path: &mut Vec<Slot>,
-    payload: &mut dyn FnMut(ModuleKind, &Map<String, Value>, &str) -> Result<P, BodyError>,
+    payload: &mut PayloadReader<'_, P>,
 ) -> Result<Node<P>, BodyError> {
     let here = path_name(path);
     let obj = value

@@ -34,6 +34,9 @@ impl PlacedModule {
     }
 }
 
+/// A module waiting to be placed: node, parent index and slot, cell, frame, path.
+type Pending<'a, P> = (&'a Node<P>, Option<(usize, Slot)>, Cell, Frame, Vec<Slot>);
+
 /// A valid body: modules in depth-first pre-order (children in canonical slot order), the core first.
 ///
 /// That order is also the order of joints, and so of the brain's oscillators, everywhere in heredity.
@@ -64,7 +67,7 @@ impl Body {
         let mut modules: Vec<PlacedModule> = Vec::with_capacity(size);
         let mut occupied: HashMap<Cell, usize> = HashMap::with_capacity(size);
         // Explicit stack: depth is bounded by the module limit, but we never recurse on input anyway.
-        let mut stack: Vec<(&Node<P>, Option<(usize, Slot)>, Cell, Frame, Vec<Slot>)> =
+        let mut stack: Vec<Pending<'_, P>> =
             vec![(tree, None, Cell::ORIGIN, Frame::CORE, Vec::new())];
         while let Some((node, parent, cell, frame, path)) = stack.pop() {
             if parent.is_some() && node.kind == ModuleKind::Core {

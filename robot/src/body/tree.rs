@@ -119,6 +119,14 @@ impl<P> Node<P> {
             .filter_map(|s| self.child(s).map(|c| (s, c)))
     }
 
+    /// Mutable children with their slots, in canonical slot order.
+    pub fn children_mut(&mut self) -> impl Iterator<Item = (Slot, &mut Node<P>)> {
+        Slot::ALL
+            .into_iter()
+            .zip(self.children.iter_mut())
+            .filter_map(|(s, c)| c.as_deref_mut().map(|c| (s, c)))
+    }
+
     /// Free slots of this module, in canonical order.
     pub fn free_slots(&self) -> impl Iterator<Item = Slot> + '_ {
         self.kind
@@ -187,4 +195,29 @@ pub fn path_name(path: &[Slot]) -> String {
         s.push_str(slot.name());
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn children_mut_visits_children_in_slot_order() {
+        let mut core = Node::new(ModuleKind::Core, Rotation::R0, 0);
+        for (i, slot) in [Slot::Back, Slot::Front, Slot::Right]
+            .into_iter()
+            .enumerate()
+        {
+            core.set_child(slot, Node::new(ModuleKind::Brick, Rotation::R0, i));
+        }
+        let seen: Vec<(Slot, usize)> = core.children_mut().map(|(s, c)| (s, c.payload)).collect();
+        assert_eq!(
+            seen,
+            vec![(Slot::Front, 1), (Slot::Right, 2), (Slot::Back, 0)]
+        );
+        for (_, c) in core.children_mut() {
+            c.payload += 10;
+        }
+        assert_eq!(core.child(Slot::Right).map(|c| c.payload), Some(12));
+    }
 }

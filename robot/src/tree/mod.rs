@@ -1,7 +1,26 @@
 //! The direct tree encoding: the genotype is the module tree itself, each joint carrying its oscillator genes.
+//!
+//! Every operator takes valid parents (bodies within `max_modules`, no two modules in one cell) to valid
+//! children: changes are checked against the parent's layout before they are made, and a change that
+//! does not fit is retried a bounded number of times, then skipped. Parents that are not valid bodies get
+//! no structural change. Choices the paper leaves open are listed in `docs/deviations.md`.
 
-use crate::body::{Body, BodyError, Node};
-use crate::brain::{Brain, Oscillator, Phenotype};
+mod choose;
+mod crossover;
+mod decode;
+mod error;
+mod genes;
+mod json;
+mod layout;
+mod mutation;
+mod random;
+
+pub use error::TreeError;
+pub use genes::{PERIOD_MAX, PERIOD_MIN};
+pub use mutation::STRUCTURAL_TRIES;
+
+use crate::body::{BodyTree, Node};
+use crate::brain::{Oscillator, Phenotype};
 use crate::rng::StreamRng;
 use serde::{Deserialize, Serialize};
 
@@ -68,33 +87,59 @@ impl Default for TreeParams {
 }
 
 impl TreeGenome {
-    /// A random individual grown breadth-first from the core.
+    /// A random individual: a target size from N(mean, sd), grown breadth-first from the core.
     pub fn random(params: &TreeParams, rng: &mut StreamRng) -> TreeGenome {
-        let _ = (params, rng);
-        todo!("issue 2")
+        TreeGenome {
+            root: random::random_tree(params, rng),
+        }
     }
 
-    /// A mutated copy.
+    /// A mutated copy: delete, add, duplicate, swap (each with its probability), then oscillator noise.
     pub fn mutate(&self, params: &TreeParams, rng: &mut StreamRng) -> TreeGenome {
-        let _ = (params, rng);
-        todo!("issue 2")
+        TreeGenome {
+            root: mutation::mutate(&self.root, params, rng),
+        }
     }
 
-    /// A child of `self` (first parent) and `other`.
+    /// A child of `self` (first parent) with one slot's content replaced by a subtree of `other`.
     pub fn crossover(
         &self,
         other: &TreeGenome,
         params: &TreeParams,
         rng: &mut StreamRng,
     ) -> TreeGenome {
-        let _ = (other, params, rng);
-        todo!("issue 2")
+        TreeGenome {
+            root: crossover::crossover(&self.root, &other.root, params, rng),
+        }
     }
 
-    /// The robot this genotype grows into.
-    pub fn decode(&self, max_modules: usize) -> Result<Phenotype, BodyError> {
-        let body = Body::build_with_limit(&self.root, max_modules)?;
-        let _ = (body, Brain::Oscillators(Vec::new()));
-        todo!("issue 2")
+    /// The robot this genotype grows into: the placed body and one oscillator per joint in body order.
+    pub fn decode(&self, max_modules: usize) -> Result<Phenotype, TreeError> {
+        decode::decode(self, max_modules)
+    }
+
+    /// A plain body whose joints, in body order, carry `oscillators` (e.g. [`crate::brain::reference_gait`]).
+    pub fn from_body(body: &BodyTree, oscillators: &[Oscillator]) -> Result<TreeGenome, TreeError> {
+        decode::from_body(body, oscillators)
+    }
+
+    /// Reads a genome file: the body file format with an `oscillator` object on every joint.
+    pub fn from_json(text: &str) -> Result<TreeGenome, TreeError> {
+        json::from_json(text)
+    }
+
+    /// Reads a genome from parsed JSON.
+    pub fn from_value(value: &serde_json::Value) -> Result<TreeGenome, TreeError> {
+        json::from_value(value)
+    }
+
+    /// Writes the genome file, pretty-printed.
+    pub fn to_json(&self) -> String {
+        json::to_json(self)
+    }
+
+    /// The genome file as a JSON value.
+    pub fn to_value(&self) -> serde_json::Value {
+        json::to_value(self)
     }
 }

@@ -1,0 +1,161 @@
+//! Crossover: the first parent with one slot's content replaced by a copy of a subtree of the second.
+
+use super::choose::pick;
+use super::layout::Layout;
+use super::{Gene, TreeParams};
+use crate::body::Node;
+use crate::grid::Slot;
+use rand::{Rng, RngExt};
+
+/// What one successful crossover did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Graft {
+    /// The child.
+    pub child: Node<Gene>,
+    /// Path in the first parent of the slot whose content was replaced (parent's path plus the slot).
+    pub slot_path: Vec<Slot>,
+    /// Path in the second parent of the copied subtree.
+    pub source_path: Vec<Slot>,
+}
+
+/// A child of `a` and `b`, or a copy of `a` when no graft fits within `crossover_tries` attempts, when
+/// `b` is a lone core, or when either parent is not a valid body of at most `max_modules` modules.
+pub fn crossover(
+    a: &Node<Gene>,
+    b: &Node<Gene>,
+    params: &TreeParams,
+    rng: &mut impl Rng,
+) -> Node<Gene> {
+    graft(a, b, params, rng).map_or_else(|| a.clone(), |g| g.child)
+}
+
+/// Each attempt draws a slot uniformly among every slot of `a` (occupied or free) and a subtree
+/// uniformly among the non-core modules of `b`. It is accepted if the child's size stays within
+/// [min(min_modules, size of a), max_modules] and the copy fits in `a` once the slot's old content is
+/// gone.
+pub fn graft(
+    a: &Node<Gene>,
+    b: &Node<Gene>,
+    params: &TreeParams,
+    rng: &mut impl Rng,
+) -> Option<Graft> {
+    let la = Layout::of(a, params.max_modules)?;
+    let lb = Layout::of(b, params.max_modules)?;
+    if lb.size() < 2 {
+        return None;
+    }
+    let slots = la.all_slots();
+    let size_a = la.size();
+    let lowest = params.min_modules.min(size_a);
+    for _ in 0..params.crossover_tries {
+        let at = pick(rng, &slots)?;
+        let src = rng.random_range(1..lb.size());
+        let old = la.child(at);
+        let size = size_a - old.map_or(0, |c| la.subtree_size(c)) + lb.subtree_size(src);
+        if size < lowest || size > params.max_modules {
+            continue;
+        }
+        let removed: Vec<_> = old.map(|c| la.subtree(c)).into_iter().collect();
+        let source_path = lb.module(src).path.clone();
+        let sub = b.at(&source_path)?;
+        if !la.fits(&[(at, sub)], &removed) {
+            continue;
+        }
+        let mut child = a.clone();
+        let mut slot_path = la.module(at.parent).path.clone();
+        child.at_mut(&slot_path)?.set_child(at.slot, sub.clone());
+        slot_path.push(at.slot);
+        return Some(Graft {
+            child,
+            slot_path,
+            source_path,
+        });
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::Body;
+    use crate::rng::{Purpose, stream};
+    use crate::tree::TreeGenome;
+
+    fn random(id: u64, mean: f64) -> Node<Gene> {
+        let params = TreeParams {
+            random_size_mean: mean,
+            ..TreeParams::default()
+        };
+        TreeGenome::random(&params, &mut stream(21, Purpose::Genesis, 0, id)).root
+    }
+
+    #[test]
+    fn crossover_replaces_exactly_one_slots_content() {
+        let params = TreeParams::default();
+        let mut grafts = 0;
+        let mut into_free = 0;
+        for id in 0..300 {
+            let (a, b) = (random(2 * id, 14.0), random(2 * id + 1, 14.0));
+            let Some(g) = graft(&a, &b, &params, &mut stream(22, Purpose::Crossover, 0, id)) else {
+                continue;
+            };
+            grafts += 1;
+            // The replaced slot holds a copy of the chosen subtree of the second parent ...
+            assert_eq!(g.child.at(&g.slot_path), b.at(&g.source_path));
+            // ... and putting the first parent's content back gives the first parent.
+            let (slot, parent) = g.slot_path.split_last().unwrap();
+            let mut restored = g.child.clone();
+            let holder = restored.at_mut(parent).unwrap();
+            match a.at(&g.slot_path) {
+                Some(old) => {
+                    holder.set_child(*slot, old.clone());
+                }
+                None => {
+                    into_free += 1;
+                    holder.take_child(*slot);
+                }
+            }
+            assert_eq!(restored, a);
+            let size = g.child.size();
+            assert!(size <= params.max_modules);
+            assert!(size >= params.min_modules.min(a.size()));
+            Body::build_with_limit(&g.child, params.max_modules).unwrap();
+        }
+        assert!(grafts > 250, "{grafts}");
+        assert!(into_free > 20, "{into_free}");
+    }
+
+    #[test]
+    fn no_fitting_graft_gives_a_copy_of_the_first_parent() {
+        let a = random(1, 12.0);
+        let lone_core = TreeGenome::random(
+            &TreeParams {
+                slot_weights: [1.0, 0.0, 0.0],
+                ..TreeParams::default()
+            },
+            &mut stream(0, Purpose::Genesis, 0, 0),
+        )
+        .root;
+        assert_eq!(lone_core.size(), 1);
+        let params = TreeParams::default();
+        let mut rng = stream(23, Purpose::Crossover, 0, 0);
+        assert_eq!(crossover(&a, &lone_core, &params, &mut rng), a);
+        let no_tries = TreeParams {
+            crossover_tries: 0,
+            ..params.clone()
+        };
+        assert_eq!(crossover(&a, &random(2, 12.0), &no_tries, &mut rng), a);
+        // A size window nothing fits in: the child would have to have exactly 50 modules.
+        let window = TreeParams {
+            min_modules: 50,
+            ..params
+        };
+        let big = random(3, 20.0);
+        assert!(big.size() < 50);
+        for id in 0..20 {
+            let child = crossover(&big, &random(4 + id, 10.0), &window, &mut rng);
+            // Below the minimum already, the first parent may not shrink.
+            assert!(child.size() >= big.size());
+        }
+    }
+}
