@@ -1,20 +1,13 @@
-//! The heredity master: runs experiments (selection and variation), dispatches evaluations to workers, and
-//! stores every individual with its parents and traits in SQLite.
-
-mod config;
-mod dispatch;
-mod evolution;
-mod progress;
-mod run;
-mod store;
+//! The `master` command: run or resume experiments, starting local workers when no remote one is given.
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
-use config::Config;
-use dispatch::{LocalWorkers, Policy, Pool};
+use master::config::Config;
+use master::dispatch::{LocalWorkers, Policy, Pool};
+use master::run;
+use master::store::Store;
 use std::path::PathBuf;
 use std::time::Duration;
-use store::Store;
 
 /// Evolve modular robots and record their lineage.
 #[derive(Parser)]

@@ -17,4 +17,18 @@ impl Genotype {
             Genotype::Tree(g) => g.decode(max_modules),
         }
     }
+
+    /// The genotype as JSON, for people and other tools (the tree encoding writes its module tree with genes).
+    pub fn to_json(&self) -> String {
+        match self {
+            Genotype::Tree(g) => g.to_json(),
+        }
+    }
+
+    /// Name of the encoding.
+    pub fn encoding(&self) -> &'static str {
+        match self {
+            Genotype::Tree(_) => "tree",
+        }
+    }
 }

@@ -1,0 +1,81 @@
+//! The master's own cost per generation (variation + database writes) against the generation's wall time,
+//! and the speed-up from one to two local workers, on the quick config.
+//!
+//! `cargo bench -p master --bench overhead` (runs the experiment twice; takes a minute or two).
+
+use sqlx::sqlite::SqliteConnectOptions;
+use std::process::Command;
+use std::str::FromStr;
+use std::time::Instant;
+
+struct Figures {
+    total_s: f64,
+    gens: Vec<(i64, f64, f64)>,
+}
+
+fn run(workers: u32, config: &str) -> Figures {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let db = dir.path().join("bench.sqlite");
+    let t = Instant::now();
+    let status = Command::new(env!("CARGO_BIN_EXE_master"))
+        .args(["run", "--config", config, "--db"])
+        .arg(&db)
+        .args(["--local-workers", &workers.to_string()])
+        .env("RUST_LOG", "warn")
+        .status()
+        .expect("run master");
+    assert!(status.success(), "master failed");
+    let total_s = t.elapsed().as_secs_f64();
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("runtime");
+    let gens = rt.block_on(async {
+        let opts = SqliteConnectOptions::from_str(&format!("sqlite://{}", db.display()))
+            .expect("url")
+            .read_only(true);
+        let pool = sqlx::SqlitePool::connect_with(opts).await.expect("open");
+        sqlx::query_as::<_, (i64, f64, f64)>(
+            "SELECT generation, wall_seconds, master_seconds FROM generations ORDER BY generation",
+        )
+        .fetch_all(&pool)
+        .await
+        .expect("query")
+    });
+    Figures { total_s, gens }
+}
+
+fn main() {
+    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../experiments/quick.toml");
+    let one = run(1, config);
+    let two = run(2, config);
+    println!("quick config: {} generations", one.gens.len());
+    println!("gen | 1 worker: wall s, master s, master % | 2 workers: wall s, master s, master %");
+    for ((g, w1, m1), (_, w2, m2)) in one.gens.iter().zip(&two.gens) {
+        println!(
+            "{g:3} | {w1:7.3} {m1:7.4} {:5.2}% | {w2:7.3} {m2:7.4} {:5.2}%",
+            100.0 * m1 / w1,
+            100.0 * m2 / w2
+        );
+    }
+    let sum = |f: &Figures, i: usize| {
+        f.gens
+            .iter()
+            .map(|g| if i == 1 { g.1 } else { g.2 })
+            .sum::<f64>()
+    };
+    let (w1, m1, w2, m2) = (sum(&one, 1), sum(&one, 2), sum(&two, 1), sum(&two, 2));
+    println!(
+        "master overhead: {:.2}% of generation wall time with 1 worker, {:.2}% with 2",
+        100.0 * m1 / w1,
+        100.0 * m2 / w2
+    );
+    println!(
+        "generation wall time: 1 worker {w1:.2} s, 2 workers {w2:.2} s, speed-up {:.2}x",
+        w1 / w2
+    );
+    println!(
+        "whole command (incl. start-up): 1 worker {:.2} s, 2 workers {:.2} s",
+        one.total_s, two.total_s
+    );
+}

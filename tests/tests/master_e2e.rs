@@ -1,0 +1,294 @@
+//! The master with real worker processes on 127.0.0.1: a run to the end, determinism across worker counts and
+//! across a kill -9 plus resume, a worker killed mid-generation, and configs the master must refuse.
+
+mod support;
+
+use sqlx::Row;
+use sqlx::sqlite::{SqliteConnectOptions, SqlitePoolOptions};
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::time::Duration;
+use support::{Proc, master, spawn_master, start_worker, wait_until};
+
+const POPULATION: i64 = 10;
+const GENERATIONS: i64 = 6;
+
+fn config(dir: &Path, name: &str, extra: &str) -> PathBuf {
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"e2e\"\nencoding = \"tree\"\nseed = 11\npopulation_size = {POPULATION}\n\
+             generations = {GENERATIONS}\ndatabase = \"{}\"\n{extra}\n[sim]\nduration = 4.0\n",
+            dir.join("default.sqlite").display()
+        ),
+    )
+    .unwrap();
+    path
+}
+
+fn block_on<F: std::future::Future>(f: F) -> F::Output {
+    tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap()
+        .block_on(f)
+}
+
+async fn open(db: &Path) -> sqlx::SqlitePool {
+    let options = SqliteConnectOptions::from_str(&format!("sqlite://{}", db.display()))
+        .unwrap()
+        .read_only(true);
+    SqlitePoolOptions::new()
+        .max_connections(1)
+        .connect_with(options)
+        .await
+        .unwrap()
+}
+
+/// Everything the determinism contract covers, per individual in id order; floats as bits.
+fn contents(db: &Path) -> Vec<String> {
+    block_on(async {
+        let pool = open(db).await;
+        let rows = sqlx::query(
+            "SELECT id, experiment_id, generation, position, parent1_id, parent2_id, genotype, eval_seed, status,
+                    failure, fitness, speed, balance, size, joints, bricks, extent_x, extent_y, extent_z,
+                    proportion, coverage, limbs, symmetry, branching
+             FROM individuals ORDER BY id",
+        )
+        .fetch_all(&pool)
+        .await
+        .unwrap();
+        rows.iter()
+            .map(|r| {
+                let f = |c: &str| r.get::<Option<f64>, _>(c).map(f64::to_bits);
+                let i = |c: &str| r.get::<Option<i64>, _>(c);
+                format!(
+                    "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+                    i("id"), i("experiment_id"), i("generation"), i("position"), i("parent1_id"),
+                    i("parent2_id"), r.get::<Vec<u8>, _>("genotype"), i("eval_seed"),
+                    r.get::<String, _>("status"), r.get::<Option<String>, _>("failure"), f("fitness"),
+                    f("speed"), f("balance"), i("size"), i("joints"), i("bricks"), i("extent_x"),
+                    i("extent_y"), i("extent_z"), f("proportion"), f("coverage"), f("limbs"),
+                    f("symmetry"), f("branching")
+                )
+            })
+            .collect()
+    })
+}
+
+fn scalar(db: &Path, sql: &'static str) -> i64 {
+    block_on(async {
+        let pool = open(db).await;
+        sqlx::query_scalar::<_, i64>(sql)
+            .fetch_one(&pool)
+            .await
+            .unwrap_or(0)
+    })
+}
+
+/// Integrity of a finished run: full generations, parents from the previous generation, nothing pending.
+fn assert_integrity(db: &Path) {
+    block_on(async {
+        let pool = open(db).await;
+        let per_gen: Vec<(i64, i64)> = sqlx::query_as(
+            "SELECT generation, COUNT(*) FROM individuals GROUP BY generation ORDER BY generation",
+        )
+        .fetch_all(&pool)
+        .await
+        .unwrap();
+        let expected: Vec<(i64, i64)> = (0..GENERATIONS).map(|g| (g, POPULATION)).collect();
+        assert_eq!(per_gen, expected, "individuals per generation");
+        let bad_parents: i64 = sqlx::query_scalar(
+            "SELECT COUNT(*) FROM individuals c
+             LEFT JOIN individuals p1 ON p1.id = c.parent1_id
+             LEFT JOIN individuals p2 ON p2.id = c.parent2_id
+             WHERE c.generation > 0 AND (p1.id IS NULL OR p2.id IS NULL
+                OR p1.generation != c.generation - 1 OR p2.generation != c.generation - 1
+                OR p1.experiment_id != c.experiment_id OR p2.experiment_id != c.experiment_id
+                OR c.parent1_id = c.parent2_id)",
+        )
+        .fetch_one(&pool)
+        .await
+        .unwrap();
+        assert_eq!(bad_parents, 0, "children whose parents are missing, equal or from the wrong generation");
+        let orphans_gen0: i64 = sqlx::query_scalar(
+            "SELECT COUNT(*) FROM individuals WHERE generation = 0 AND (parent1_id IS NOT NULL OR parent2_id IS NOT NULL)",
+        )
+        .fetch_one(&pool)
+        .await
+        .unwrap();
+        assert_eq!(orphans_gen0, 0);
+        let pending: i64 =
+            sqlx::query_scalar("SELECT COUNT(*) FROM individuals WHERE status = 'pending'")
+                .fetch_one(&pool)
+                .await
+                .unwrap();
+        assert_eq!(pending, 0, "individuals never evaluated");
+        let unfinished: i64 =
+            sqlx::query_scalar("SELECT COUNT(*) FROM experiments WHERE finished_at IS NULL")
+                .fetch_one(&pool)
+                .await
+                .unwrap();
+        assert_eq!(unfinished, 0);
+        let ok: i64 = sqlx::query_scalar(
+            "SELECT COUNT(*) FROM individuals WHERE status = 'ok' AND fitness IS NOT NULL AND size >= 1",
+        )
+        .fetch_one(&pool)
+        .await
+        .unwrap();
+        assert!(ok > POPULATION * GENERATIONS / 2, "most robots evaluate fine, got {ok}");
+    });
+}
+
+fn run_master(args: &[&str]) {
+    let out = master(args);
+    assert!(
+        out.status.success(),
+        "master {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn results_do_not_depend_on_worker_count_or_a_kill_and_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config(dir.path(), "det", "");
+    let cfg = cfg.to_str().unwrap();
+    let a = start_worker("127.0.0.1:0", 1);
+    let b = start_worker("127.0.0.1:0", 1);
+
+    let one = dir.path().join("one.sqlite");
+    run_master(&["run", "--config", cfg, "--db", one.to_str().unwrap(), "--worker", &a.url()]);
+    assert_integrity(&one);
+
+    let two = dir.path().join("two.sqlite");
+    run_master(&[
+        "run", "--config", cfg, "--db", two.to_str().unwrap(), "--worker", &a.url(), "--worker", &b.url(),
+    ]);
+    assert_integrity(&two);
+    let reference = contents(&one);
+    assert_eq!(reference.len() as i64, POPULATION * GENERATIONS);
+    assert_eq!(contents(&two), reference, "1 worker vs 2 workers");
+
+    // Kill the master (kill -9) once about half the evaluations are stored, then resume.
+    let resumed = dir.path().join("resumed.sqlite");
+    let log = dir.path().join("killed.log");
+    let mut m = spawn_master(
+        &["run", "--config", cfg, "--db", resumed.to_str().unwrap(), "--worker", &a.url()],
+        &log,
+    );
+    let half = POPULATION * GENERATIONS / 2;
+    let reached = wait_until(Duration::from_secs(120), || {
+        resumed.exists()
+            && scalar(&resumed, "SELECT COUNT(*) FROM individuals WHERE status != 'pending'") >= half
+    });
+    assert!(reached, "the master never got halfway");
+    m.kill();
+    let done = scalar(&resumed, "SELECT COUNT(*) FROM individuals WHERE status != 'pending'");
+    assert!(done < POPULATION * GENERATIONS, "killed too late to test resume ({done} done)");
+    run_master(&["resume", "--db", resumed.to_str().unwrap(), "--worker", &b.url()]);
+    assert_integrity(&resumed);
+    assert_eq!(contents(&resumed), reference, "uninterrupted vs killed and resumed");
+
+    // Running a finished experiment again changes nothing.
+    run_master(&["run", "--config", cfg, "--db", one.to_str().unwrap(), "--worker", &a.url()]);
+    assert_eq!(contents(&one), reference);
+}
+
+#[test]
+fn a_worker_killed_mid_generation_loses_nothing_and_a_restarted_one_rejoins() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config(dir.path(), "faults", "");
+    let cfg = cfg.to_str().unwrap();
+    let steady = start_worker("127.0.0.1:0", 1);
+    let mut victim = start_worker("127.0.0.1:0", 1);
+    let victim_addr = victim.addr.clone().unwrap();
+
+    let db = dir.path().join("faults.sqlite");
+    let log = dir.path().join("faults.log");
+    let mut m = spawn_master(
+        &[
+            "run", "--config", cfg, "--db", db.to_str().unwrap(), "--worker", &steady.url(), "--worker",
+            &victim.url(),
+        ],
+        &log,
+    );
+    // Kill the victim in the middle of generation 1.
+    assert!(wait_until(Duration::from_secs(120), || {
+        db.exists() && scalar(&db, "SELECT COUNT(*) FROM individuals WHERE status != 'pending'") >= POPULATION + 1
+    }));
+    victim.kill();
+    let at_kill = scalar(&db, "SELECT COUNT(*) FROM individuals WHERE status != 'pending'");
+    assert!(at_kill < POPULATION * GENERATIONS, "the run ended before the kill");
+    let taken_out = wait_until(Duration::from_secs(60), || {
+        std::fs::read_to_string(&log).is_ok_and(|l| l.contains("taken out"))
+    });
+    assert!(taken_out, "the master never noticed the dead worker");
+    // Bring a worker back on the same address: the master's probes find it.
+    let _back: Proc = start_worker(&victim_addr, 1);
+    let rejoined = wait_until(Duration::from_secs(60), || {
+        std::fs::read_to_string(&log).is_ok_and(|l| l.contains("back in the pool"))
+    });
+    let status = m.child.wait().unwrap();
+    let log_text = std::fs::read_to_string(&log).unwrap();
+    assert!(status.success(), "master failed:\n{log_text}");
+    assert!(rejoined, "restarted worker did not rejoin before the end:\n{log_text}");
+    assert_integrity(&db);
+    // Every individual evaluated exactly once: one row each, with a result, none failed by the kill.
+    let failed = scalar(&db, "SELECT COUNT(*) FROM individuals WHERE failure LIKE 'gave up%'");
+    assert_eq!(failed, 0, "evaluations lost to the kill:\n{log_text}");
+
+    // And the results are those of an undisturbed run.
+    let calm = dir.path().join("calm.sqlite");
+    run_master(&["run", "--config", cfg, "--db", calm.to_str().unwrap(), "--worker", &steady.url()]);
+    assert_eq!(contents(&db), contents(&calm));
+}
+
+#[test]
+fn bad_configs_stop_the_master_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let w = start_worker("127.0.0.1:0", 1);
+    let cases: [(&str, &str, &str); 4] = [
+        ("unknown-key", "colour = \"red\"", "colour"),
+        ("wrong-type", "runs = \"two\"", "runs"),
+        ("tournament", "tournament_size = 50", "tournament_size"),
+        ("population", "", "population_size"),
+    ];
+    for (name, extra, key) in cases {
+        let path = config(dir.path(), name, extra);
+        if name == "population" {
+            let text = std::fs::read_to_string(&path).unwrap();
+            std::fs::write(&path, text.replace(&format!("population_size = {POPULATION}"), "population_size = 0")).unwrap();
+        }
+        let db = dir.path().join(format!("{name}.sqlite"));
+        let out = master(&["run", "--config", path.to_str().unwrap(), "--db", db.to_str().unwrap(), "--worker", &w.url()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{name}: master accepted a bad config");
+        assert!(err.contains(key), "{name}: the error does not name {key}:\n{err}");
+        assert!(!db.exists(), "{name}: a database was written");
+    }
+
+    // An unreachable worker.
+    let path = config(dir.path(), "unreachable", "");
+    let db = dir.path().join("unreachable.sqlite");
+    let out = master(&["run", "--config", path.to_str().unwrap(), "--db", db.to_str().unwrap(), "--worker", "http://127.0.0.1:9"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("127.0.0.1:9") && err.contains("unreachable"), "{err}");
+    assert!(!db.exists());
+
+    // A database that holds another experiment is left untouched.
+    let db = dir.path().join("theirs.sqlite");
+    let theirs = config(dir.path(), "theirs", "");
+    let text = std::fs::read_to_string(&theirs).unwrap().replace("seed = 11", "seed = 12").replace("generations = 6", "generations = 1");
+    std::fs::write(&theirs, text).unwrap();
+    run_master(&["run", "--config", theirs.to_str().unwrap(), "--db", db.to_str().unwrap(), "--worker", &w.url()]);
+    let before = contents(&db);
+    let ours = config(dir.path(), "ours", "");
+    let out = master(&["run", "--config", ours.to_str().unwrap(), "--db", db.to_str().unwrap(), "--worker", &w.url()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(err.contains("another experiment"), "{err}");
+    assert_eq!(contents(&db), before);
+}

@@ -1,0 +1,119 @@
+//! Real processes for end-to-end tests: the workspace's binaries, started on loopback, killed on drop.
+#![allow(dead_code)]
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// A workspace binary of the same profile as this test (`cargo test --workspace` builds them all first).
+pub fn binary(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().expect("test executable path");
+    // target/<profile>/deps/<test> -> target/<profile>/<name>
+    let dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("test binary lives in target/<profile>/deps");
+    let path = dir.join(name);
+    assert!(
+        path.exists(),
+        "{} is missing: run the tests with `cargo test --workspace`, which builds every binary",
+        path.display()
+    );
+    path
+}
+
+/// A child process killed (SIGKILL) when dropped.
+pub struct Proc {
+    pub child: Child,
+    pub addr: Option<String>,
+}
+
+impl Proc {
+    /// Kills the process at once (kill -9) and reaps it.
+    pub fn kill(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    /// The process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// `http://ADDR` of a worker.
+    pub fn url(&self) -> String {
+        format!("http://{}", self.addr.as_deref().expect("a listening process"))
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+/// Starts a worker on `listen` (e.g. 127.0.0.1:0) and waits until it prints its address.
+pub fn start_worker(listen: &str, concurrency: usize) -> Proc {
+    let mut child = Command::new(binary("worker"))
+        .args(["serve", "--listen", listen, "--concurrency"])
+        .arg(concurrency.to_string())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start worker");
+    let stdout = child.stdout.take().expect("worker stdout");
+    let mut lines = BufReader::new(stdout).lines();
+    let addr = loop {
+        match lines.next() {
+            Some(Ok(line)) => {
+                if let Some(a) = line.strip_prefix("listening on ") {
+                    break a.trim().to_string();
+                }
+            }
+            _ => panic!("worker exited before listening"),
+        }
+    };
+    // Keep draining so the worker never blocks on a full pipe.
+    std::thread::spawn(move || for _ in lines {});
+    Proc {
+        child,
+        addr: Some(addr),
+    }
+}
+
+/// Runs the master to completion with `args`, capturing its output.
+pub fn master(args: &[&str]) -> Output {
+    Command::new(binary("master"))
+        .args(args)
+        .env("RUST_LOG", "info")
+        .stdin(Stdio::null())
+        .output()
+        .expect("run master")
+}
+
+/// Starts the master in the background with `args`, its stderr captured to `log`.
+pub fn spawn_master(args: &[&str], log: &Path) -> Proc {
+    let child = Command::new(binary("master"))
+        .args(args)
+        .env("RUST_LOG", "info")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(log).expect("log file"))
+        .spawn()
+        .expect("start master");
+    Proc { child, addr: None }
+}
+
+/// Polls `f` every 20 ms until it returns true or `timeout` passes.
+pub fn wait_until(timeout: Duration, mut f: impl FnMut() -> bool) -> bool {
+    let end = Instant::now() + timeout;
+    while Instant::now() < end {
+        if f() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    false
+}
