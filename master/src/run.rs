@@ -300,13 +300,17 @@ async fn evaluate_generation(
         generation,
         evaluated = pending.len(),
         failed = summary.failed,
-        best = summary.best,
-        median = summary.median,
+        best = %fmt_speed(summary.best),
+        median = %fmt_speed(summary.median),
         wall_s = format!("{wall:.2}"),
         evals_per_s = format!("{:.1}", pending.len() as f64 / wall.max(1e-9)),
         "generation done"
     );
     Ok(())
+}
+
+fn fmt_speed(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".into(), |v| format!("{v:.3}"))
 }
 
 fn to_record(r: JobResult) -> EvalRecord {

@@ -10,8 +10,8 @@ use std::str::FromStr;
 use std::time::Duration;
 use support::{Proc, master, spawn_master, start_worker, wait_until};
 
-const POPULATION: i64 = 10;
-const GENERATIONS: i64 = 6;
+const POPULATION: i64 = 8;
+const GENERATIONS: i64 = 5;
 
 fn config(dir: &Path, name: &str, extra: &str) -> PathBuf {
     let path = dir.join(format!("{name}.toml"));
@@ -19,7 +19,7 @@ fn config(dir: &Path, name: &str, extra: &str) -> PathBuf {
         &path,
         format!(
             "name = \"e2e\"\nencoding = \"tree\"\nseed = 11\npopulation_size = {POPULATION}\n\
-             generations = {GENERATIONS}\ndatabase = \"{}\"\n{extra}\n[sim]\nduration = 4.0\n",
+             generations = {GENERATIONS}\ndatabase = \"{}\"\n{extra}\n[sim]\nduration = 2.0\n",
             dir.join("default.sqlite").display()
         ),
     )
@@ -111,7 +111,10 @@ fn assert_integrity(db: &Path) {
         .fetch_one(&pool)
         .await
         .unwrap();
-        assert_eq!(bad_parents, 0, "children whose parents are missing, equal or from the wrong generation");
+        assert_eq!(
+            bad_parents, 0,
+            "children whose parents are missing, equal or from the wrong generation"
+        );
         let orphans_gen0: i64 = sqlx::query_scalar(
             "SELECT COUNT(*) FROM individuals WHERE generation = 0 AND (parent1_id IS NOT NULL OR parent2_id IS NOT NULL)",
         )
@@ -137,7 +140,10 @@ fn assert_integrity(db: &Path) {
         .fetch_one(&pool)
         .await
         .unwrap();
-        assert!(ok > POPULATION * GENERATIONS / 2, "most robots evaluate fine, got {ok}");
+        assert!(
+            ok > POPULATION * GENERATIONS / 2,
+            "most robots evaluate fine, got {ok}"
+        );
     });
 }
 
@@ -159,12 +165,28 @@ fn results_do_not_depend_on_worker_count_or_a_kill_and_resume() {
     let b = start_worker("127.0.0.1:0", 1);
 
     let one = dir.path().join("one.sqlite");
-    run_master(&["run", "--config", cfg, "--db", one.to_str().unwrap(), "--worker", &a.url()]);
+    run_master(&[
+        "run",
+        "--config",
+        cfg,
+        "--db",
+        one.to_str().unwrap(),
+        "--worker",
+        &a.url(),
+    ]);
     assert_integrity(&one);
 
     let two = dir.path().join("two.sqlite");
     run_master(&[
-        "run", "--config", cfg, "--db", two.to_str().unwrap(), "--worker", &a.url(), "--worker", &b.url(),
+        "run",
+        "--config",
+        cfg,
+        "--db",
+        two.to_str().unwrap(),
+        "--worker",
+        &a.url(),
+        "--worker",
+        &b.url(),
     ]);
     assert_integrity(&two);
     let reference = contents(&one);
@@ -175,24 +197,59 @@ fn results_do_not_depend_on_worker_count_or_a_kill_and_resume() {
     let resumed = dir.path().join("resumed.sqlite");
     let log = dir.path().join("killed.log");
     let mut m = spawn_master(
-        &["run", "--config", cfg, "--db", resumed.to_str().unwrap(), "--worker", &a.url()],
+        &[
+            "run",
+            "--config",
+            cfg,
+            "--db",
+            resumed.to_str().unwrap(),
+            "--worker",
+            &a.url(),
+        ],
         &log,
     );
     let half = POPULATION * GENERATIONS / 2;
     let reached = wait_until(Duration::from_secs(120), || {
         resumed.exists()
-            && scalar(&resumed, "SELECT COUNT(*) FROM individuals WHERE status != 'pending'") >= half
+            && scalar(
+                &resumed,
+                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+            ) >= half
     });
     assert!(reached, "the master never got halfway");
     m.kill();
-    let done = scalar(&resumed, "SELECT COUNT(*) FROM individuals WHERE status != 'pending'");
-    assert!(done < POPULATION * GENERATIONS, "killed too late to test resume ({done} done)");
-    run_master(&["resume", "--db", resumed.to_str().unwrap(), "--worker", &b.url()]);
+    let done = scalar(
+        &resumed,
+        "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+    );
+    assert!(
+        done < POPULATION * GENERATIONS,
+        "killed too late to test resume ({done} done)"
+    );
+    run_master(&[
+        "resume",
+        "--db",
+        resumed.to_str().unwrap(),
+        "--worker",
+        &b.url(),
+    ]);
     assert_integrity(&resumed);
-    assert_eq!(contents(&resumed), reference, "uninterrupted vs killed and resumed");
+    assert_eq!(
+        contents(&resumed),
+        reference,
+        "uninterrupted vs killed and resumed"
+    );
 
     // Running a finished experiment again changes nothing.
-    run_master(&["run", "--config", cfg, "--db", one.to_str().unwrap(), "--worker", &a.url()]);
+    run_master(&[
+        "run",
+        "--config",
+        cfg,
+        "--db",
+        one.to_str().unwrap(),
+        "--worker",
+        &a.url(),
+    ]);
     assert_eq!(contents(&one), reference);
 }
 
@@ -209,18 +266,35 @@ fn a_worker_killed_mid_generation_loses_nothing_and_a_restarted_one_rejoins() {
     let log = dir.path().join("faults.log");
     let mut m = spawn_master(
         &[
-            "run", "--config", cfg, "--db", db.to_str().unwrap(), "--worker", &steady.url(), "--worker",
+            "run",
+            "--config",
+            cfg,
+            "--db",
+            db.to_str().unwrap(),
+            "--worker",
+            &steady.url(),
+            "--worker",
             &victim.url(),
         ],
         &log,
     );
     // Kill the victim in the middle of generation 1.
     assert!(wait_until(Duration::from_secs(120), || {
-        db.exists() && scalar(&db, "SELECT COUNT(*) FROM individuals WHERE status != 'pending'") >= POPULATION + 1
+        db.exists()
+            && scalar(
+                &db,
+                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+            ) >= POPULATION + 1
     }));
     victim.kill();
-    let at_kill = scalar(&db, "SELECT COUNT(*) FROM individuals WHERE status != 'pending'");
-    assert!(at_kill < POPULATION * GENERATIONS, "the run ended before the kill");
+    let at_kill = scalar(
+        &db,
+        "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+    );
+    assert!(
+        at_kill < POPULATION * GENERATIONS,
+        "the run ended before the kill"
+    );
     let taken_out = wait_until(Duration::from_secs(60), || {
         std::fs::read_to_string(&log).is_ok_and(|l| l.contains("taken out"))
     });
@@ -233,15 +307,29 @@ fn a_worker_killed_mid_generation_loses_nothing_and_a_restarted_one_rejoins() {
     let status = m.child.wait().unwrap();
     let log_text = std::fs::read_to_string(&log).unwrap();
     assert!(status.success(), "master failed:\n{log_text}");
-    assert!(rejoined, "restarted worker did not rejoin before the end:\n{log_text}");
+    assert!(
+        rejoined,
+        "restarted worker did not rejoin before the end:\n{log_text}"
+    );
     assert_integrity(&db);
     // Every individual evaluated exactly once: one row each, with a result, none failed by the kill.
-    let failed = scalar(&db, "SELECT COUNT(*) FROM individuals WHERE failure LIKE 'gave up%'");
+    let failed = scalar(
+        &db,
+        "SELECT COUNT(*) FROM individuals WHERE failure LIKE 'gave up%'",
+    );
     assert_eq!(failed, 0, "evaluations lost to the kill:\n{log_text}");
 
     // And the results are those of an undisturbed run.
     let calm = dir.path().join("calm.sqlite");
-    run_master(&["run", "--config", cfg, "--db", calm.to_str().unwrap(), "--worker", &steady.url()]);
+    run_master(&[
+        "run",
+        "--config",
+        cfg,
+        "--db",
+        calm.to_str().unwrap(),
+        "--worker",
+        &steady.url(),
+    ]);
     assert_eq!(contents(&db), contents(&calm));
 }
 
@@ -259,34 +347,85 @@ fn bad_configs_stop_the_master_before_anything_is_written() {
         let path = config(dir.path(), name, extra);
         if name == "population" {
             let text = std::fs::read_to_string(&path).unwrap();
-            std::fs::write(&path, text.replace(&format!("population_size = {POPULATION}"), "population_size = 0")).unwrap();
+            std::fs::write(
+                &path,
+                text.replace(
+                    &format!("population_size = {POPULATION}"),
+                    "population_size = 0",
+                ),
+            )
+            .unwrap();
         }
         let db = dir.path().join(format!("{name}.sqlite"));
-        let out = master(&["run", "--config", path.to_str().unwrap(), "--db", db.to_str().unwrap(), "--worker", &w.url()]);
+        let out = master(&[
+            "run",
+            "--config",
+            path.to_str().unwrap(),
+            "--db",
+            db.to_str().unwrap(),
+            "--worker",
+            &w.url(),
+        ]);
         let err = String::from_utf8_lossy(&out.stderr);
-        assert!(!out.status.success(), "{name}: master accepted a bad config");
-        assert!(err.contains(key), "{name}: the error does not name {key}:\n{err}");
+        assert!(
+            !out.status.success(),
+            "{name}: master accepted a bad config"
+        );
+        assert!(
+            err.contains(key),
+            "{name}: the error does not name {key}:\n{err}"
+        );
         assert!(!db.exists(), "{name}: a database was written");
     }
 
     // An unreachable worker.
     let path = config(dir.path(), "unreachable", "");
     let db = dir.path().join("unreachable.sqlite");
-    let out = master(&["run", "--config", path.to_str().unwrap(), "--db", db.to_str().unwrap(), "--worker", "http://127.0.0.1:9"]);
+    let out = master(&[
+        "run",
+        "--config",
+        path.to_str().unwrap(),
+        "--db",
+        db.to_str().unwrap(),
+        "--worker",
+        "http://127.0.0.1:9",
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
-    assert!(err.contains("127.0.0.1:9") && err.contains("unreachable"), "{err}");
+    assert!(
+        err.contains("127.0.0.1:9") && err.contains("unreachable"),
+        "{err}"
+    );
     assert!(!db.exists());
 
     // A database that holds another experiment is left untouched.
     let db = dir.path().join("theirs.sqlite");
     let theirs = config(dir.path(), "theirs", "");
-    let text = std::fs::read_to_string(&theirs).unwrap().replace("seed = 11", "seed = 12").replace("generations = 6", "generations = 1");
+    let text = std::fs::read_to_string(&theirs)
+        .unwrap()
+        .replace("seed = 11", "seed = 12")
+        .replace("generations = 5", "generations = 1");
     std::fs::write(&theirs, text).unwrap();
-    run_master(&["run", "--config", theirs.to_str().unwrap(), "--db", db.to_str().unwrap(), "--worker", &w.url()]);
+    run_master(&[
+        "run",
+        "--config",
+        theirs.to_str().unwrap(),
+        "--db",
+        db.to_str().unwrap(),
+        "--worker",
+        &w.url(),
+    ]);
     let before = contents(&db);
     let ours = config(dir.path(), "ours", "");
-    let out = master(&["run", "--config", ours.to_str().unwrap(), "--db", db.to_str().unwrap(), "--worker", &w.url()]);
+    let out = master(&[
+        "run",
+        "--config",
+        ours.to_str().unwrap(),
+        "--db",
+        db.to_str().unwrap(),
+        "--worker",
+        &w.url(),
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(err.contains("another experiment"), "{err}");

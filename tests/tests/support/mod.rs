@@ -43,7 +43,10 @@ impl Proc {
 
     /// `http://ADDR` of a worker.
     pub fn url(&self) -> String {
-        format!("http://{}", self.addr.as_deref().expect("a listening process"))
+        format!(
+            "http://{}",
+            self.addr.as_deref().expect("a listening process")
+        )
     }
 }
 
