@@ -1,1 +1,8 @@
-//! End-to-end tests live in `tests/`; this crate has no library code.
+//! Helpers for the end-to-end tests in `tests/`: the workspace's binaries, and worker processes started on
+//! loopback and stopped when dropped.
+
+pub mod binaries;
+pub mod worker_process;
+
+pub use binaries::workspace_binary;
+pub use worker_process::WorkerProcess;

@@ -410,32 +410,41 @@ async fn bad_input_is_invalid_argument_naming_the_problem_and_the_worker_keeps_s
     assert!(w.log().contains("rejected"), "{}", w.log());
 }
 
-/// Sends short requests until one is refused with RESOURCE_EXHAUSTED (the worker is then full).
-async fn until_refused(c: &mut WorkerClient<Channel>, probe: &EvaluateJob) -> Status {
-    for _ in 0..500 {
-        match c.evaluate(convert::evaluate_request(probe)).await {
-            Err(s) if s.code() == Code::ResourceExhausted => return s,
-            Err(s) => panic!("unexpected {s:?}"),
-            // The long evaluation has not taken its slot yet.
-            Ok(_) => tokio::time::sleep(Duration::from_millis(10)).await,
-        }
+/// Starts `long` on the worker and waits until its simulation is running (the worker logs it).
+async fn start_long(
+    w: &WorkerProcess,
+    c: &WorkerClient<Channel>,
+    long: &EvaluateJob,
+) -> tokio::task::JoinHandle<Result<tonic::Response<v1::EvaluateResponse>, Status>> {
+    let mut c = c.clone();
+    let req = convert::evaluate_request(long);
+    let running = tokio::spawn(async move { c.evaluate(req).await });
+    let needle = format!("simulating id={} ", long.individual_id);
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(60);
+    while !w.log().contains(&needle) {
+        assert!(
+            tokio::time::Instant::now() < deadline && !running.is_finished(),
+            "the long evaluation never started; log:\n{}",
+            w.log()
+        );
+        tokio::time::sleep(Duration::from_millis(10)).await;
     }
-    panic!("the worker never reported itself full");
+    running
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_saturated_worker_answers_resource_exhausted() {
     let w = WorkerProcess::start(&["--concurrency", "1"]);
     let spider = reference_genomes().pop().unwrap().1;
-    let long = job(1, &spider, settings(120.0));
+    let long = job(1, &spider, settings(60.0));
     let probe = job(2, &spider, settings(0.5));
     let mut c = client(&w).await;
-    let running = {
-        let mut c = c.clone();
-        let req = convert::evaluate_request(&long);
-        tokio::spawn(async move { c.evaluate(req).await })
-    };
-    let status = until_refused(&mut c, &probe).await;
+    let running = start_long(&w, &c, &long).await;
+    let status = c
+        .evaluate(convert::evaluate_request(&probe))
+        .await
+        .unwrap_err();
+    assert_eq!(status.code(), Code::ResourceExhausted, "{status:?}");
     assert!(status.message().contains("busy"), "{status:?}");
     assert!(
         !running.is_finished(),
@@ -505,15 +514,9 @@ async fn info_and_health_respond() {
 async fn sigterm_lets_an_in_flight_evaluation_finish() {
     let mut w = WorkerProcess::start(&["--concurrency", "1"]);
     let spider = reference_genomes().pop().unwrap().1;
-    let long = job(1, &spider, settings(120.0));
-    let probe = job(2, &spider, settings(0.5));
-    let mut c = client(&w).await;
-    let running = {
-        let mut c = c.clone();
-        let req = convert::evaluate_request(&long);
-        tokio::spawn(async move { c.evaluate(req).await })
-    };
-    until_refused(&mut c, &probe).await;
+    let long = job(1, &spider, settings(60.0));
+    let c = client(&w).await;
+    let running = start_long(&w, &c, &long).await;
     w.terminate().unwrap();
     let resp = running
         .await

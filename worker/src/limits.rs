@@ -61,28 +61,31 @@ impl Gate {
     }
 }
 
-/// Wraps a tonic service so that a request over the decode size limit gets `INVALID_ARGUMENT` (the
-/// request is bad, retrying it cannot help) instead of tonic's `OUT_OF_RANGE`, with a message that says so.
+/// Wraps a tonic service so that a request the server cannot even read gets `INVALID_ARGUMENT` with a
+/// message that says why: over the size limit (tonic says `OUT_OF_RANGE`) or not a protobuf message of
+/// the right type (tonic says `INTERNAL`, as the gRPC status-code guide suggests for parse errors). Both
+/// are the caller's mistake and retrying cannot help, which `INVALID_ARGUMENT` tells a client;
+/// `INTERNAL` would read as a worker fault worth retrying elsewhere.
 #[derive(Debug, Clone)]
-pub struct OversizeIsInvalid<S> {
+pub struct BadRequestsAreInvalid<S> {
     inner: S,
 }
 
-impl<S> OversizeIsInvalid<S> {
+impl<S> BadRequestsAreInvalid<S> {
     /// Wraps `inner`.
     pub fn new(inner: S) -> Self {
-        OversizeIsInvalid { inner }
+        BadRequestsAreInvalid { inner }
     }
 }
 
-impl<S> NamedService for OversizeIsInvalid<S>
+impl<S> NamedService for BadRequestsAreInvalid<S>
 where
     S: NamedService,
 {
     const NAME: &'static str = S::NAME;
 }
 
-impl<S> Service<http::Request<Body>> for OversizeIsInvalid<S>
+impl<S> Service<http::Request<Body>> for BadRequestsAreInvalid<S>
 where
     S: Service<http::Request<Body>, Response = http::Response<Body>, Error = Infallible>,
     S::Future: Send + 'static,
@@ -99,36 +102,38 @@ where
         let fut = self.inner.call(req);
         Box::pin(async move {
             let resp = fut.await?;
-            Ok(rewrite_oversize(resp))
+            Ok(rewrite_unreadable(resp))
         })
     }
 }
 
-/// tonic rejects an oversize request before the handler runs, with a trailers-only response whose
-/// headers carry `OUT_OF_RANGE` and "decoded message length too large: found N bytes, the limit is: M".
-fn rewrite_oversize(resp: http::Response<Body>) -> http::Response<Body> {
-    match Status::from_header_map(resp.headers()) {
-        Some(s)
-            if s.code() == Code::OutOfRange
-                && s.message().contains("decoded message length too large") =>
-        {
-            let detail = s
-                .message()
+/// tonic rejects an unreadable request before the handler runs, with a trailers-only response whose
+/// headers carry the status: `OUT_OF_RANGE` "Error, decoded message length too large: found N bytes, the
+/// limit is: M bytes", or `INTERNAL` "failed to decode Protobuf message: ...".
+fn rewrite_unreadable(resp: http::Response<Body>) -> http::Response<Body> {
+    let Some(status) = Status::from_header_map(resp.headers()) else {
+        return resp;
+    };
+    let message = status.message();
+    let rewritten = match status.code() {
+        Code::OutOfRange if message.contains("decoded message length too large") => {
+            let detail = message
                 .split_once("too large: ")
-                .map_or(s.message(), |(_, d)| d);
-            tracing::warn!("rejected an oversize request: {detail}");
-            let mut out = Status::invalid_argument(format!(
-                "request message over the size limit of this worker: {detail}"
-            ))
-            .into_http::<Body>();
-            out.headers_mut().insert(
-                http::header::CONTENT_TYPE,
-                http::HeaderValue::from_static("application/grpc"),
-            );
-            out
+                .map_or(message, |(_, d)| d);
+            format!("request message over the size limit of this worker: {detail}")
         }
-        _ => resp,
-    }
+        Code::Internal if message.starts_with("failed to decode Protobuf message") => {
+            format!("request is not a valid heredity.v1 message: {message}")
+        }
+        _ => return resp,
+    };
+    tracing::warn!("rejected an unreadable request: {rewritten}");
+    let mut out = Status::invalid_argument(rewritten).into_http::<Body>();
+    out.headers_mut().insert(
+        http::header::CONTENT_TYPE,
+        http::HeaderValue::from_static("application/grpc"),
+    );
+    out
 }
 
 #[cfg(test)]
@@ -156,22 +161,41 @@ mod tests {
         assert_eq!(Gate::new(0).capacity(), 1);
     }
 
+    fn rewritten(status: Status) -> Status {
+        Status::from_header_map(rewrite_unreadable(status.into_http::<Body>()).headers()).unwrap()
+    }
+
     #[test]
-    fn only_the_oversize_status_is_rewritten() {
-        let oversize = Status::out_of_range(
+    fn only_unreadable_requests_are_rewritten() {
+        let s = rewritten(Status::out_of_range(
             "Error, decoded message length too large: found 5000000 bytes, the limit is: 4194304 bytes",
-        )
-        .into_http::<Body>();
-        let s = Status::from_header_map(rewrite_oversize(oversize).headers()).unwrap();
+        ));
         assert_eq!(s.code(), Code::InvalidArgument);
         assert_eq!(
             s.message(),
             "request message over the size limit of this worker: found 5000000 bytes, the limit is: 4194304 bytes"
         );
-        let other = Status::out_of_range("something else").into_http::<Body>();
-        let s = Status::from_header_map(rewrite_oversize(other).headers()).unwrap();
-        assert_eq!(s.code(), Code::OutOfRange);
+        let s = rewritten(Status::internal(
+            "failed to decode Protobuf message: invalid wire type value: 7",
+        ));
+        assert_eq!(s.code(), Code::InvalidArgument);
+        assert!(
+            s.message()
+                .starts_with("request is not a valid heredity.v1 message: failed to decode")
+        );
+        assert_eq!(
+            rewritten(Status::out_of_range("something else")).code(),
+            Code::OutOfRange
+        );
+        assert_eq!(
+            rewritten(Status::internal("simulation task died")).code(),
+            Code::Internal
+        );
+        assert_eq!(
+            rewritten(Status::resource_exhausted("busy")).code(),
+            Code::ResourceExhausted
+        );
         let ok = http::Response::new(Body::default());
-        assert!(Status::from_header_map(rewrite_oversize(ok).headers()).is_none());
+        assert!(Status::from_header_map(rewrite_unreadable(ok).headers()).is_none());
     }
 }

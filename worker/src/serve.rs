@@ -1,7 +1,7 @@
 //! `worker serve`: bind, announce the address, serve the worker and health services, stop gracefully.
 
 use crate::cli::ServeArgs;
-use crate::limits::OversizeIsInvalid;
+use crate::limits::BadRequestsAreInvalid;
 use crate::service::{self, WorkerService};
 use anyhow::{Context, Result, anyhow};
 use proto::v1::worker_server::WorkerServer;
@@ -46,7 +46,7 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
 
     Server::builder()
         .add_service(health)
-        .add_service(OversizeIsInvalid::new(worker))
+        .add_service(BadRequestsAreInvalid::new(worker))
         .serve_with_incoming_shutdown(incoming, shutdown(reporter))
         .await
         .context("server failed")?;

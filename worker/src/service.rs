@@ -68,6 +68,11 @@ impl Worker for WorkerService {
         let resp = tokio::task::spawn_blocking(move || {
             // Held until the simulation ends, even if the caller has gone away meanwhile.
             let _permit = permit;
+            tracing::trace!(
+                id = prepared.individual_id,
+                seed = prepared.seed,
+                "simulating"
+            );
             evaluate::simulate(&prepared)
         })
         .await
