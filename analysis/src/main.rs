@@ -1,2 +1,207 @@
-//! analysis binary (filled by a later issue).
-fn main() {}
+//! `analysis`: heritability, diversity and evolutionary dynamics of heredity run databases.
+
+use analysis::db::{self, Database};
+use analysis::report::{ReportOptions, write_report};
+use analysis::stats::bootstrap::BootstrapConfig;
+use analysis::stats::seed::DEFAULT_SEED;
+use analysis::{Trait, table::Table};
+use anyhow::{Context, bail};
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Reads heredity run databases (never writes them) and reports how heritable every robot trait is.
+///
+/// Databases are opened read-only and each is read from one snapshot, so a run that the master is still
+/// writing can be analysed: its incomplete last generation is left out.
+#[derive(Parser, Debug)]
+#[command(name = "analysis", version, after_help = TRAITS_HELP)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+const TRAITS_HELP: &str = "Traits: fitness, speed, balance, size, joints, bricks, extent_x, extent_y, \
+extent_z, proportion, coverage, limbs, symmetry, branching.";
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Writes every table (Markdown + CSV) and figure (PNG + SVG) with index.html and report.md.
+    ///
+    /// Example: analysis report --db runs/quick-tree.sqlite --db runs/quick-lsystem.sqlite --out report/
+    Report {
+        /// A run database; repeat for several (runs of one encoding are pooled, encodings compared).
+        #[arg(long = "db", required = true, value_name = "FILE")]
+        dbs: Vec<PathBuf>,
+        /// Directory to write (created if missing; files in it are overwritten).
+        #[arg(long, value_name = "DIR", default_value = "report")]
+        out: PathBuf,
+        /// Analyse only this trait; repeat for several (default: every trait with values).
+        #[arg(long = "trait", value_name = "NAME")]
+        traits: Vec<String>,
+        /// An axis of the overall trait space; repeat for several (default: the paper's six traits:
+        /// proportion, size, limbs, coverage, speed, balance).
+        #[arg(long = "space-trait", value_name = "NAME")]
+        space: Vec<String>,
+        /// Bootstrap resamples per heritability interval.
+        #[arg(long, default_value_t = 1000, value_name = "N")]
+        bootstrap: usize,
+        /// Seed of the bootstrap (each estimate derives its own stream from it).
+        #[arg(long, default_value_t = DEFAULT_SEED, value_name = "N")]
+        seed: u64,
+    },
+    /// Prints the ancestry of an individual as an indented tree with each ancestor's generation and fitness.
+    ///
+    /// Example: analysis lineage --db runs/quick-tree.sqlite --id 240 --depth 3
+    Lineage {
+        /// The run database.
+        #[arg(long, value_name = "FILE")]
+        db: PathBuf,
+        /// Row id of the individual (the `id` column of `individuals`).
+        #[arg(long, value_name = "N")]
+        id: i64,
+        /// Generations to go back.
+        #[arg(long, default_value_t = 3, value_name = "D")]
+        depth: u32,
+        /// A trait to show beside fitness.
+        #[arg(long = "trait", value_name = "NAME", default_value = "fitness")]
+        trait_: String,
+    },
+    /// Lists the best individuals of every generation of every run (a Markdown table).
+    ///
+    /// Example: analysis best --db runs/quick-tree.sqlite --top 3 --trait speed
+    Best {
+        /// The run database.
+        #[arg(long, value_name = "FILE")]
+        db: PathBuf,
+        /// Individuals per generation.
+        #[arg(long, default_value_t = 1, value_name = "K")]
+        top: u32,
+        /// The trait to rank by (highest first).
+        #[arg(long = "trait", value_name = "NAME", default_value = "fitness")]
+        trait_: String,
+    },
+    /// Writes every individual with its traits and parents as CSV, for pandas or R.
+    ///
+    /// Example: analysis export --db runs/quick-tree.sqlite --out individuals.csv
+    Export {
+        /// The run database.
+        #[arg(long, value_name = "FILE")]
+        db: PathBuf,
+        /// The CSV file to write.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
+    /// Lists the trait names with their units.
+    Traits,
+}
+
+fn parse_traits(names: &[String]) -> anyhow::Result<Vec<Trait>> {
+    let mut out = Vec::new();
+    for n in names {
+        let t: Trait = n.parse()?;
+        if !out.contains(&t) {
+            out.push(t);
+        }
+    }
+    Ok(out)
+}
+
+#[tokio::main(flavor = "current_thread")]
+async fn main() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Report {
+            dbs,
+            out,
+            traits,
+            space,
+            bootstrap,
+            seed,
+        } => {
+            let traits = parse_traits(&traits)?;
+            let space = parse_traits(&space)?;
+            let started = Instant::now();
+            let dataset = db::load_all(&dbs).await?;
+            let loaded = started.elapsed();
+            let options = ReportOptions {
+                traits: (!traits.is_empty()).then_some(traits),
+                space: if space.is_empty() {
+                    Trait::PAPER.to_vec()
+                } else {
+                    space
+                },
+                bootstrap: BootstrapConfig {
+                    replicates: bootstrap,
+                    seed,
+                    ..BootstrapConfig::default()
+                },
+                ..ReportOptions::default()
+            };
+            let summary = write_report(&dataset, &out, &options)
+                .with_context(|| format!("cannot write the report into {}", out.display()))?;
+            for n in &summary.notes {
+                eprintln!("note: {n}");
+            }
+            println!(
+                "wrote {} tables and {} figures to {} in {:.2} s (reading {:.2} s): open {}",
+                summary.tables.len() / 2,
+                summary.figures.len(),
+                out.display(),
+                started.elapsed().as_secs_f64(),
+                loaded.as_secs_f64(),
+                summary.index.display()
+            );
+        }
+        Command::Lineage {
+            db,
+            id,
+            depth,
+            trait_,
+        } => {
+            let shown: Trait = trait_.parse()?;
+            let database = Database::open(&db).await?;
+            let l = db::lineage(&database, id, depth, shown).await?;
+            print!("{}", l.render());
+        }
+        Command::Best { db, top, trait_ } => {
+            let by: Trait = trait_.parse()?;
+            if top == 0 {
+                bail!("--top must be at least 1");
+            }
+            let database = Database::open(&db).await?;
+            let rows = db::best(&database, top, by).await?;
+            if rows.is_empty() {
+                eprintln!("no evaluated individual has a value of {by} yet");
+            }
+            let table: Table = db::best_table(&rows, by);
+            print!("{}", table.to_markdown());
+        }
+        Command::Export { db, out } => {
+            let database = Database::open(&db).await?;
+            let n = db::export_csv(&database, &out).await?;
+            println!("wrote {n} individuals to {}", out.display());
+        }
+        Command::Traits => {
+            for t in Trait::ALL {
+                match t.unit() {
+                    Some(u) => println!("{:<11} {u}", t.name()),
+                    None => println!("{}", t.name()),
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_well_formed_and_the_help_lists_the_traits() {
+        Cli::command().debug_assert();
+        assert_eq!(TRAITS_HELP, format!("Traits: {}.", Trait::known_names()));
+    }
+}

@@ -1,0 +1,220 @@
+//! The runs of one or more databases, read into memory from one consistent snapshot each.
+
+use crate::traits::Trait;
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+/// Evaluation status of an individual.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Status {
+    /// Written, not evaluated yet.
+    Pending,
+    /// Evaluated; traits stored.
+    Ok,
+    /// Evaluation failed.
+    Failed,
+}
+
+impl Status {
+    /// Parses the `status` column.
+    pub fn parse(s: &str) -> Option<Status> {
+        match s {
+            "pending" => Some(Status::Pending),
+            "ok" => Some(Status::Ok),
+            "failed" => Some(Status::Failed),
+            _ => None,
+        }
+    }
+
+    /// The column value.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Pending => "pending",
+            Status::Ok => "ok",
+            Status::Failed => "failed",
+        }
+    }
+}
+
+/// One individual with its traits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Individual {
+    /// Row id (unique within its database).
+    pub id: i64,
+    /// Generation index.
+    pub generation: u32,
+    /// Index within its generation.
+    pub position: u32,
+    /// Row ids of its parents (none in generation 0).
+    pub parents: Vec<i64>,
+    /// Evaluation status.
+    pub status: Status,
+    /// Trait values by [`Trait::index`]; `None` when not evaluated, failed, or not finite.
+    pub traits: [Option<f64>; Trait::COUNT],
+}
+
+impl Individual {
+    /// The value of a trait, only for a successfully evaluated individual.
+    pub fn get(&self, t: Trait) -> Option<f64> {
+        if self.status == Status::Ok {
+            self.traits[t.index()]
+        } else {
+            None
+        }
+    }
+}
+
+/// One run of an experiment (a row of `experiments`) with every individual written so far.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The database it came from.
+    pub source: PathBuf,
+    /// Row id of the experiment in that database.
+    pub experiment_id: i64,
+    /// Experiment name.
+    pub name: String,
+    /// Genetic encoding.
+    pub encoding: String,
+    /// Index of the run among the config's runs.
+    pub run: u32,
+    /// The run's seed.
+    pub seed: u64,
+    /// Individuals per generation, as configured.
+    pub population_size: u32,
+    /// Generations planned.
+    pub generations_planned: u32,
+    /// Whether the master marked the run finished.
+    pub finished: bool,
+    /// Individuals by generation, each in position order; index = generation number.
+    pub generations: Vec<Vec<Individual>>,
+    by_id: HashMap<i64, (usize, usize)>,
+}
+
+impl Run {
+    /// A run from its metadata and individuals (any order).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        source: PathBuf,
+        experiment_id: i64,
+        name: String,
+        encoding: String,
+        run: u32,
+        seed: u64,
+        population_size: u32,
+        generations_planned: u32,
+        finished: bool,
+        mut individuals: Vec<Individual>,
+    ) -> Run {
+        individuals.sort_by_key(|i| (i.generation, i.position, i.id));
+        let count = individuals.last().map_or(0, |i| i.generation as usize + 1);
+        let mut generations: Vec<Vec<Individual>> = vec![Vec::new(); count];
+        for i in individuals {
+            generations[i.generation as usize].push(i);
+        }
+        let by_id = generations
+            .iter()
+            .enumerate()
+            .flat_map(|(g, v)| v.iter().enumerate().map(move |(k, i)| (i.id, (g, k))))
+            .collect();
+        Run {
+            source,
+            experiment_id,
+            name,
+            encoding,
+            run,
+            seed,
+            population_size,
+            generations_planned,
+            finished,
+            generations,
+            by_id,
+        }
+    }
+
+    /// The individual with row id `id`, if it belongs to this run.
+    pub fn individual(&self, id: i64) -> Option<&Individual> {
+        self.by_id.get(&id).map(|&(g, k)| &self.generations[g][k])
+    }
+
+    /// Whether every individual of generation `g` has been evaluated (successfully or not).
+    pub fn is_complete(&self, g: usize) -> bool {
+        self.generations
+            .get(g)
+            .is_some_and(|v| !v.is_empty() && v.iter().all(|i| i.status != Status::Pending))
+    }
+
+    /// The number of leading generations that are complete: the part of a run still being written that the
+    /// analysis uses.
+    pub fn complete_generations(&self) -> usize {
+        (0..self.generations.len())
+            .take_while(|&g| self.is_complete(g))
+            .count()
+    }
+
+    /// Individuals per status, over the whole run.
+    pub fn status_counts(&self) -> (usize, usize, usize) {
+        let all = self.generations.iter().flatten();
+        let count = |s| all.clone().filter(|i| i.status == s).count();
+        (
+            count(Status::Ok),
+            count(Status::Failed),
+            count(Status::Pending),
+        )
+    }
+
+    /// A label for this run in tables: database file name, experiment name and run index.
+    pub fn label(&self) -> String {
+        let file = self.source.file_name().map_or_else(
+            || self.source.display().to_string(),
+            |f| f.to_string_lossy().into_owned(),
+        );
+        format!("{file}:{}#{}", self.name, self.run)
+    }
+}
+
+/// Every run read from the databases given.
+#[derive(Debug, Clone, Default)]
+pub struct Dataset {
+    /// The runs, in the order of the databases and then of their experiment ids.
+    pub runs: Vec<Run>,
+}
+
+impl Dataset {
+    /// The encodings present, sorted by name.
+    pub fn encodings(&self) -> Vec<String> {
+        let mut e: Vec<String> = self.runs.iter().map(|r| r.encoding.clone()).collect();
+        e.sort();
+        e.dedup();
+        e
+    }
+
+    /// The runs of one encoding.
+    pub fn runs_of<'a>(&'a self, encoding: &'a str) -> impl Iterator<Item = &'a Run> + 'a {
+        self.runs.iter().filter(move |r| r.encoding == encoding)
+    }
+
+    /// Every successfully evaluated individual of the complete generations of every run.
+    pub fn evaluated(&self) -> impl Iterator<Item = &Individual> {
+        self.runs.iter().flat_map(|r| {
+            r.generations[..r.complete_generations()]
+                .iter()
+                .flatten()
+                .filter(|i| i.status == Status::Ok)
+        })
+    }
+
+    /// The traits with at least one value in the complete generations.
+    pub fn traits_present(&self) -> Vec<Trait> {
+        Trait::ALL
+            .into_iter()
+            .filter(|&t| self.evaluated().any(|i| i.get(t).is_some()))
+            .collect()
+    }
+
+    /// Whether the fitness column equals the speed column for every evaluated individual (the paper's setup),
+    /// so that one of them can be left out of a report.
+    pub fn fitness_is_speed(&self) -> bool {
+        self.evaluated()
+            .all(|i| i.get(Trait::Fitness) == i.get(Trait::Speed))
+    }
+}

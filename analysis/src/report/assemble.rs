@@ -1,0 +1,626 @@
+//! Computes every analysis over a data set and writes the report directory.
+
+use super::{Item, Section, html, markdown, relative};
+use crate::dataset::Dataset;
+use crate::error::{AnalysisError, Result};
+use crate::format::number;
+use crate::plots::{
+    self, AnyFigure, BandFigure, FigureFiles, Histogram, HistogramPanel, Line, Panel, Scatter,
+};
+use crate::stats::bootstrap::BootstrapConfig;
+use crate::stats::heritability::Heritability;
+use crate::study::first_generation::{HeritabilityRow, heritability_rows, heritability_table};
+use crate::study::overall::{Space, overall_diversity, overall_table};
+use crate::study::series::{Metric, series_tables, trait_series};
+use crate::study::{breeder, series::EncodingSeries};
+use crate::table::{Cell, Table, write_file};
+use crate::traits::Trait;
+use std::path::{Path, PathBuf};
+
+/// What the report covers and how.
+#[derive(Debug, Clone)]
+pub struct ReportOptions {
+    /// Traits to analyse; `None` for every trait with values (fitness left out when it equals speed).
+    pub traits: Option<Vec<Trait>>,
+    /// Axes of the overall trait space.
+    pub space: Vec<Trait>,
+    /// Bootstrap of the heritability intervals.
+    pub bootstrap: BootstrapConfig,
+    /// Threads that draw figures.
+    pub threads: usize,
+}
+
+impl Default for ReportOptions {
+    fn default() -> Self {
+        ReportOptions {
+            traits: None,
+            space: Trait::PAPER.to_vec(),
+            bootstrap: BootstrapConfig::default(),
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        }
+    }
+}
+
+/// What a report wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportSummary {
+    /// `index.html`.
+    pub index: PathBuf,
+    /// `report.md`.
+    pub markdown: PathBuf,
+    /// Every table file (Markdown and CSV).
+    pub tables: Vec<PathBuf>,
+    /// Every figure.
+    pub figures: Vec<FigureFiles>,
+    /// Notes about the data (runs still being written, traits left out).
+    pub notes: Vec<String>,
+}
+
+/// A file stem made of letters, digits, '-' and '_' only.
+fn stem(parts: &[&str]) -> String {
+    parts
+        .iter()
+        .map(|p| {
+            p.chars()
+                .map(|c| {
+                    if c.is_ascii_alphanumeric() || c == '-' {
+                        c.to_ascii_lowercase()
+                    } else {
+                        '_'
+                    }
+                })
+                .collect::<String>()
+        })
+        .collect::<Vec<_>>()
+        .join("_")
+}
+
+/// Computes every analysis of `dataset` and writes the report into `out`.
+pub fn write_report(
+    dataset: &Dataset,
+    out: &Path,
+    options: &ReportOptions,
+) -> Result<ReportSummary> {
+    if dataset.runs.is_empty() {
+        return Err(AnalysisError::NoData(
+            "the databases hold no experiment runs".into(),
+        ));
+    }
+    if dataset.runs.iter().all(|r| r.complete_generations() == 0) {
+        return Err(AnalysisError::NoData(
+            "no run has a completely evaluated generation yet".into(),
+        ));
+    }
+    let mut notes = data_notes(dataset);
+    let traits = match &options.traits {
+        Some(t) => t.clone(),
+        None => {
+            let mut t = dataset.traits_present();
+            if dataset.fitness_is_speed() && t.contains(&Trait::Speed) {
+                t.retain(|&x| x != Trait::Fitness);
+                notes.push(
+                    "Fitness equals speed in every run, so it is shown once, as speed.".into(),
+                );
+            }
+            t
+        }
+    };
+    let encodings = dataset.encodings();
+    let colour_of = |e: &str| plots::colour(encodings.iter().position(|x| x == e).unwrap_or(0));
+    let tables_dir = out.join("tables");
+    let figures_dir = out.join("figures");
+    let mut tables: Vec<(Table, Option<Table>)> = Vec::new();
+    let mut figures: Vec<(AnyFigure, String)> = Vec::new();
+    let mut sections = Vec::new();
+
+    // Runs.
+    let runs = runs_table(dataset);
+    sections.push(Section {
+        title: "Runs".into(),
+        intro: "Every run read. Only completely evaluated generations are analysed, so a run still being \
+                written counts up to its last complete generation."
+            .into(),
+        grid: false,
+        items: vec![table_item(&runs, "One row per run (experiment row) of each database; planned, written and complete count \
+             generations, ok, failed and pending count individuals.", false)],
+    });
+    tables.push((runs, None));
+
+    // First generation.
+    let b = &options.bootstrap;
+    let first = heritability_rows(dataset, &traits, 1, b);
+    let first_table = heritability_table(
+        "first_generation",
+        "Heritability between generation 0 and 1, pooled over runs",
+        &first,
+    );
+    let boot = format!("{} resamples of the pairs, seed {}", b.replicates, b.seed);
+    let mut items = vec![table_item(
+        &first_table,
+        &format!(
+            "h² is the least-squares slope of offspring (generation 1) on midparent (generation 0) values, \
+             pooled over the runs of each encoding; se is its standard error, ci the {:.0} % percentile \
+             bootstrap interval ({boot}); failed and missing count offspring left out because an evaluation \
+             failed or a value is missing.",
+            b.level * 100.0
+        ),
+        false,
+    )];
+    for row in &first {
+        let s = stem(&["scatter", &row.encoding, row.trait_.name()]);
+        figures.push((
+            AnyFigure::Scatter(scatter(row, colour_of(&row.encoding))),
+            s.clone(),
+        ));
+        items.push(figure_item(
+            &format!("{} — {}", row.trait_, row.encoding),
+            &scatter_caption(row),
+            &figures_dir,
+            &s,
+            out,
+        ));
+    }
+    sections.push(Section {
+        title: "Heritability in the first generation".into(),
+        intro: "The paper's main measurement: how much of the parents' trait values the first offspring \
+                inherit. In each scatter plot the red line is the regression of offspring (generation 1) on \
+                midparent values (generation 0), whose slope is h², and the dashed line is the 45° line, h² = 1."
+            .into(),
+        grid: true,
+        items,
+    });
+    tables.push((first_table, None));
+
+    // Generation 0 fitness.
+    let hist = fitness_histogram(dataset, &encodings, &colour_of);
+    figures.push((AnyFigure::Histogram(hist), "fitness_generation0".into()));
+    sections.push(Section {
+        title: "Fitness of the initial population".into(),
+        intro: "What selection starts from.".into(),
+        grid: false,
+        items: vec![figure_item(
+            "Fitness in generation 0",
+            "Distribution of fitness in generation 0 (the random initial population), pooled over runs, one \
+             panel per encoding on shared bins.",
+            &figures_dir,
+            "fitness_generation0",
+            out,
+        )],
+    });
+
+    // Per-generation series.
+    let mut items = Vec::new();
+    for &t in &traits {
+        let series = trait_series(dataset, t);
+        let s = stem(&["series", t.name()]);
+        figures.push((
+            AnyFigure::Bands(series_figure(t, &series, &colour_of)),
+            s.clone(),
+        ));
+        items.push(figure_item(
+            &format!("{t} over generations"),
+            &format!(
+                "Population median of {t}, its change from the previous generation, h² from each generation \
+                 to the next, and diversity (per individual the mean absolute difference to the others, median \
+                 over the population); lines: median over runs; bands: inter-quartile range over runs; gaps: \
+                 undefined values."
+            ),
+            &figures_dir,
+            &s,
+            out,
+        ));
+        let (compact, full) = series_tables(t, &series);
+        items.push(table_item(&compact, "The same series as numbers: median over runs with the inter-quartile range in brackets (the CSV \
+             has the quartiles as columns).",
+            true,
+        ));
+        tables.push((compact, Some(full)));
+    }
+    sections.push(Section {
+        title: "Evolution of each trait".into(),
+        intro: "Per-generation dynamics of every trait, encodings overlaid.".into(),
+        grid: false,
+        items,
+    });
+
+    // Overall diversity.
+    let mut items = Vec::new();
+    match Space::fit(dataset, &options.space) {
+        Some(space) => {
+            let series = overall_diversity(dataset, &space);
+            let axes = options
+                .space
+                .iter()
+                .map(|t| t.name())
+                .collect::<Vec<_>>()
+                .join(", ");
+            let figure = BandFigure {
+                title: None,
+                panels: vec![Panel {
+                    title: format!("overall diversity in the space of {axes}"),
+                    x_label: "generation".into(),
+                    y_label: "mean distance (normalised traits)".into(),
+                    lines: series
+                        .iter()
+                        .map(|(e, bands)| Line {
+                            label: e.clone(),
+                            colour: colour_of(e),
+                            bands: bands.clone(),
+                        })
+                        .collect(),
+                    zero_line: false,
+                }],
+                columns: 1,
+                panel_size: (900, 520),
+            };
+            figures.push((AnyFigure::Bands(figure), "overall_diversity".into()));
+            let explanation = format!(
+                "Traits ({axes}) min-max normalised over the whole data set; per individual the mean Euclidean \
+                 distance to the others of its generation, median over the population; median and \
+                 inter-quartile range over runs."
+            );
+            items.push(figure_item(
+                "Overall diversity",
+                &explanation,
+                &figures_dir,
+                "overall_diversity",
+                out,
+            ));
+            let table = overall_table(&series, &space);
+            items.push(table_item(&table, &explanation, true));
+            tables.push((table, None));
+        }
+        None => notes.push(format!(
+            "Overall diversity is left out: a trait of its space ({}) has no value.",
+            options
+                .space
+                .iter()
+                .map(|t| t.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )),
+    }
+    sections.push(Section {
+        title: "Diversity in the whole trait space".into(),
+        intro: "Exploration of the population across all traits at once.".into(),
+        grid: false,
+        items,
+    });
+
+    // Breeder's equation.
+    let rows = breeder::all_rows(dataset);
+    let summary = breeder::summarise_rows(dataset, &rows);
+    let summary_table = breeder::summary_table(&summary);
+    let runs_table = breeder::runs_table(&rows);
+    let explanation = "S: mean fitness of the selected parents (each counted once per child) minus the \
+                       population mean; predicted R = h² S with h² of fitness from generation g to g+1; \
+                       realised R: offspring mean minus parent-generation mean.";
+    figures.push((
+        AnyFigure::Bands(breeder_figure(&summary)),
+        "breeders_equation".into(),
+    ));
+    sections.push(Section {
+        title: "Breeder's equation".into(),
+        intro:
+            "A check the paper does not make: does h² predict the response to selection (R = h² S)?"
+                .into(),
+        grid: false,
+        items: vec![
+            figure_item(
+                "Breeder's equation for fitness",
+                &format!("{explanation} Medians over runs, bands: inter-quartile range over runs."),
+                &figures_dir,
+                "breeders_equation",
+                out,
+            ),
+            table_item(
+                &summary_table,
+                &format!("{explanation} Medians over runs."),
+                true,
+            ),
+            table_item(
+                &runs_table,
+                &format!("{explanation} One row per run and generation."),
+                true,
+            ),
+        ],
+    });
+    tables.push((summary_table, None));
+    tables.push((runs_table, None));
+
+    // Write everything.
+    let mut table_files = Vec::new();
+    for (shown, full) in &tables {
+        let (md, csv) = shown.write(&tables_dir)?;
+        if let Some(full) = full {
+            write_file(&csv, &full.to_csv())?;
+        }
+        table_files.extend([md, csv]);
+    }
+    let figure_files = plots::save_all(&figures, &figures_dir, options.threads)?;
+    let title = "Heritability report";
+    let mut preface = vec![format!(
+        "{} runs from {} database(s); encodings: {}; traits: {}.",
+        dataset.runs.len(),
+        {
+            let mut s: Vec<_> = dataset.runs.iter().map(|r| &r.source).collect();
+            s.sort();
+            s.dedup();
+            s.len()
+        },
+        encodings.join(", "),
+        traits
+            .iter()
+            .map(|t| t.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )];
+    preface.extend(notes.iter().cloned());
+    let index = out.join("index.html");
+    let md = out.join("report.md");
+    write_file(&index, &html::render(title, &preface, &sections))?;
+    write_file(&md, &markdown::render(title, &preface, &sections))?;
+    Ok(ReportSummary {
+        index,
+        markdown: md,
+        tables: table_files,
+        figures: figure_files,
+        notes,
+    })
+}
+
+fn table_item(shown: &Table, explanation: &str, folded: bool) -> Item {
+    Item::Table {
+        shown: shown.clone(),
+        explanation: explanation.to_string(),
+        md: format!("tables/{}.md", shown.name),
+        csv: format!("tables/{}.csv", shown.name),
+        folded,
+    }
+}
+
+fn figure_item(title: &str, explanation: &str, dir: &Path, stem: &str, out: &Path) -> Item {
+    let files = FigureFiles {
+        png: dir.join(format!("{stem}.png")),
+        svg: dir.join(format!("{stem}.svg")),
+    };
+    let (png, svg) = relative(&files, out);
+    Item::Figure {
+        title: title.to_string(),
+        explanation: explanation.to_string(),
+        png,
+        svg,
+    }
+}
+
+/// Notes on runs that are still being written or have failed evaluations.
+fn data_notes(dataset: &Dataset) -> Vec<String> {
+    let mut notes = Vec::new();
+    for r in &dataset.runs {
+        let complete = r.complete_generations();
+        if complete < r.generations.len() {
+            notes.push(format!(
+                "{}: generation {complete} is not completely evaluated yet; generations {complete} to {} are left \
+                 out.",
+                r.label(),
+                r.generations.len() - 1
+            ));
+        }
+    }
+    notes
+}
+
+fn runs_table(dataset: &Dataset) -> Table {
+    let mut t = Table::new(
+        "runs",
+        "Runs",
+        &[
+            "database",
+            "experiment",
+            "encoding",
+            "run",
+            "seed",
+            "population",
+            "planned",
+            "written",
+            "complete",
+            "ok",
+            "failed",
+            "pending",
+            "finished",
+        ],
+    );
+    for r in &dataset.runs {
+        let (ok, failed, pending) = r.status_counts();
+        t.push(vec![
+            Cell::text(r.source.display().to_string()),
+            Cell::text(&r.name),
+            Cell::text(&r.encoding),
+            Cell::int(r.run),
+            Cell::text(r.seed.to_string()),
+            Cell::int(r.population_size),
+            Cell::int(r.generations_planned),
+            Cell::int(r.generations.len() as i64),
+            Cell::int(r.complete_generations() as i64),
+            Cell::int(ok as i64),
+            Cell::int(failed as i64),
+            Cell::int(pending as i64),
+            Cell::text(if r.finished { "yes" } else { "no" }),
+        ]);
+    }
+    t
+}
+
+fn scatter(row: &HeritabilityRow, colour: plotters::style::RGBColor) -> Scatter {
+    let points = row
+        .pairs
+        .pairs
+        .iter()
+        .map(|p| (p.midparent, p.offspring))
+        .collect();
+    let (line, fit_label) = match &row.value {
+        Heritability::Defined(e) => {
+            let ci = match &e.ci {
+                Ok(ci) => format!(" [{}, {}]", number(ci.lower), number(ci.upper)),
+                Err(_) => String::new(),
+            };
+            (
+                Some((e.fit.intercept, e.fit.slope)),
+                format!("fit: h² = {}{ci}", number(e.h2())),
+            )
+        }
+        Heritability::Undefined(why) => (None, format!("h² undefined: {why}")),
+    };
+    Scatter {
+        title: format!("{} — {}, generation 0 → 1", row.trait_, row.encoding),
+        trait_label: row.trait_.label(),
+        points,
+        line,
+        fit_label,
+        colour,
+    }
+}
+
+fn scatter_caption(row: &HeritabilityRow) -> String {
+    let what = format!(
+        "Offspring against midparent {} in the {} encoding",
+        row.trait_, row.encoding
+    );
+    match &row.value {
+        Heritability::Defined(e) => {
+            let ci = match &e.ci {
+                Ok(ci) => format!(
+                    ", bootstrap CI [{}, {}]",
+                    number(ci.lower),
+                    number(ci.upper)
+                ),
+                Err(why) => format!(" (no interval: {why})"),
+            };
+            format!(
+                "{what}: h² = {}{ci}, n = {} pairs.",
+                number(e.h2()),
+                e.fit.n
+            )
+        }
+        Heritability::Undefined(why) => format!("{what}: h² undefined ({why})."),
+    }
+}
+
+fn fitness_histogram(
+    dataset: &Dataset,
+    encodings: &[String],
+    colour_of: &dyn Fn(&str) -> plotters::style::RGBColor,
+) -> Histogram {
+    let panels = encodings
+        .iter()
+        .map(|e| {
+            let mut values = Vec::new();
+            let mut failed = 0;
+            for r in dataset.runs_of(e).filter(|r| r.complete_generations() > 0) {
+                for i in &r.generations[0] {
+                    match i.get(Trait::Fitness) {
+                        Some(v) => values.push(v),
+                        None => failed += 1,
+                    }
+                }
+            }
+            let median = crate::stats::summary::median(&values).map_or_else(|| "—".into(), number);
+            HistogramPanel {
+                title: format!(
+                    "{e}: n = {}, median {median} cm/s, {failed} without a fitness",
+                    values.len()
+                ),
+                values,
+                colour: colour_of(e),
+            }
+        })
+        .collect();
+    Histogram {
+        x_label: Trait::Fitness.label(),
+        panels,
+    }
+}
+
+fn series_figure(
+    t: Trait,
+    series: &[EncodingSeries],
+    colour_of: &dyn Fn(&str) -> plotters::style::RGBColor,
+) -> BandFigure {
+    let panels = Metric::ALL
+        .iter()
+        .map(|&m| Panel {
+            title: m.title(t),
+            x_label: if m == Metric::Heritability {
+                "parent generation g".into()
+            } else {
+                "generation".into()
+            },
+            y_label: match m {
+                Metric::Heritability => "h² (slope)".into(),
+                Metric::Diversity => {
+                    format!("mean |difference| ({})", t.unit().unwrap_or("trait units"))
+                }
+                Metric::Increment => format!("Δ median ({})", t.unit().unwrap_or("trait units")),
+                Metric::Median => t.label(),
+            },
+            lines: series
+                .iter()
+                .map(|s| Line {
+                    label: format!(
+                        "{} ({} run{})",
+                        s.encoding,
+                        s.runs,
+                        if s.runs == 1 { "" } else { "s" }
+                    ),
+                    colour: colour_of(&s.encoding),
+                    bands: s.get(m).clone(),
+                })
+                .collect(),
+            zero_line: matches!(m, Metric::Increment | Metric::Heritability),
+        })
+        .collect();
+    BandFigure {
+        title: Some(format!("{t} over generations")),
+        panels,
+        columns: 2,
+        panel_size: (620, 400),
+    }
+}
+
+fn breeder_figure(summary: &[breeder::BreederSummary]) -> BandFigure {
+    let quantities = [
+        (
+            "selection differential S",
+            plotters::style::RGBColor(90, 90, 90),
+        ),
+        (
+            "predicted R = h² S",
+            plotters::style::RGBColor(31, 119, 180),
+        ),
+        ("realised R", plotters::style::RGBColor(214, 39, 40)),
+    ];
+    let panels = summary
+        .iter()
+        .map(|s| Panel {
+            title: format!("breeder's equation, {} encoding", s.encoding),
+            x_label: "parent generation g".into(),
+            y_label: "fitness difference (cm/s)".into(),
+            lines: quantities
+                .iter()
+                .enumerate()
+                .map(|(k, (label, colour))| Line {
+                    label: label.to_string(),
+                    colour: *colour,
+                    bands: s.generations.iter().map(|g| g[k]).collect(),
+                })
+                .collect(),
+            zero_line: true,
+        })
+        .collect();
+    BandFigure {
+        title: None,
+        panels,
+        columns: 1,
+        panel_size: (900, 420),
+    }
+}

@@ -1,0 +1,117 @@
+//! `index.html`: a single page with every table and figure, no scripts, no external resources.
+
+use super::{Item, Section};
+use crate::table::html_escape as esc;
+use std::fmt::Write;
+
+const STYLE: &str = "
+body { font-family: 'DejaVu Sans', Helvetica, Arial, sans-serif; margin: 2em auto; max-width: 1280px;
+       padding: 0 1em; color: #222; line-height: 1.4; }
+h1 { font-size: 1.8em; } h2 { border-bottom: 1px solid #ccc; padding-bottom: .2em; margin-top: 2em; }
+h3 { font-size: 1.05em; margin-bottom: .3em; }
+p.explain { margin-top: 0; color: #444; }
+table { border-collapse: collapse; margin: .5em 0 1.5em; font-size: .85em; }
+th, td { border: 1px solid #ddd; padding: 3px 8px; }
+th { background: #f3f3f3; } td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
+tr:nth-child(even) td { background: #fafafa; }
+figure { margin: 0 0 1.5em; } figure img { max-width: 100%; height: auto; border: 1px solid #eee; }
+figcaption { font-size: .9em; color: #444; }
+.grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(380px, 1fr)); gap: 1em; }
+.wide { overflow-x: auto; }
+.preface { background: #f6f8fa; border: 1px solid #e1e4e8; padding: .6em 1em; }
+details summary { cursor: pointer; color: #0550ae; }
+";
+
+/// The report as one HTML page.
+pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
+    let mut out = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{}</h1>\n",
+        esc(title),
+        esc(title)
+    );
+    if !preface.is_empty() {
+        out.push_str("<div class=\"preface\">\n");
+        for p in preface {
+            let _ = writeln!(out, "<p>{}</p>", esc(p));
+        }
+        out.push_str("</div>\n");
+    }
+    out.push_str("<nav><ul>\n");
+    for (k, s) in sections.iter().enumerate() {
+        let _ = writeln!(out, "<li><a href=\"#s{k}\">{}</a></li>", esc(&s.title));
+    }
+    out.push_str("</ul></nav>\n");
+    for (k, s) in sections.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "<h2 id=\"s{k}\">{}</h2>\n<p>{}</p>",
+            esc(&s.title),
+            esc(&s.intro)
+        );
+        let mut in_grid = false;
+        for item in &s.items {
+            let is_figure = matches!(item, Item::Figure { .. });
+            if s.grid && is_figure && !in_grid {
+                out.push_str("<div class=\"grid\">\n");
+                in_grid = true;
+            } else if in_grid && !is_figure {
+                out.push_str("</div>\n");
+                in_grid = false;
+            }
+            match item {
+                Item::Table {
+                    shown,
+                    explanation,
+                    md,
+                    csv,
+                    folded,
+                } => {
+                    let links = format!(
+                        "(<a href=\"{}\">Markdown</a>, <a href=\"{}\">CSV</a>)",
+                        esc(md),
+                        esc(csv)
+                    );
+                    if *folded {
+                        let _ = writeln!(
+                            out,
+                            "<details><summary>{}: {} rows</summary>\n<p class=\"explain\">{} {links}</p>\n<div class=\"wide\">{}</div></details>",
+                            esc(&shown.title),
+                            shown.rows.len(),
+                            esc(explanation),
+                            shown.to_html()
+                        );
+                    } else {
+                        let _ = writeln!(
+                            out,
+                            "<h3>{}</h3>\n<p class=\"explain\">{} {links}</p>\n<div class=\"wide\">{}</div>",
+                            esc(&shown.title),
+                            esc(explanation),
+                            shown.to_html()
+                        );
+                    }
+                }
+                Item::Figure {
+                    title,
+                    explanation,
+                    png,
+                    svg,
+                } => {
+                    let _ = writeln!(
+                        out,
+                        "<figure><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption><b>{}.</b> {} (<a href=\"{}\">SVG</a>)</figcaption></figure>",
+                        esc(png),
+                        esc(title),
+                        esc(title),
+                        esc(explanation),
+                        esc(svg)
+                    );
+                }
+            }
+        }
+        if in_grid {
+            out.push_str("</div>\n");
+        }
+    }
+    out.push_str("</body>\n</html>\n");
+    out
+}

@@ -1,0 +1,64 @@
+//! The report: every table (Markdown and CSV) and figure (PNG and SVG), with `report.md` and `index.html`
+//! that show each with one line of explanation.
+
+mod assemble;
+mod html;
+mod markdown;
+
+pub use assemble::{ReportOptions, ReportSummary, write_report};
+
+use crate::plots::FigureFiles;
+use crate::table::Table;
+
+/// One thing shown in the report.
+#[derive(Debug, Clone)]
+pub enum Item {
+    /// A table, with the table whose CSV is written when it differs (more columns).
+    Table {
+        /// The table shown.
+        shown: Table,
+        /// What it says, in one line.
+        explanation: String,
+        /// Path of its Markdown file, relative to the report directory.
+        md: String,
+        /// Path of its CSV file, relative to the report directory.
+        csv: String,
+        /// Whether to show it folded in HTML (long tables).
+        folded: bool,
+    },
+    /// A figure.
+    Figure {
+        /// Short title.
+        title: String,
+        /// What it shows, in one line.
+        explanation: String,
+        /// Path of the PNG, relative to the report directory.
+        png: String,
+        /// Path of the SVG, relative to the report directory.
+        svg: String,
+    },
+}
+
+/// A section of the report.
+#[derive(Debug, Clone)]
+pub struct Section {
+    /// Heading.
+    pub title: String,
+    /// A line introducing it.
+    pub intro: String,
+    /// Whether its figures are small enough to sit side by side.
+    pub grid: bool,
+    /// What it shows.
+    pub items: Vec<Item>,
+}
+
+/// Relative path of a figure file inside the report directory.
+fn relative(files: &FigureFiles, out: &std::path::Path) -> (String, String) {
+    let rel = |p: &std::path::Path| {
+        p.strip_prefix(out)
+            .unwrap_or(p)
+            .to_string_lossy()
+            .replace('\\', "/")
+    };
+    (rel(&files.png), rel(&files.svg))
+}

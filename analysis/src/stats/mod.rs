@@ -1,0 +1,8 @@
+//! Pure statistics: no database, no files, every function tested on known answers.
+
+pub mod bootstrap;
+pub mod diversity;
+pub mod heritability;
+pub mod ols;
+pub mod seed;
+pub mod summary;

@@ -1,0 +1,188 @@
+//! The breeder's equation R = h^2 S per generation, a check the paper does not make: the selection
+//! differential of fitness, the response it predicts, and the response the run realised.
+
+use super::pairs::offspring_pairs;
+use super::series::summarise;
+use crate::dataset::{Dataset, Run, Status};
+use crate::stats::heritability::{self, Heritability};
+use crate::stats::summary::{Band, mean};
+use crate::table::{Cell, Table};
+use crate::traits::Trait;
+
+/// The breeder's equation for parents in generation `generation` of one run and their offspring.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BreederRow {
+    /// Which run.
+    pub run: String,
+    /// Encoding.
+    pub encoding: String,
+    /// Parent generation g (offspring in g+1).
+    pub generation: usize,
+    /// Mean fitness of generation g.
+    pub population_mean: f64,
+    /// Mean fitness of the selected parents, each counted once per child it parented.
+    pub selected_mean: f64,
+    /// S = selected mean - population mean.
+    pub selection_differential: f64,
+    /// h^2 of fitness from g to g+1, when defined.
+    pub h2: Option<f64>,
+    /// h^2 S, when h^2 is defined.
+    pub predicted: Option<f64>,
+    /// Mean fitness of generation g+1 minus that of g.
+    pub realised: f64,
+}
+
+/// The rows of one run, for every parent generation whose offspring generation is complete.
+pub fn run_rows(run: &Run) -> Vec<BreederRow> {
+    let complete = run.complete_generations();
+    let fitness = |i: &crate::dataset::Individual| i.get(Trait::Fitness);
+    let mut rows = Vec::new();
+    for g in 0..complete.saturating_sub(1) {
+        let parents: Vec<f64> = run.generations[g].iter().filter_map(fitness).collect();
+        let children: Vec<f64> = run.generations[g + 1].iter().filter_map(fitness).collect();
+        let selected: Vec<f64> = run.generations[g + 1]
+            .iter()
+            .flat_map(|c| c.parents.iter())
+            .filter_map(|&p| run.individual(p))
+            .filter(|p| p.status == Status::Ok)
+            .filter_map(fitness)
+            .collect();
+        let (Some(population_mean), Some(selected_mean), Some(offspring_mean)) =
+            (mean(&parents), mean(&selected), mean(&children))
+        else {
+            continue;
+        };
+        let s = selected_mean - population_mean;
+        let h2 = match heritability::estimate(
+            &offspring_pairs(run, Trait::Fitness, g + 1).pairs,
+            None,
+        ) {
+            Heritability::Defined(e) => Some(e.h2()),
+            Heritability::Undefined(_) => None,
+        };
+        rows.push(BreederRow {
+            run: run.label(),
+            encoding: run.encoding.clone(),
+            generation: g,
+            population_mean,
+            selected_mean,
+            selection_differential: s,
+            h2,
+            predicted: h2.map(|h| h * s),
+            realised: offspring_mean - population_mean,
+        });
+    }
+    rows
+}
+
+/// Every run's rows.
+pub fn all_rows(dataset: &Dataset) -> Vec<BreederRow> {
+    dataset.runs.iter().flat_map(run_rows).collect()
+}
+
+/// Medians over runs of S, h^2 S and R per encoding and parent generation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BreederSummary {
+    /// Encoding.
+    pub encoding: String,
+    /// Per parent generation: (S, predicted, realised) bands over runs.
+    pub generations: Vec<[Option<Band>; 3]>,
+}
+
+/// Summarises rows per encoding.
+pub fn summarise_rows(dataset: &Dataset, rows: &[BreederRow]) -> Vec<BreederSummary> {
+    dataset
+        .encodings()
+        .into_iter()
+        .map(|encoding| {
+            let mine: Vec<&BreederRow> = rows.iter().filter(|r| r.encoding == encoding).collect();
+            let len = mine.iter().map(|r| r.generation + 1).max().unwrap_or(0);
+            let column = |f: &dyn Fn(&BreederRow) -> Option<f64>| -> Vec<Option<Band>> {
+                let mut by_run: std::collections::BTreeMap<&str, Vec<Option<f64>>> =
+                    Default::default();
+                for r in &mine {
+                    let v = by_run.entry(&r.run).or_insert_with(|| vec![None; len]);
+                    v[r.generation] = f(r);
+                }
+                let refs: Vec<&[Option<f64>]> = by_run.values().map(Vec::as_slice).collect();
+                let mut s = summarise(&refs);
+                s.resize(len, None);
+                s
+            };
+            let s = column(&|r| Some(r.selection_differential));
+            let p = column(&|r| r.predicted);
+            let q = column(&|r| Some(r.realised));
+            BreederSummary {
+                encoding,
+                generations: (0..len).map(|g| [s[g], p[g], q[g]]).collect(),
+            }
+        })
+        .collect()
+}
+
+/// Per-run rows as a table.
+pub fn runs_table(rows: &[BreederRow]) -> Table {
+    let mut t = Table::new(
+        "breeders_equation_runs",
+        "Breeder's equation per run: S, predicted response h² S and realised response R of fitness",
+        &[
+            "run",
+            "encoding",
+            "generation",
+            "population_mean",
+            "selected_mean",
+            "S",
+            "h2",
+            "predicted_R",
+            "realised_R",
+        ],
+    );
+    for r in rows {
+        t.push(vec![
+            Cell::text(&r.run),
+            Cell::text(&r.encoding),
+            Cell::int(r.generation as i64),
+            Cell::num(r.population_mean),
+            Cell::num(r.selected_mean),
+            Cell::num(r.selection_differential),
+            Cell::opt(r.h2),
+            Cell::opt(r.predicted),
+            Cell::num(r.realised),
+        ]);
+    }
+    t
+}
+
+/// The summary as a table (medians over runs).
+pub fn summary_table(summary: &[BreederSummary]) -> Table {
+    let mut t = Table::new(
+        "breeders_equation",
+        "Breeder's equation per encoding (medians over runs): S, predicted h² S and realised R of fitness",
+        &[
+            "encoding",
+            "generation",
+            "runs",
+            "S",
+            "predicted_R",
+            "realised_R",
+        ],
+    );
+    for s in summary {
+        for (g, [sel, pred, real]) in s.generations.iter().enumerate() {
+            let runs = [sel, pred, real]
+                .iter()
+                .filter_map(|b| b.map(|b| b.n))
+                .max()
+                .unwrap_or(0);
+            t.push(vec![
+                Cell::text(&s.encoding),
+                Cell::int(g as i64),
+                Cell::int(runs as i64),
+                Cell::opt(sel.map(|b| b.median)),
+                Cell::opt(pred.map(|b| b.median)),
+                Cell::opt(real.map(|b| b.median)),
+            ]);
+        }
+    }
+    t
+}

@@ -1,0 +1,10 @@
+//! The analyses of the paper (and a few it does not make) over a [`Dataset`](crate::dataset::Dataset).
+//!
+//! Only complete generations are used: in a run still being written, the generation being evaluated (and
+//! everything after it) is left out, so an open run gives the same numbers as the finished run's prefix.
+
+pub mod breeder;
+pub mod first_generation;
+pub mod overall;
+pub mod pairs;
+pub mod series;
