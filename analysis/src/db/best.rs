@@ -30,14 +30,14 @@ pub struct Best {
 /// The `top` individuals with the highest `by` in each generation of each run (ties by lower id).
 pub async fn best(db: &Database, top: u32, by: Trait) -> Result<Vec<Best>> {
     let sql = format!(
-        "SELECT e.name, e.encoding, e.run, generation, rank, id, value, fitness FROM (
+        "SELECT e.name, e.encoding, e.run, b.generation, b.rank, b.id, b.value, b.fitness FROM (
              SELECT i.experiment_id, i.generation, i.id, CAST(i.{0} AS REAL) AS value,
                     CAST(i.fitness AS REAL) AS fitness,
                     ROW_NUMBER() OVER (PARTITION BY i.experiment_id, i.generation
                                        ORDER BY i.{0} DESC, i.id) AS rank
              FROM individuals i WHERE i.status = 'ok' AND i.{0} IS NOT NULL
          ) b JOIN experiments e ON e.id = b.experiment_id
-         WHERE rank <= ?1 ORDER BY b.experiment_id, generation, rank",
+         WHERE b.rank <= ?1 ORDER BY b.experiment_id, b.generation, b.rank",
         by.name()
     );
     let mut tx = db.snapshot().await?;

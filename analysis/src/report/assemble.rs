@@ -56,6 +56,17 @@ pub struct ReportSummary {
     pub notes: Vec<String>,
 }
 
+/// Every trait with values, with fitness left out when it equals speed everywhere (and a note saying so).
+pub fn default_traits(dataset: &Dataset) -> (Vec<Trait>, Option<String>) {
+    let mut t = dataset.traits_present();
+    if dataset.fitness_is_speed() && t.contains(&Trait::Speed) && t.contains(&Trait::Fitness) {
+        t.retain(|&x| x != Trait::Fitness);
+        let note = "Fitness equals speed in every run, so it is shown once, as speed.";
+        return (t, Some(note.to_string()));
+    }
+    (t, None)
+}
+
 /// A file stem made of letters, digits, '-' and '_' only.
 fn stem(parts: &[&str]) -> String {
     parts
@@ -95,13 +106,8 @@ pub fn write_report(
     let traits = match &options.traits {
         Some(t) => t.clone(),
         None => {
-            let mut t = dataset.traits_present();
-            if dataset.fitness_is_speed() && t.contains(&Trait::Speed) {
-                t.retain(|&x| x != Trait::Fitness);
-                notes.push(
-                    "Fitness equals speed in every run, so it is shown once, as speed.".into(),
-                );
-            }
+            let (t, note) = default_traits(dataset);
+            notes.extend(note);
             t
         }
     };

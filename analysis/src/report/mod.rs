@@ -5,7 +5,7 @@ mod assemble;
 mod html;
 mod markdown;
 
-pub use assemble::{ReportOptions, ReportSummary, write_report};
+pub use assemble::{ReportOptions, ReportSummary, default_traits, write_report};
 
 use crate::plots::FigureFiles;
 use crate::table::Table;

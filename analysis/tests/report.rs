@@ -1,0 +1,296 @@
+//! The report writes every table and figure, links each from index.html and report.md, is deterministic,
+//! and shows undefined values as undefined (never NaN).
+
+mod common;
+
+use analysis::db;
+use analysis::report::{ReportOptions, write_report};
+use analysis::stats::bootstrap::BootstrapConfig;
+use analysis::stats::heritability::Heritability;
+use analysis::study::first_generation::heritability_rows;
+use analysis::{Trait, report::default_traits};
+use common::synthetic::{self, Spec, SyntheticRun};
+use common::{path_in, temp_dir};
+use std::path::Path;
+
+/// Two traits keep the unoptimised test build quick; the full trait list is checked without drawing.
+fn options() -> ReportOptions {
+    ReportOptions {
+        traits: Some(vec![Trait::Size, Trait::Speed]),
+        bootstrap: BootstrapConfig {
+            replicates: 200,
+            ..BootstrapConfig::default()
+        },
+        ..ReportOptions::default()
+    }
+}
+
+fn small(spec: Spec, runs: u32) -> Spec {
+    Spec {
+        runs,
+        population: 10,
+        generations: 4,
+        ..spec
+    }
+}
+
+async fn two_encodings(dir: &tempfile::TempDir) -> (std::path::PathBuf, std::path::PathBuf) {
+    let a = path_in(dir, "tree.sqlite");
+    let b = path_in(dir, "lsystem.sqlite");
+    synthetic::write_database(&a, &[small(Spec::tree(2), 2)]).await;
+    synthetic::write_database(&b, &[small(Spec::lsystem(2), 2)]).await;
+    (a, b)
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[tokio::test]
+async fn the_report_shows_every_table_and_figure() {
+    let dir = temp_dir();
+    let (a, b) = two_encodings(&dir).await;
+    let dataset = db::load_all(&[&a, &b]).await.unwrap();
+    let out = path_in(&dir, "report");
+    let summary = write_report(&dataset, &out, &options()).unwrap();
+    let html = read(&summary.index);
+    let md = read(&summary.markdown);
+    // 2 traits x 2 encodings scatter plots, 2 series, generation 0, diversity, breeder.
+    assert_eq!(summary.figures.len(), 2 * 2 + 2 + 3);
+    for f in &summary.figures {
+        let png = std::fs::read(&f.png).unwrap();
+        assert!(
+            png.starts_with(b"\x89PNG") && png.len() > 5_000,
+            "{}",
+            f.png.display()
+        );
+        let svg = read(&f.svg);
+        assert!(
+            svg.starts_with("<svg") && !svg.contains("NaN"),
+            "{}",
+            f.svg.display()
+        );
+        let rel = f
+            .png
+            .strip_prefix(&out)
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
+        assert!(
+            html.contains(&format!("src=\"{rel}\"")),
+            "{rel} not in index.html"
+        );
+        assert!(md.contains(&format!("]({rel})")), "{rel} not in report.md");
+    }
+    for t in &summary.tables {
+        let rel = t.strip_prefix(&out).unwrap().to_string_lossy().to_string();
+        assert!(
+            html.contains(&rel) && md.contains(&rel),
+            "{rel} is not linked"
+        );
+        let text = read(t);
+        assert!(
+            !text.contains("NaN") && !text.to_lowercase().contains("inf,"),
+            "{rel}"
+        );
+    }
+    for name in [
+        "runs",
+        "first_generation",
+        "series_speed",
+        "overall_diversity",
+        "breeders_equation",
+    ] {
+        assert!(
+            out.join(format!("tables/{name}.csv")).is_file(),
+            "{name}.csv"
+        );
+        assert!(out.join(format!("tables/{name}.md")).is_file(), "{name}.md");
+    }
+    let first = read(&out.join("tables/first_generation.csv"));
+    assert!(
+        first.starts_with("encoding,trait,runs,n,failed,missing,h2,se,ci_low,ci_high,r2,note\n")
+    );
+    // Every trait asked for, for each of the two encodings.
+    assert_eq!(first.lines().count(), 1 + 2 * 2);
+    assert!(!html.contains("NaN") && !md.contains("NaN"));
+}
+
+#[tokio::test]
+async fn by_default_every_trait_is_reported_and_fitness_once_when_it_is_speed() {
+    let dir = temp_dir();
+    let (a, _) = two_encodings(&dir).await;
+    let dataset = db::load_all(&[&a]).await.unwrap();
+    let (traits, note) = default_traits(&dataset);
+    assert_eq!(traits.len(), Trait::COUNT - 1);
+    assert!(!traits.contains(&Trait::Fitness) && traits.contains(&Trait::Speed));
+    assert!(note.unwrap().contains("Fitness equals speed"));
+}
+
+#[tokio::test]
+async fn the_report_is_deterministic() {
+    let dir = temp_dir();
+    let (a, b) = two_encodings(&dir).await;
+    let dataset = db::load_all(&[&a, &b]).await.unwrap();
+    let one = write_report(&dataset, &path_in(&dir, "one"), &options()).unwrap();
+    let two = write_report(
+        &dataset,
+        &path_in(&dir, "two"),
+        &ReportOptions {
+            threads: 1,
+            ..options()
+        },
+    )
+    .unwrap();
+    let files = |s: &analysis::report::ReportSummary| {
+        let mut v: Vec<_> = s.tables.clone();
+        v.extend(
+            s.figures
+                .iter()
+                .flat_map(|f| [f.png.clone(), f.svg.clone()]),
+        );
+        v.push(s.index.clone());
+        v.push(s.markdown.clone());
+        v
+    };
+    for (x, y) in files(&one).iter().zip(files(&two)) {
+        assert_eq!(
+            std::fs::read(x).unwrap(),
+            std::fs::read(&y).unwrap(),
+            "{} differs",
+            x.display()
+        );
+    }
+    // Another bootstrap seed moves the intervals but not the estimates.
+    let intervals = |seed| {
+        let b = BootstrapConfig {
+            seed,
+            ..options().bootstrap
+        };
+        heritability_rows(&dataset, &[Trait::Size], 1, &b)
+            .into_iter()
+            .map(|r| match r.value {
+                Heritability::Defined(e) => (e.h2(), e.ci.ok()),
+                Heritability::Undefined(_) => panic!("undefined"),
+            })
+            .collect::<Vec<_>>()
+    };
+    let (a, b) = (intervals(1), intervals(2));
+    assert!(
+        a.iter().zip(&b).all(|(x, y)| x.0 == y.0 && x.1 != y.1),
+        "{a:?} {b:?}"
+    );
+    assert_eq!(a, intervals(1));
+}
+
+#[tokio::test]
+async fn zero_variance_is_undefined_with_a_reason_and_a_gap() {
+    let dir = temp_dir();
+    let path = path_in(&dir, "flat.sqlite");
+    synthetic::write_database(&path, &[small(Spec::tree(2), 2)]).await;
+    // Every robot of generation 0 gets the same size: the midparents of generation 1 do not vary.
+    let pool =
+        sqlx::SqlitePool::connect_with(sqlx::sqlite::SqliteConnectOptions::new().filename(&path))
+            .await
+            .unwrap();
+    sqlx::query("UPDATE individuals SET size = 5 WHERE generation = 0")
+        .execute(&pool)
+        .await
+        .unwrap();
+    pool.close().await;
+    let dataset = db::load_all(&[&path]).await.unwrap();
+    let out = path_in(&dir, "report");
+    write_report(&dataset, &out, &options()).unwrap();
+    let first = read(&out.join("tables/first_generation.csv"));
+    let size = first.lines().find(|l| l.starts_with("tree,size,")).unwrap();
+    let fields: Vec<&str> = size.split(',').collect();
+    assert_eq!(&fields[6..11], &["", "", "", "", ""], "{size}");
+    assert!(
+        fields[11].starts_with("undefined: zero variance: all ")
+            && fields[11].ends_with(" midparent values are 5"),
+        "{size}"
+    );
+    let md = read(&out.join("tables/first_generation.md"));
+    assert!(
+        md.contains("| tree | size |") && md.contains("undefined: zero variance"),
+        "{md}"
+    );
+    // The series has a gap at generation 0 for h^2 of size; the next generations are defined.
+    let series = read(&out.join("tables/series_size.csv"));
+    let header: Vec<&str> = series.lines().next().unwrap().split(',').collect();
+    let h2 = header.iter().position(|h| *h == "h2").unwrap();
+    let row = |g: &str| -> Vec<String> {
+        let line = series
+            .lines()
+            .find(|l| l.starts_with(&format!("tree,{g},")))
+            .unwrap();
+        line.split(',').map(String::from).collect()
+    };
+    assert_eq!(row("0")[h2], "");
+    assert!(row("1")[h2].parse::<f64>().is_ok());
+    assert!(!read(&out.join("figures/scatter_tree_size.svg")).contains("NaN"));
+}
+
+#[tokio::test]
+async fn a_run_still_being_written_is_analysed_up_to_its_last_complete_generation() {
+    let dir = temp_dir();
+    let path = path_in(&dir, "open.sqlite");
+    let pool = synthetic::create(&path).await;
+    let spec = small(Spec::tree(1), 1);
+    let mut r = SyntheticRun::start(&pool, &spec, 0).await;
+    for _ in 0..3 {
+        r.insert_next_generation(&pool).await;
+        r.evaluate(&pool).await;
+    }
+    // Generation 3 is written but not evaluated; the pool stays open, as the master's would.
+    r.insert_next_generation(&pool).await;
+    let dataset = db::load_all(&[&path]).await.unwrap();
+    assert_eq!(dataset.runs[0].generations.len(), 4);
+    assert_eq!(dataset.runs[0].complete_generations(), 3);
+    let out = path_in(&dir, "report");
+    let summary = write_report(&dataset, &out, &options()).unwrap();
+    assert!(
+        summary
+            .notes
+            .iter()
+            .any(|n| n.contains("generation 3 is not completely evaluated")),
+        "{:?}",
+        summary.notes
+    );
+    let series = read(&out.join("tables/series_speed.csv"));
+    assert_eq!(series.lines().count(), 1 + 3, "{series}");
+    pool.close().await;
+}
+
+#[tokio::test]
+async fn a_single_generation_renders_with_undefined_heritability() {
+    let dir = temp_dir();
+    let path = path_in(&dir, "one.sqlite");
+    let spec = Spec {
+        generations: 1,
+        ..small(Spec::tree(1), 1)
+    };
+    synthetic::write_database(&path, &[spec]).await;
+    let dataset = db::load_all(&[&path]).await.unwrap();
+    let out = path_in(&dir, "report");
+    write_report(&dataset, &out, &options()).unwrap();
+    let first = read(&out.join("tables/first_generation.csv"));
+    assert!(
+        first.contains("undefined: 0 complete pairs, at least 3 needed"),
+        "{first}"
+    );
+}
+
+#[tokio::test]
+async fn a_database_without_runs_has_no_data() {
+    let dir = temp_dir();
+    let path = path_in(&dir, "empty.sqlite");
+    synthetic::create(&path).await.close().await;
+    let dataset = db::load_all(&[&path]).await.unwrap();
+    let e = write_report(&dataset, &path_in(&dir, "report"), &options()).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("no data: the databases hold no experiment runs"),
+        "{e}"
+    );
+}
