@@ -8,6 +8,9 @@ use sqlx::Row;
 use std::collections::HashMap;
 use std::path::Path;
 
+/// Position of the first trait in the individuals query.
+const FIRST_TRAIT_COLUMN: usize = 7;
+
 /// Reads every run of one database from a single snapshot.
 pub async fn load(db: &Database) -> Result<Vec<Run>> {
     let mut tx = db.snapshot().await?;
@@ -36,7 +39,7 @@ pub async fn load(db: &Database) -> Result<Vec<Run>> {
 
     let mut by_experiment: HashMap<i64, Vec<Individual>> = HashMap::new();
     for r in &rows {
-        let experiment: i64 = r.try_get("experiment_id").map_err(|e| db.error(e))?;
+        let experiment: i64 = r.try_get(1).map_err(|e| db.error(e))?;
         by_experiment
             .entry(experiment)
             .or_default()
@@ -107,23 +110,25 @@ impl From<sqlx::Error> for RowError {
     }
 }
 
+/// One row of the individuals query, read by column position (in the order of the SELECT) because looking up
+/// names per row dominates the time of reading a large database.
 fn individual(r: &sqlx::sqlite::SqliteRow) -> Result<Individual, RowError> {
-    let id: i64 = r.try_get("id")?;
-    let status: String = r.try_get("status")?;
+    let id: i64 = r.try_get(0)?;
+    let status: &str = r.try_get(6)?;
     let status = Status::parse(&status).ok_or_else(|| {
         RowError::Bad(format!("individual {id} has an unknown status {status:?}"))
     })?;
-    let generation: i64 = r.try_get("generation")?;
-    let position: i64 = r.try_get("position")?;
+    let generation: i64 = r.try_get(2)?;
+    let position: i64 = r.try_get(3)?;
     let (Ok(generation), Ok(position)) = (u32::try_from(generation), u32::try_from(position))
     else {
         return Err(RowError::Bad(format!(
             "individual {id} has generation {generation} and position {position}; both must be non-negative"
         )));
     };
-    let parents: Vec<i64> = ["parent1_id", "parent2_id"]
-        .iter()
-        .map(|c| r.try_get::<Option<i64>, _>(*c))
+    let parents: Vec<i64> = [4, 5]
+        .into_iter()
+        .map(|c| r.try_get::<Option<i64>, _>(c))
         .collect::<Result<Vec<_>, _>>()?
         .into_iter()
         .flatten()
@@ -131,7 +136,7 @@ fn individual(r: &sqlx::sqlite::SqliteRow) -> Result<Individual, RowError> {
     let mut traits = [None; Trait::COUNT];
     for t in Trait::ALL {
         traits[t.index()] = r
-            .try_get::<Option<f64>, _>(t.name())?
+            .try_get::<Option<f64>, _>(FIRST_TRAIT_COLUMN + t.index())?
             .filter(|v| v.is_finite());
     }
     Ok(Individual {

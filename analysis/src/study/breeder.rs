@@ -186,3 +186,76 @@ pub fn summary_table(summary: &[BreederSummary]) -> Table {
     }
     t
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::{Individual, Run};
+
+    fn ind(id: i64, generation: u32, parents: &[i64], fitness: Option<f64>) -> Individual {
+        let mut traits = [None; Trait::COUNT];
+        traits[Trait::Fitness.index()] = fitness;
+        Individual {
+            id,
+            generation,
+            position: id as u32,
+            parents: parents.to_vec(),
+            status: if fitness.is_some() {
+                Status::Ok
+            } else {
+                Status::Failed
+            },
+            traits,
+        }
+    }
+
+    #[test]
+    fn the_breeders_equation_by_hand() {
+        // Generation 0: fitness 1, 2, 3, 4, mean 2.5. Generation 1: children of (4, 3), (4, 2), (4, 3), (3, 1)
+        // with fitness 3.5, 3, 4 and a failed evaluation.
+        // Selected parents, once per child: 4, 3, 4, 2, 4, 3, 3, 1 -> 24 / 8 = 3, so S = 3 - 2.5 = 0.5.
+        // Realised: offspring mean (3.5 + 3 + 4) / 3 = 3.5, minus 2.5 = 1.
+        // h^2: pairs (3.5, 3.5), (3, 3), (3.5, 4); x mean 10/3, dx = 1/6, -1/3, 1/6, Sxx = 1/6;
+        // y mean 3.5, dy = 0, -0.5, 0.5, Sxy = 1/6 + 1/12 = 1/4; slope = 1.5; predicted = 1.5 * 0.5 = 0.75.
+        let individuals = vec![
+            ind(1, 0, &[], Some(1.0)),
+            ind(2, 0, &[], Some(2.0)),
+            ind(3, 0, &[], Some(3.0)),
+            ind(4, 0, &[], Some(4.0)),
+            ind(5, 1, &[4, 3], Some(3.5)),
+            ind(6, 1, &[4, 2], Some(3.0)),
+            ind(7, 1, &[4, 3], Some(4.0)),
+            ind(8, 1, &[3, 1], None),
+        ];
+        let run = Run::new(
+            "t.sqlite".into(),
+            1,
+            "t".into(),
+            "tree".into(),
+            0,
+            1,
+            4,
+            2,
+            true,
+            individuals,
+        );
+        let rows = run_rows(&run);
+        assert_eq!(rows.len(), 1);
+        let r = &rows[0];
+        assert_eq!((r.population_mean, r.selected_mean), (2.5, 3.0));
+        assert_eq!(r.selection_differential, 0.5);
+        assert_eq!(r.realised, 1.0);
+        let h2 = r.h2.unwrap();
+        assert!((h2 - 1.5).abs() < 1e-12, "{h2}");
+        assert!((r.predicted.unwrap() - 0.75).abs() < 1e-12);
+        let pairs = crate::study::pairs::offspring_pairs(&run, Trait::Fitness, 1);
+        assert_eq!(
+            (
+                pairs.pairs.len(),
+                pairs.left_out.failed,
+                pairs.left_out.missing
+            ),
+            (3, 1, 0)
+        );
+    }
+}
