@@ -115,7 +115,7 @@ impl From<sqlx::Error> for RowError {
 fn individual(r: &sqlx::sqlite::SqliteRow) -> Result<Individual, RowError> {
     let id: i64 = r.try_get(0)?;
     let status: &str = r.try_get(6)?;
-    let status = Status::parse(&status).ok_or_else(|| {
+    let status = Status::parse(status).ok_or_else(|| {
         RowError::Bad(format!("individual {id} has an unknown status {status:?}"))
     })?;
     let generation: i64 = r.try_get(2)?;
