@@ -254,6 +254,22 @@ fn requests_name_missing_and_bad_fields() {
         msg.starts_with("settings.duration = 0"),
         "zero settings are invalid, not defaults: {msg}"
     );
+    let msg = job_err(|r| {
+        let s = r.sim.as_mut().unwrap();
+        (s.record_trajectory, s.duration, s.sample_rate) = (true, 600.0, 100.0);
+    });
+    assert!(
+        msg.starts_with("settings.sample_rate = 100 is not valid"),
+        "{msg}"
+    );
+    assert!(msg.contains("50000 samples"), "{msg}");
+    // The same rate without a trajectory only feeds the balance trait: fine.
+    let mut req = good_request();
+    (
+        req.sim.as_mut().unwrap().duration,
+        req.sim.as_mut().unwrap().sample_rate,
+    ) = (600.0, 100.0);
+    assert!(job_from_proto(&req).is_ok());
     let msg = job_err(|r| r.decode.as_mut().unwrap().max_modules = 0);
     assert!(
         msg.starts_with("decode.max_modules = 0 is out of range"),

@@ -8,6 +8,10 @@ use sim::Settings;
 /// experiment, but small enough that no request can make a worker lay out or simulate an absurd body.
 pub const MAX_DECODE_MODULES: usize = 1000;
 
+/// The most trajectory samples a response may carry: about 3.3 MB of poses, inside the 4 MiB message
+/// limit that gRPC clients apply by default.
+const MAX_TRAJECTORY_SAMPLES: f64 = 50_000.0;
+
 /// Simulation settings as a message.
 pub fn sim_settings_to_proto(settings: &Settings) -> v1::SimSettings {
     v1::SimSettings {
@@ -29,6 +33,15 @@ pub fn sim_settings_from_proto(settings: &v1::SimSettings) -> Result<Settings, C
         record_trajectory: settings.record_trajectory,
     };
     s.validate()?;
+    // A recorded trajectory travels back in the response: bound it so that the answer can be delivered.
+    let samples = s.duration * s.sample_rate;
+    if s.record_trajectory && samples > MAX_TRAJECTORY_SAMPLES {
+        return Err(ConvertError::BadValue {
+            field: "settings.sample_rate",
+            value: s.sample_rate,
+            expected: "with record_trajectory, duration * sample_rate is at most 50000 samples, so that the response fits a gRPC message",
+        });
+    }
     Ok(s)
 }
 
