@@ -1,7 +1,7 @@
 //! The experiment config (TOML): what to evolve, how, and where to store it. Unknown keys are errors.
 
 use anyhow::{Context, bail};
-use robot::TreeParams;
+use robot::{LSystemParams, TreeParams};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -11,6 +11,8 @@ use std::path::{Path, PathBuf};
 pub enum Encoding {
     /// The direct tree encoding.
     Tree,
+    /// The indirect encoding: L-system body grammar and HyperNEAT CPPN brain.
+    LSystem,
 }
 
 impl Encoding {
@@ -18,6 +20,7 @@ impl Encoding {
     pub fn name(self) -> &'static str {
         match self {
             Encoding::Tree => "tree",
+            Encoding::LSystem => "lsystem",
         }
     }
 }
@@ -49,6 +52,9 @@ pub struct Config {
     /// Variation parameters of the tree encoding.
     #[serde(default)]
     pub tree: TreeParams,
+    /// Variation and decoding parameters of the L-system encoding.
+    #[serde(default)]
+    pub lsystem: LSystemParams,
     /// Simulation settings sent with every evaluation.
     #[serde(default)]
     pub sim: sim::Settings,
@@ -142,6 +148,7 @@ impl Config {
             .validate()
             .map_err(|e| anyhow::anyhow!("sim.{e}"))?;
         validate_tree(&self.tree)?;
+        validate_lsystem(&self.lsystem)?;
         let d = &self.dispatch;
         if !(d.deadline.is_finite() && d.deadline > 0.0) {
             bail!(
@@ -206,6 +213,65 @@ fn validate_tree(p: &TreeParams) -> anyhow::Result<()> {
     Ok(())
 }
 
+fn validate_lsystem(p: &LSystemParams) -> anyhow::Result<()> {
+    if !(0.0..=1.0).contains(&p.p_mutation) {
+        bail!(
+            "lsystem.p_mutation = {}: a probability must be in [0, 1]",
+            p.p_mutation
+        );
+    }
+    if !(1..=333).contains(&p.max_segments) {
+        bail!(
+            "lsystem.max_segments = {}: must be in [1, 333] (a rule holds at most 1000 symbols)",
+            p.max_segments
+        );
+    }
+    if p.max_modules > 1000 {
+        bail!(
+            "lsystem.max_modules = {}: must be in [1, 1000]",
+            p.max_modules
+        );
+    }
+    p.decode_settings()
+        .validate()
+        .map_err(|e| anyhow::anyhow!("lsystem.{} = {}: must be {}", e.name, e.value, e.expected))?;
+    let c = &p.cppn;
+    let weights = [
+        ("p_add_node", c.p_add_node),
+        ("p_add_link", c.p_add_link),
+        ("p_remove_link", c.p_remove_link),
+        ("p_perturb_weights", c.p_perturb_weights),
+        ("p_change_activation", c.p_change_activation),
+    ];
+    for (name, w) in weights {
+        if !(w.is_finite() && w >= 0.0) {
+            bail!("lsystem.cppn.{name} = {w}: a roulette weight must be finite and >= 0");
+        }
+    }
+    if weights.iter().map(|(_, w)| w).sum::<f64>() <= 0.0 {
+        bail!("lsystem.cppn: the p_* roulette weights must have a positive sum");
+    }
+    if !(c.weight_sigma.is_finite() && c.weight_sigma >= 0.0) {
+        bail!(
+            "lsystem.cppn.weight_sigma = {}: must be >= 0",
+            c.weight_sigma
+        );
+    }
+    if !(c.max_weight > 0.0 && c.max_weight <= robot::cppn::MAX_WEIGHT) {
+        bail!(
+            "lsystem.cppn.max_weight = {}: must be in (0, 8]",
+            c.max_weight
+        );
+    }
+    if !(c.initial_weight >= 0.0 && c.initial_weight <= c.max_weight) {
+        bail!(
+            "lsystem.cppn.initial_weight = {}: must be in [0, max_weight]",
+            c.initial_weight
+        );
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -221,6 +287,26 @@ mod tests {
         );
         assert_eq!(c.sim.duration, 30.0);
         assert_eq!(c.tree, TreeParams::default());
+        let l = Config::parse(&MINIMAL.replace("\"tree\"", "\"lsystem\"")).unwrap();
+        assert_eq!(l.encoding, Encoding::LSystem);
+        assert_eq!(l.encoding.name(), "lsystem");
+        assert_eq!(l.lsystem, LSystemParams::default());
+        assert_eq!((l.lsystem.p_mutation, l.lsystem.max_segments), (0.59, 3));
+        assert_eq!(
+            (l.lsystem.neighbour_distance, l.lsystem.weight_scale),
+            (2, 3.0)
+        );
+    }
+
+    #[test]
+    fn the_lsystem_experiments_parse_with_the_papers_values() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+        let (paper, _) = Config::load(&dir.join("paper-lsystem.toml")).unwrap();
+        assert_eq!(paper.encoding, Encoding::LSystem);
+        assert_eq!(paper.lsystem, LSystemParams::default());
+        assert_eq!((paper.population_size, paper.generations), (100, 50));
+        let (quick, _) = Config::load(&dir.join("quick-lsystem.toml")).unwrap();
+        assert_eq!(quick.encoding, Encoding::LSystem);
     }
 
     fn error(extra: &str) -> String {
@@ -243,6 +329,14 @@ mod tests {
         assert!(error("[tree]\nwings = 2\n").contains("wings"));
         assert!(error("[tree]\np_add_module = 2.0\n").contains("tree.p_add_module"));
         assert!(error("[dispatch]\nworkers = [\"localhost:1\"]\n").contains("dispatch.workers"));
+        assert!(error("[lsystem]\nwings = 2\n").contains("wings"));
+        assert!(error("[lsystem]\np_mutation = 1.5\n").contains("lsystem.p_mutation"));
+        assert!(
+            error("[lsystem]\nneighbour_distance = 0\n").contains("lsystem.neighbour_distance")
+        );
+        assert!(error("[lsystem]\nweight_scale = -1.0\n").contains("lsystem.weight_scale"));
+        assert!(error("[lsystem.cppn]\np_add_link = -0.1\n").contains("lsystem.cppn.p_add_link"));
+        assert!(error("[lsystem.cppn]\nmax_weight = 9.0\n").contains("lsystem.cppn.max_weight"));
         let dna = MINIMAL.replace("\"tree\"", "\"dna\"");
         let e = format!("{:#}", Config::parse(&dna).unwrap_err());
         assert!(e.contains("dna") && e.contains("tree"), "{e}");

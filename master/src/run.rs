@@ -104,9 +104,15 @@ pub async fn run_one(
                 .await?
         }
     };
-    let breeder = Breeder::new(config, seed);
+    let mut breeder = Breeder::new(config, seed);
     let mut generation = match store.last_generation(experiment_id).await? {
-        Some(g) => g,
+        Some(g) => {
+            let state = store.encoding_state(experiment_id, g).await?;
+            breeder
+                .restore(state.as_deref())
+                .with_context(|| format!("resuming run {run} after generation {g}"))?;
+            g
+        }
         None => {
             let t = Instant::now();
             let born: Vec<_> = (0..config.population_size)
@@ -151,9 +157,10 @@ pub async fn run_one(
             .iter()
             .map(|p| Ok((decode_stored(p, &breeder)?, p.fitness)))
             .collect::<anyhow::Result<_>>()?;
-        let born: Vec<_> = (0..config.population_size)
-            .map(|p| {
-                let o = breeder.offspring(next, p, &parents);
+        let born: Vec<_> = breeder
+            .breed(next, config.population_size, &parents)?
+            .into_iter()
+            .map(|o| {
                 (
                     o.genotype,
                     Some((individuals[o.parents.0].id, individuals[o.parents.1].id)),
@@ -195,8 +202,10 @@ async fn write_generation(
             eval_seed: breeder.eval_seed(generation, p as u32),
         })
         .collect();
+    // Saved with the generation it follows, so that a resumed run breeds the next one exactly.
+    let state = breeder.encoding_state();
     store
-        .insert_generation(experiment_id, generation, None, &rows)
+        .insert_generation(experiment_id, generation, state.as_deref(), &rows)
         .await?;
     Ok(())
 }

@@ -1,27 +1,129 @@
-//! A genotype of any encoding, and what every encoding offers: decoding into a phenotype.
+//! A genotype of any encoding, and what every encoding offers: decoding into a phenotype with the
+//! settings of an experiment.
 
 use crate::brain::Phenotype;
+use crate::lsystem::{LSystemError, LSystemGenome};
 use crate::tree::{TreeError, TreeGenome};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// The largest neighbour distance accepted: beyond it every pair of joints of a 50-module body is coupled
+/// anyway.
+pub const MAX_NEIGHBOUR_DISTANCE: u32 = 100;
+/// The largest weight scale accepted (rad/s); far above it the CPG cannot be integrated at any control rate.
+pub const MAX_WEIGHT_SCALE: f64 = 100.0;
+
+/// How a genotype becomes a phenotype. The tree encoding uses only `max_modules`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DecodeSettings {
+    /// Most modules a body may have.
+    pub max_modules: usize,
+    /// CPG couplings join joints at most this 3-D Manhattan distance apart (L-system encoding).
+    pub neighbour_distance: u32,
+    /// Maps the CPPN's output in [-1, 1] to a CPG weight in rad/s (L-system encoding).
+    pub weight_scale: f64,
+}
+
+impl Default for DecodeSettings {
+    fn default() -> Self {
+        DecodeSettings {
+            max_modules: crate::body::MAX_MODULES,
+            neighbour_distance: 2,
+            weight_scale: 3.0,
+        }
+    }
+}
+
+/// A decode setting out of its range.
+#[derive(Debug, Error, Clone, PartialEq)]
+#[error("decode.{name} = {value} is out of range: {expected}")]
+pub struct DecodeSettingsError {
+    /// The setting.
+    pub name: &'static str,
+    /// Its value, as text.
+    pub value: String,
+    /// The accepted range.
+    pub expected: &'static str,
+}
+
+impl DecodeSettings {
+    /// The same settings with another module limit.
+    pub fn with_max_modules(self, max_modules: usize) -> DecodeSettings {
+        DecodeSettings {
+            max_modules,
+            ..self
+        }
+    }
+
+    /// Checks every setting: at least one module, a neighbour distance in [1, 100], a finite weight
+    /// scale in (0, 100].
+    pub fn validate(&self) -> Result<(), DecodeSettingsError> {
+        if self.max_modules < 1 {
+            return Err(DecodeSettingsError {
+                name: "max_modules",
+                value: self.max_modules.to_string(),
+                expected: "at least 1",
+            });
+        }
+        if !(1..=MAX_NEIGHBOUR_DISTANCE).contains(&self.neighbour_distance) {
+            return Err(DecodeSettingsError {
+                name: "neighbour_distance",
+                value: self.neighbour_distance.to_string(),
+                expected: "1 <= neighbour_distance <= 100",
+            });
+        }
+        // `contains` is false for NaN.
+        if !(self.weight_scale > 0.0 && self.weight_scale <= MAX_WEIGHT_SCALE) {
+            return Err(DecodeSettingsError {
+                name: "weight_scale",
+                value: self.weight_scale.to_string(),
+                expected: "0 < weight_scale <= 100",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why a genotype does not decode.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DecodeError {
+    /// A tree genome that is not valid.
+    #[error(transparent)]
+    Tree(#[from] TreeError),
+    /// An L-system genome that is not valid.
+    #[error(transparent)]
+    LSystem(#[from] LSystemError),
+    /// Settings out of range.
+    #[error(transparent)]
+    Settings(#[from] DecodeSettingsError),
+}
 
 /// A genotype of one of heredity's encodings.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Genotype {
     /// The direct tree encoding.
     Tree(TreeGenome),
+    /// The indirect encoding: L-system body grammar and CPPN brain.
+    LSystem(LSystemGenome),
 }
 
 impl Genotype {
-    /// The robot this genotype grows into, with bodies capped at `max_modules`.
-    pub fn decode(&self, max_modules: usize) -> Result<Phenotype, TreeError> {
+    /// The robot this genotype grows into, with the experiment's decode settings (checked first).
+    pub fn decode(&self, settings: &DecodeSettings) -> Result<Phenotype, DecodeError> {
+        settings.validate()?;
         match self {
-            Genotype::Tree(g) => g.decode(max_modules),
+            Genotype::Tree(g) => Ok(g.decode(settings.max_modules)?),
+            Genotype::LSystem(g) => Ok(g.decode(settings)?),
         }
     }
 
-    /// The genotype as JSON, for people and other tools (the tree encoding writes its module tree with genes).
+    /// The genotype as JSON, for people and other tools (the tree encoding writes its module tree with
+    /// genes, the L-system encoding its grammar and CPPN).
     pub fn to_json(&self) -> String {
         match self {
             Genotype::Tree(g) => g.to_json(),
+            Genotype::LSystem(g) => g.to_json(),
         }
     }
 
@@ -29,6 +131,50 @@ impl Genotype {
     pub fn encoding(&self) -> &'static str {
         match self {
             Genotype::Tree(_) => "tree",
+            Genotype::LSystem(_) => "lsystem",
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn settings_out_of_range_are_named() {
+        assert!(DecodeSettings::default().validate().is_ok());
+        let bad = [
+            DecodeSettings {
+                max_modules: 0,
+                ..Default::default()
+            },
+            DecodeSettings {
+                neighbour_distance: 0,
+                ..Default::default()
+            },
+            DecodeSettings {
+                weight_scale: f64::NAN,
+                ..Default::default()
+            },
+            DecodeSettings {
+                weight_scale: 0.0,
+                ..Default::default()
+            },
+        ];
+        let names: Vec<&str> = bad.iter().map(|s| s.validate().unwrap_err().name).collect();
+        assert_eq!(
+            names,
+            [
+                "max_modules",
+                "neighbour_distance",
+                "weight_scale",
+                "weight_scale"
+            ]
+        );
+        let msg = bad[1].validate().unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "decode.neighbour_distance = 0 is out of range: 1 <= neighbour_distance <= 100"
+        );
     }
 }

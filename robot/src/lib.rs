@@ -4,15 +4,19 @@
 
 pub mod body;
 pub mod brain;
+pub mod cppn;
 pub mod genotype;
 pub mod grid;
+pub mod lsystem;
 pub mod rng;
 pub mod traits;
 pub mod tree;
 
 pub use body::{Body, BodyError, BodyTree, ModuleKind, Node};
 pub use brain::{Brain, Phenotype};
-pub use genotype::Genotype;
+pub use cppn::{CppnError, CppnGenome, CppnParams, InnovationRegistry};
+pub use genotype::{DecodeError, DecodeSettings, DecodeSettingsError, Genotype};
 pub use grid::{Cell, Frame, Rotation, Slot};
+pub use lsystem::{Grammar, LSystemError, LSystemGenome, LSystemParams};
 pub use traits::Morphology;
 pub use tree::{TreeError, TreeGenome, TreeParams};

@@ -27,6 +27,36 @@ fn config(dir: &Path, name: &str, extra: &str) -> PathBuf {
     path
 }
 
+/// An L-system experiment of the same size, with CPPN structural mutations frequent enough that every
+/// generation hands out new innovation numbers (so a registry not restored on resume would show).
+fn lsystem_config(dir: &Path, name: &str) -> PathBuf {
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"e2e-lsystem\"\nencoding = \"lsystem\"\nseed = 12\npopulation_size = {POPULATION}\n\
+             generations = {GENERATIONS}\ndatabase = \"{}\"\n[lsystem.cppn]\np_add_node = 0.3\n\
+             p_add_link = 0.5\np_perturb_weights = 0.2\n[sim]\nduration = 2.0\n",
+            dir.join("default.sqlite").display()
+        ),
+    )
+    .unwrap();
+    path
+}
+
+/// The encoding state stored with each generation.
+fn encoding_states(db: &Path) -> Vec<(i64, Option<String>)> {
+    block_on(async {
+        let pool = open(db).await;
+        sqlx::query_as(
+            "SELECT generation, encoding_state FROM generations ORDER BY experiment_id, generation",
+        )
+        .fetch_all(&pool)
+        .await
+        .unwrap()
+    })
+}
+
 fn block_on<F: std::future::Future>(f: F) -> F::Output {
     tokio::runtime::Builder::new_current_thread()
         .enable_all()
@@ -251,6 +281,85 @@ fn results_do_not_depend_on_worker_count_or_a_kill_and_resume() {
         &a.url(),
     ]);
     assert_eq!(contents(&one), reference);
+}
+
+#[test]
+fn an_lsystem_run_resumes_exactly_with_its_innovation_registry() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = lsystem_config(dir.path(), "lsys");
+    let cfg = cfg.to_str().unwrap();
+    let a = start_worker("127.0.0.1:0", 1);
+
+    let one = dir.path().join("one.sqlite");
+    run_master(&[
+        "run",
+        "--config",
+        cfg,
+        "--db",
+        one.to_str().unwrap(),
+        "--worker",
+        &a.url(),
+    ]);
+    assert_integrity(&one);
+    let reference = contents(&one);
+    let states = encoding_states(&one);
+    assert_eq!(states.len() as i64, GENERATIONS);
+    // The registry is saved with every generation and hands out new numbers as the run goes on.
+    let counters: Vec<String> = states
+        .iter()
+        .map(|(_, s)| {
+            let s = s
+                .as_deref()
+                .expect("an L-system generation stores its registry");
+            let v: serde_json::Value = serde_json::from_str(s).unwrap();
+            v["next_innovation"].to_string()
+        })
+        .collect();
+    assert_ne!(counters.first(), counters.last(), "{counters:?}");
+
+    let resumed = dir.path().join("resumed.sqlite");
+    let log = dir.path().join("killed.log");
+    let mut m = spawn_master(
+        &[
+            "run",
+            "--config",
+            cfg,
+            "--db",
+            resumed.to_str().unwrap(),
+            "--worker",
+            &a.url(),
+        ],
+        &log,
+    );
+    // Kill after generation 1 is complete, so that at least two generations are bred after the resume.
+    let reached = wait_until(Duration::from_secs(120), || {
+        resumed.exists()
+            && scalar(
+                &resumed,
+                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+            ) >= 2 * POPULATION
+    });
+    assert!(reached, "the master never finished generation 1");
+    m.kill();
+    let bred = scalar(&resumed, "SELECT COUNT(*) FROM generations");
+    assert!(
+        bred < GENERATIONS,
+        "killed too late to test resume ({bred} generations bred)"
+    );
+    run_master(&[
+        "resume",
+        "--db",
+        resumed.to_str().unwrap(),
+        "--worker",
+        &a.url(),
+    ]);
+    assert_integrity(&resumed);
+    assert_eq!(
+        contents(&resumed),
+        reference,
+        "uninterrupted vs killed and resumed"
+    );
+    assert_eq!(encoding_states(&resumed), states);
 }
 
 #[test]

@@ -66,7 +66,9 @@ fn job(id: u64, genome: &TreeGenome, settings: Settings) -> EvaluateJob {
 
 fn in_process(job: &EvaluateJob) -> Result<Evaluation, SimFailure> {
     sim::evaluate(
-        &job.genotype.decode(job.max_modules).unwrap(),
+        &job.genotype
+            .decode(&robot::DecodeSettings::default().with_max_modules(job.max_modules))
+            .unwrap(),
         &job.settings,
     )
 }
@@ -194,7 +196,7 @@ async fn a_thirty_second_evaluation_is_bit_identical_across_processes() {
 fn tree_modules(r: &mut v1::EvaluateRequest) -> &mut Vec<v1::Module> {
     match &mut r.genotype.as_mut().expect("a genotype").encoding {
         Some(v1::genotype::Encoding::Tree(t)) => &mut t.modules,
-        None => panic!("a tree genotype"),
+        _ => panic!("a tree genotype"),
     }
 }
 

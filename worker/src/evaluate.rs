@@ -3,8 +3,7 @@
 
 use proto::convert::{self, ConvertError, EvaluateJob};
 use proto::v1;
-use robot::Phenotype;
-use robot::tree::TreeError;
+use robot::{DecodeError, DecodeSettings, Phenotype};
 use sim::{Evaluation, Settings, SimFailure};
 use std::time::Instant;
 
@@ -16,7 +15,7 @@ pub enum Rejection {
     Invalid(#[from] ConvertError),
     /// The genotype is well-formed but does not decode into a robot.
     #[error("genotype does not decode: {0}")]
-    Decode(#[from] TreeError),
+    Decode(#[from] DecodeError),
 }
 
 /// A checked, decoded request, ready to simulate.
@@ -35,7 +34,9 @@ pub struct Prepared {
 /// Checks and decodes a request.
 pub fn prepare(req: &v1::EvaluateRequest) -> Result<Prepared, Rejection> {
     let job: EvaluateJob = convert::job_from_proto(req)?;
-    let phenotype = job.genotype.decode(job.max_modules)?;
+    let phenotype = job
+        .genotype
+        .decode(&DecodeSettings::default().with_max_modules(job.max_modules))?;
     Ok(Prepared {
         individual_id: job.individual_id,
         seed: job.seed,

@@ -3,10 +3,11 @@
 
 use super::selection::{Fitness, select_parents};
 use crate::config::{Config, Encoding};
+use anyhow::{Context, bail};
 use rand::RngExt;
-use robot::Genotype;
 use robot::rng::{Purpose, stream};
 use robot::tree::TreeGenome;
+use robot::{DecodeSettings, Genotype, InnovationRegistry, LSystemGenome, LSystemParams};
 
 /// A child and the positions of its parents in the previous generation.
 #[derive(Debug, Clone)]
@@ -18,21 +19,29 @@ pub struct Offspring {
 }
 
 /// Makes the individuals of a run from its config and seed.
+///
+/// The L-system encoding keeps one innovation registry per run: children of a generation are bred in
+/// position order ([`Breeder::breed`]), and the registry's state is saved with every generation
+/// ([`Breeder::encoding_state`]) and restored on resume ([`Breeder::restore`]).
 pub struct Breeder {
     seed: u64,
     encoding: Encoding,
     tournament_size: usize,
     tree: robot::TreeParams,
+    lsystem: LSystemParams,
+    registry: InnovationRegistry,
 }
 
 impl Breeder {
-    /// A breeder for one run.
+    /// A breeder for one run, with a fresh innovation registry.
     pub fn new(config: &Config, seed: u64) -> Breeder {
         Breeder {
             seed,
             encoding: config.encoding,
             tournament_size: config.tournament_size as usize,
             tree: config.tree.clone(),
+            lsystem: config.lsystem.clone(),
+            registry: InnovationRegistry::new(),
         }
     }
 
@@ -41,16 +50,31 @@ impl Breeder {
         let mut rng = stream(self.seed, Purpose::Genesis, 0, position.into());
         match self.encoding {
             Encoding::Tree => Genotype::Tree(TreeGenome::random(&self.tree, &mut rng)),
+            Encoding::LSystem => Genotype::LSystem(LSystemGenome::random(&self.lsystem, &mut rng)),
         }
     }
 
+    /// The `size` children of `generation` (> 0), bred from the previous generation in position order.
+    pub fn breed(
+        &mut self,
+        generation: u32,
+        size: u32,
+        parents: &[(Genotype, Fitness)],
+    ) -> anyhow::Result<Vec<Offspring>> {
+        // The same structural CPPN change gets the same numbers within this generation only.
+        self.registry.begin_generation();
+        (0..size)
+            .map(|p| self.offspring(generation, p, parents))
+            .collect()
+    }
+
     /// The child at `position` of `generation` (> 0), bred from the previous generation.
-    pub fn offspring(
-        &self,
+    fn offspring(
+        &mut self,
         generation: u32,
         position: u32,
         parents: &[(Genotype, Fitness)],
-    ) -> Offspring {
+    ) -> anyhow::Result<Offspring> {
         let (g, p) = (generation.into(), position.into());
         let fitness: Vec<Fitness> = parents.iter().map(|(_, f)| *f).collect();
         let mut select = stream(self.seed, Purpose::Selection, g, p);
@@ -62,10 +86,56 @@ impl Breeder {
                 x.crossover(y, &self.tree, &mut cross)
                     .mutate(&self.tree, &mut mutate),
             ),
+            (Genotype::LSystem(x), Genotype::LSystem(y)) => {
+                Genotype::LSystem(x.crossover(fitness[a], y, fitness[b], &mut cross).mutate(
+                    &self.lsystem,
+                    &mut self.registry,
+                    &mut mutate,
+                ))
+            }
+            (x, y) => bail!(
+                "parents {a} and {b} of generation {generation} have encodings {} and {}: a run has one encoding",
+                x.encoding(),
+                y.encoding()
+            ),
         };
-        Offspring {
+        Ok(Offspring {
             genotype,
             parents: (a, b),
+        })
+    }
+
+    /// What the encoding needs to continue exactly, saved with each generation once it is bred: the
+    /// innovation registry (JSON) for the L-system encoding, nothing for the tree encoding.
+    pub fn encoding_state(&self) -> Option<String> {
+        match self.encoding {
+            Encoding::Tree => None,
+            Encoding::LSystem => Some(self.registry.to_json()),
+        }
+    }
+
+    /// Restores the state saved with the generation a resumed run continues from.
+    pub fn restore(&mut self, state: Option<&str>) -> anyhow::Result<()> {
+        match (self.encoding, state) {
+            (Encoding::Tree, _) => Ok(()),
+            (Encoding::LSystem, Some(s)) => {
+                self.registry = InnovationRegistry::from_json(s)
+                    .context("the stored innovation registry cannot be restored")?;
+                Ok(())
+            }
+            (Encoding::LSystem, None) => {
+                bail!(
+                    "the last stored generation has no innovation registry: the database is damaged"
+                )
+            }
+        }
+    }
+
+    /// The decode settings sent to workers with every evaluation.
+    pub fn decode_settings(&self) -> DecodeSettings {
+        match self.encoding {
+            Encoding::Tree => DecodeSettings::default().with_max_modules(self.tree.max_modules),
+            Encoding::LSystem => self.lsystem.decode_settings(),
         }
     }
 
@@ -82,6 +152,6 @@ impl Breeder {
 
     /// Largest body the encoding may produce (sent to workers as a decode setting).
     pub fn max_modules(&self) -> usize {
-        self.tree.max_modules
+        self.decode_settings().max_modules
     }
 }

@@ -195,6 +195,22 @@ impl Store {
         Ok(ids)
     }
 
+    /// The encoding state saved with a generation (the L-system encoding's innovation registry).
+    pub async fn encoding_state(
+        &self,
+        experiment_id: i64,
+        generation: u32,
+    ) -> anyhow::Result<Option<String>> {
+        let state: Option<Option<String>> = sqlx::query_scalar(
+            "SELECT encoding_state FROM generations WHERE experiment_id = ? AND generation = ?",
+        )
+        .bind(experiment_id)
+        .bind(generation)
+        .fetch_optional(&self.pool)
+        .await?;
+        state.with_context(|| format!("generation {generation} is not stored"))
+    }
+
     /// Every individual of one generation, in position order.
     pub async fn load_generation(
         &self,

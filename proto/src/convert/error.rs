@@ -122,6 +122,10 @@ pub enum ConvertError {
         /// The allowed range.
         range: &'static str,
     },
+    /// An L-system genome that is not valid (grammar or CPPN); the inner error names the rule, symbol,
+    /// node or link.
+    #[error("invalid L-system genome: {0}")]
+    LSystem(#[from] robot::LSystemError),
     /// The tree does not lay out as a body (collision, too many modules).
     #[error("invalid body: {0}")]
     Body(#[from] BodyError),

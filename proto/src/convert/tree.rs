@@ -1,6 +1,7 @@
 //! Module trees: plain bodies, tree genomes and genotypes.
 
 use super::ConvertError;
+use super::lsystem::{lsystem_genome_from_proto, lsystem_genome_to_proto};
 use crate::v1;
 use robot::body::path_name;
 use robot::brain::Oscillator;
@@ -77,13 +78,15 @@ pub fn tree_genome_from_proto(
 pub fn genotype_to_proto(genotype: &Genotype) -> v1::Genotype {
     let encoding = match genotype {
         Genotype::Tree(g) => v1::genotype::Encoding::Tree(tree_genome_to_proto(g)),
+        Genotype::LSystem(g) => v1::genotype::Encoding::Lsystem(lsystem_genome_to_proto(g)),
     };
     v1::Genotype {
         encoding: Some(encoding),
     }
 }
 
-/// A genotype from a message, with bodies capped at `max_modules`.
+/// A genotype from a message, with bodies capped at `max_modules` (an L-system genome is capped when it
+/// is developed, so the limit is not needed to read it).
 pub fn genotype_from_proto(
     genotype: &v1::Genotype,
     max_modules: usize,
@@ -91,6 +94,9 @@ pub fn genotype_from_proto(
     match &genotype.encoding {
         Some(v1::genotype::Encoding::Tree(g)) => {
             Ok(Genotype::Tree(tree_genome_from_proto(g, max_modules)?))
+        }
+        Some(v1::genotype::Encoding::Lsystem(g)) => {
+            Ok(Genotype::LSystem(lsystem_genome_from_proto(g)?))
         }
         None => Err(ConvertError::Missing("genotype encoding")),
     }

@@ -5,7 +5,7 @@
 //! does not fit is retried a bounded number of times, then skipped. Parents that are not valid bodies get
 //! no structural change. Choices the paper leaves open are listed in `docs/deviations.md`.
 
-mod choose;
+pub(crate) mod choose;
 mod crossover;
 mod decode;
 mod error;

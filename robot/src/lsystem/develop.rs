@@ -1,0 +1,309 @@
+//! Development of a grammar: parallel rewriting of the axiom, then a turtle that reads the sentence
+//! and attaches modules on the grid.
+
+use super::grammar::{Grammar, ModuleSymbol, Move, Symbol};
+use crate::body::{ModuleKind, Node};
+use crate::grid::{Cell, Frame, Rotation, Slot};
+use std::collections::HashSet;
+
+/// Rewriting passes applied to the axiom, as in the paper.
+pub const REWRITE_PASSES: usize = 3;
+
+/// Once a pass has written this many symbols it stops expanding: the rest of the sentence is copied
+/// as it is. Genomes from evolution stay far below it (a few hundred symbols); it bounds the memory
+/// and time a hostile grammar can ask for to about `REWRITE_PASSES * MAX_SENTENCE_LENGTH` symbols.
+pub const MAX_SENTENCE_LENGTH: usize = 100_000;
+
+/// The sentence after [`REWRITE_PASSES`] parallel passes from the axiom C.
+///
+/// In each pass every module symbol present at its start is replaced by its rule and every command is
+/// copied, until the pass has written [`MAX_SENTENCE_LENGTH`] symbols (see there).
+pub fn rewrite(grammar: &Grammar) -> Vec<Symbol> {
+    let mut sentence = vec![Symbol::CORE];
+    for _ in 0..REWRITE_PASSES {
+        let mut next = Vec::with_capacity(sentence.len() * 4);
+        let mut full = false;
+        for &symbol in &sentence {
+            match symbol {
+                Symbol::Module(m) if !full => {
+                    let rule = grammar.rule(m);
+                    if next.len() + rule.len() > MAX_SENTENCE_LENGTH {
+                        full = true;
+                        next.push(symbol);
+                    } else {
+                        next.extend_from_slice(rule);
+                    }
+                }
+                _ => next.push(symbol),
+            }
+        }
+        sentence = next;
+    }
+    sentence
+}
+
+/// The rotation of a module with `child` symbol attached to a parent with `parent` symbol.
+///
+/// "Vertical" is a property of the symbol: BV and AJ2 are vertical, C, B and AJ1 are not. A vertical
+/// symbol on a non-vertical parent turns 90 degrees, a non-vertical one on a vertical parent 270, all
+/// others 0; summed along any chain from the core, a vertical module is thus rolled a quarter turn
+/// about its attachment axis relative to the non-vertical modules of its lineage.
+pub const fn rotation(parent: ModuleSymbol, child: ModuleSymbol) -> Rotation {
+    match (parent.is_vertical(), child.is_vertical()) {
+        (false, true) => Rotation::R90,
+        (true, false) => Rotation::R270,
+        _ => Rotation::R0,
+    }
+}
+
+/// A module the turtle attached.
+#[derive(Debug, Clone)]
+struct Placed {
+    symbol: ModuleSymbol,
+    rotation: Rotation,
+    cell: Cell,
+    frame: Frame,
+    parent: Option<(usize, Slot)>,
+    children: [Option<usize>; 4],
+}
+
+/// Why the turtle dropped a module symbol (for tests and statistics).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Dropped {
+    /// No mounting command was pending.
+    NoMount,
+    /// The cursor's module has no such slot (a joint has only its front).
+    NoSlot,
+    /// The slot already holds a module.
+    SlotTaken,
+    /// A joint on a joint.
+    JointOnJoint,
+    /// The body already has the maximum number of modules.
+    Full,
+    /// Another module already fills the cell.
+    Collision,
+}
+
+/// What reading a sentence did, besides building the body.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Reading {
+    /// Symbols read before the body was full (reading stops there: nothing more can attach).
+    pub read: usize,
+    /// Module symbols dropped, per reason.
+    pub dropped: Vec<(Dropped, usize)>,
+}
+
+/// The turtle: the body so far, the cursor and the pending mounting command.
+struct Turtle {
+    modules: Vec<Placed>,
+    occupied: HashSet<Cell>,
+    cursor: usize,
+    pending: Option<Slot>,
+    max_modules: usize,
+}
+
+impl Turtle {
+    fn new(max_modules: usize) -> Turtle {
+        Turtle {
+            modules: vec![Placed {
+                symbol: ModuleSymbol::Core,
+                rotation: Rotation::R0,
+                cell: Cell::ORIGIN,
+                frame: Frame::CORE,
+                parent: None,
+                children: [None; 4],
+            }],
+            occupied: HashSet::from([Cell::ORIGIN]),
+            cursor: 0,
+            pending: None,
+            max_modules: max_modules.max(1),
+        }
+    }
+
+    fn step(&mut self, symbol: Symbol) -> Option<Dropped> {
+        match symbol {
+            // The only C of a sentence is its first symbol, the core the turtle starts on.
+            Symbol::Module(ModuleSymbol::Core) => {}
+            Symbol::Mount(m) => self.pending = Some(m.slot()),
+            Symbol::Move(m) => self.walk(m),
+            Symbol::Module(m) => return self.attach(m).err(),
+        }
+        None
+    }
+
+    fn walk(&mut self, m: Move) {
+        let here = &self.modules[self.cursor];
+        let next = match m {
+            Move::Back => here.parent.map(|(p, _)| p),
+            Move::Front => here.children[Slot::Front.index()],
+            Move::Left => here.children[Slot::Left.index()],
+            Move::Right => here.children[Slot::Right.index()],
+        };
+        if let Some(n) = next {
+            self.cursor = n;
+        }
+    }
+
+    /// Attaches `symbol` where the pending mount says, consuming the mount whatever happens.
+    fn attach(&mut self, symbol: ModuleSymbol) -> Result<(), Dropped> {
+        let slot = self.pending.take().ok_or(Dropped::NoMount)?;
+        let parent = &self.modules[self.cursor];
+        let parent_kind = parent.symbol.kind();
+        if !parent_kind.has_slot(slot) {
+            return Err(Dropped::NoSlot);
+        }
+        if parent.children[slot.index()].is_some() {
+            return Err(Dropped::SlotTaken);
+        }
+        if parent_kind == ModuleKind::Joint && symbol.kind() == ModuleKind::Joint {
+            return Err(Dropped::JointOnJoint);
+        }
+        if self.modules.len() >= self.max_modules {
+            return Err(Dropped::Full);
+        }
+        let cell = parent.cell + parent.frame.slot_direction(slot);
+        if self.occupied.contains(&cell) {
+            return Err(Dropped::Collision);
+        }
+        let rot = rotation(parent.symbol, symbol);
+        let frame = parent.frame.child(slot, rot);
+        let index = self.modules.len();
+        self.modules[self.cursor].children[slot.index()] = Some(index);
+        self.modules.push(Placed {
+            symbol,
+            rotation: rot,
+            cell,
+            frame,
+            parent: Some((self.cursor, slot)),
+            children: [None; 4],
+        });
+        self.occupied.insert(cell);
+        self.cursor = index;
+        Ok(())
+    }
+
+    /// The module tree, each module carrying its symbol.
+    fn into_tree(self) -> Node<ModuleSymbol> {
+        let links: Vec<Option<(usize, Slot)>> = self.modules.iter().map(|m| m.parent).collect();
+        let mut nodes: Vec<Option<Node<ModuleSymbol>>> = self
+            .modules
+            .iter()
+            .map(|m| Some(Node::new(m.symbol.kind(), m.rotation, m.symbol)))
+            .collect();
+        // Children are appended after their parents, so walking backwards completes every subtree
+        // before it is attached.
+        for index in (1..nodes.len()).rev() {
+            if let (Some((parent, slot)), Some(child)) = (links[index], nodes[index].take())
+                && let Some(p) = nodes[parent].as_mut()
+            {
+                p.set_child(slot, child);
+            }
+        }
+        nodes
+            .swap_remove(0)
+            .unwrap_or_else(|| Node::new(ModuleKind::Core, Rotation::R0, ModuleSymbol::Core))
+    }
+}
+
+/// Reads `sentence` with the turtle and returns the module tree (each module with its symbol) and what
+/// the reading did.
+///
+/// The cursor starts on the core. A mounting command sets the slot (of the module under the cursor)
+/// where the next module symbol goes; the next module symbol consumes it, whether it is attached or
+/// dropped, and a module symbol with no pending mount is dropped. A module is attached only if the
+/// cursor's module has that slot, the slot is free, it is not a joint on a joint, the body has fewer
+/// than `max_modules` modules and its cell is empty; the cursor then moves onto it. move_back goes to
+/// the parent (nothing at the core), the other moves into the child in that slot (nothing if empty).
+pub fn read(sentence: &[Symbol], max_modules: usize) -> (Node<ModuleSymbol>, Reading) {
+    let mut turtle = Turtle::new(max_modules);
+    let mut dropped: Vec<(Dropped, usize)> = Vec::new();
+    let mut read = 0;
+    for &symbol in sentence {
+        if turtle.modules.len() >= turtle.max_modules {
+            break;
+        }
+        read += 1;
+        if let Some(reason) = turtle.step(symbol) {
+            match dropped.iter_mut().find(|(r, _)| *r == reason) {
+                Some((_, n)) => *n += 1,
+                None => dropped.push((reason, 1)),
+            }
+        }
+    }
+    (turtle.into_tree(), Reading { read, dropped })
+}
+
+/// The module tree `grammar` develops into, with at most `max_modules` modules.
+pub fn develop(grammar: &Grammar, max_modules: usize) -> Node<ModuleSymbol> {
+    read(&rewrite(grammar), max_modules).0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::body::Body;
+    use crate::lsystem::grammar::Mount;
+
+    #[test]
+    fn rotations_follow_verticality() {
+        use ModuleSymbol::*;
+        assert_eq!(rotation(Core, BrickVertical), Rotation::R90);
+        assert_eq!(rotation(Brick, JointVertical), Rotation::R90);
+        assert_eq!(rotation(JointVertical, Brick), Rotation::R270);
+        assert_eq!(rotation(BrickVertical, JointHorizontal), Rotation::R270);
+        assert_eq!(rotation(BrickVertical, JointVertical), Rotation::R0);
+        assert_eq!(rotation(Core, JointHorizontal), Rotation::R0);
+    }
+
+    #[test]
+    fn the_turtle_places_cells_as_the_body_does() {
+        use Symbol::{Module as M, Mount as A, Move as V};
+        let s = [
+            Symbol::CORE,
+            A(Mount::Front),
+            M(ModuleSymbol::BrickVertical),
+            A(Mount::Left),
+            M(ModuleSymbol::Brick),
+            V(Move::Back),
+            A(Mount::Right),
+            M(ModuleSymbol::JointHorizontal),
+            A(Mount::Front),
+            M(ModuleSymbol::JointVertical),
+            V(Move::Back),
+            V(Move::Back),
+            V(Move::Back),
+            A(Mount::Left),
+            M(ModuleSymbol::Brick),
+        ];
+        let (tree, reading) = read(&s, 50);
+        assert_eq!(reading.dropped, vec![(Dropped::JointOnJoint, 1)]);
+        let body = Body::build(&tree).unwrap();
+        let cells: Vec<Cell> = body.modules().iter().map(|m| m.cell).collect();
+        // Core; front BV at +x, rolled so its left points up; its left brick above it, its right joint
+        // below it; then the core's left brick.
+        assert_eq!(
+            cells,
+            vec![
+                Cell::ORIGIN,
+                Cell::new(1, 0, 0),
+                Cell::new(1, 0, 1),
+                Cell::new(1, 0, -1),
+                Cell::new(0, 1, 0),
+            ]
+        );
+    }
+
+    #[test]
+    fn the_sentence_is_capped() {
+        use Symbol::Module as M;
+        let b = M(ModuleSymbol::Brick);
+        let mut core = vec![Symbol::CORE];
+        core.extend(std::iter::repeat_n(b, 999));
+        let g = Grammar::new([core, vec![b; 1000], vec![], vec![], vec![]]).unwrap();
+        let s = rewrite(&g);
+        assert!(s.len() > MAX_SENTENCE_LENGTH, "{}", s.len());
+        assert!(s.len() <= REWRITE_PASSES * MAX_SENTENCE_LENGTH + 1);
+        assert_eq!(s[0], Symbol::CORE);
+        assert_eq!(s.iter().filter(|x| **x == Symbol::CORE).count(), 1);
+    }
+}
