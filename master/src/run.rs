@@ -240,7 +240,7 @@ async fn evaluate_generation(
                     individual_id: i.id as u64,
                     seed: i.eval_seed,
                     genotype: decode_stored(i, breeder)?,
-                    max_modules: breeder.max_modules(),
+                    decode: breeder.decode_settings(),
                     settings: config.sim.clone(),
                 }),
             })

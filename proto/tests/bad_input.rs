@@ -209,7 +209,7 @@ fn good_request() -> v1::EvaluateRequest {
         individual_id: 1,
         seed: 2,
         genotype: Genotype::Tree(common::with_random_genes(&body, 3)),
-        max_modules: MAX_MODULES,
+        decode: robot::DecodeSettings::default().with_max_modules(MAX_MODULES),
         settings: Settings::default(),
     })
 }

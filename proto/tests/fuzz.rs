@@ -48,7 +48,7 @@ fn seeds() -> Vec<Vec<u8>> {
                 individual_id: i as u64,
                 seed: 42,
                 genotype: Genotype::Tree(common::with_random_genes(body, i as u64)),
-                max_modules: MAX_MODULES,
+                decode: robot::DecodeSettings::default().with_max_modules(MAX_MODULES),
                 settings: Settings::default(),
             })
             .encode_to_vec()

@@ -182,3 +182,36 @@ fn bad_cppns_are_named() {
     let (e, _) = bad(|g| g.cppn = None);
     assert_eq!(e, ConvertError::Missing("lsystem.cppn"));
 }
+
+#[test]
+fn decode_settings_travel_and_zeros_are_rejected() {
+    let decode = robot::DecodeSettings {
+        max_modules: 40,
+        neighbour_distance: 3,
+        weight_scale: 1.25,
+    };
+    let job = EvaluateJob {
+        individual_id: 4,
+        seed: 5,
+        genotype: Genotype::LSystem(evolved(8, 10)),
+        decode,
+        settings: sim::Settings::default(),
+    };
+    let req = wire(&evaluate_request(&job));
+    assert_eq!(job_from_proto(&req).unwrap(), job);
+    let err = |edit: fn(&mut v1::DecodeSettings)| {
+        let mut r = req.clone();
+        edit(r.decode.as_mut().unwrap());
+        job_from_proto(&r).unwrap_err().to_string()
+    };
+    assert_eq!(
+        err(|d| d.neighbour_distance = 0),
+        "decode.neighbour_distance = 0 is out of range: 1 <= neighbour_distance <= 100"
+    );
+    assert!(err(|d| d.neighbour_distance = 101).contains("neighbour_distance = 101"));
+    assert_eq!(
+        err(|d| d.weight_scale = 0.0),
+        "decode.weight_scale = 0 is out of range: 0 < weight_scale <= 100"
+    );
+    assert!(err(|d| d.weight_scale = f64::INFINITY).contains("weight_scale = inf"));
+}

@@ -84,10 +84,15 @@ fn settings_round_trip() {
             s
         );
     }
-    for n in [1, 50, MAX_DECODE_MODULES] {
+    for (n, d, w) in [(1, 1, 1e-9), (50, 2, 3.0), (MAX_DECODE_MODULES, 100, 100.0)] {
+        let s = robot::DecodeSettings {
+            max_modules: n,
+            neighbour_distance: d,
+            weight_scale: w,
+        };
         assert_eq!(
-            decode_settings_from_proto(&wire(&decode_settings_to_proto(n))).unwrap(),
-            n
+            decode_settings_from_proto(&wire(&decode_settings_to_proto(&s))).unwrap(),
+            s
         );
     }
 }
@@ -175,7 +180,11 @@ fn jobs_round_trip() {
             individual_id: i as u64 * 1000 + 7,
             seed: u64::MAX - i as u64,
             genotype: Genotype::Tree(with_random_genes(&body, i as u64)),
-            max_modules: 20 + i,
+            decode: robot::DecodeSettings {
+                max_modules: 20 + i,
+                neighbour_distance: 1 + i as u32,
+                weight_scale: 0.5 + i as f64,
+            },
             settings: Settings {
                 record_trajectory: i % 2 == 0,
                 ..Settings::default()
@@ -221,7 +230,7 @@ fn a_chain_of_max_modules_survives_the_wire() {
         individual_id: 1,
         seed: 1,
         genotype,
-        max_modules: MAX_MODULES,
+        decode: robot::DecodeSettings::default().with_max_modules(MAX_MODULES),
         settings: Settings::default(),
     };
     assert_eq!(job_from_proto(&wire(&evaluate_request(&job))).unwrap(), job);

@@ -59,18 +59,13 @@ fn job(id: u64, genome: &TreeGenome, settings: Settings) -> EvaluateJob {
         individual_id: id,
         seed: 1000 + id,
         genotype: Genotype::Tree(genome.clone()),
-        max_modules: MAX_MODULES,
+        decode: robot::DecodeSettings::default().with_max_modules(MAX_MODULES),
         settings,
     }
 }
 
 fn in_process(job: &EvaluateJob) -> Result<Evaluation, SimFailure> {
-    sim::evaluate(
-        &job.genotype
-            .decode(&robot::DecodeSettings::default().with_max_modules(job.max_modules))
-            .unwrap(),
-        &job.settings,
-    )
+    sim::evaluate(&job.genotype.decode(&job.decode).unwrap(), &job.settings)
 }
 
 async fn client(w: &WorkerProcess) -> WorkerClient<Channel> {
@@ -477,7 +472,10 @@ async fn info_and_health_respond() {
     let cores = std::thread::available_parallelism().unwrap().get() as u32;
     assert_eq!(info.cores, cores);
     assert_eq!(info.arch, std::env::consts::ARCH);
-    assert_eq!(info.encodings, vec!["tree".to_string()]);
+    assert_eq!(
+        info.encodings,
+        vec!["tree".to_string(), "lsystem".to_string()]
+    );
     let mode = if sim::DETERMINISM.starts_with("enhanced") {
         v1::DeterminismMode::CrossPlatform
     } else {

@@ -3,7 +3,7 @@
 
 use proto::convert::{self, ConvertError, EvaluateJob};
 use proto::v1;
-use robot::{DecodeError, DecodeSettings, Phenotype};
+use robot::{DecodeError, Phenotype};
 use sim::{Evaluation, Settings, SimFailure};
 use std::time::Instant;
 
@@ -34,9 +34,7 @@ pub struct Prepared {
 /// Checks and decodes a request.
 pub fn prepare(req: &v1::EvaluateRequest) -> Result<Prepared, Rejection> {
     let job: EvaluateJob = convert::job_from_proto(req)?;
-    let phenotype = job
-        .genotype
-        .decode(&DecodeSettings::default().with_max_modules(job.max_modules))?;
+    let phenotype = job.genotype.decode(&job.decode)?;
     Ok(Prepared {
         individual_id: job.individual_id,
         seed: job.seed,
@@ -105,7 +103,7 @@ mod tests {
             individual_id: 17,
             seed: 7,
             genotype: Genotype::Tree(genome),
-            max_modules: 50,
+            decode: robot::DecodeSettings::default(),
             settings,
         })
     }

@@ -7,7 +7,7 @@ use proto::v1::worker_server::Worker;
 use tonic::{Request, Response, Status};
 
 /// Encodings this worker can decode.
-pub const ENCODINGS: &[&str] = &["tree"];
+pub const ENCODINGS: &[&str] = &["tree", "lsystem"];
 
 /// The worker: a gate of simulation slots and what Info reports.
 #[derive(Debug, Clone)]
@@ -123,7 +123,10 @@ mod tests {
         assert_eq!(info.version, env!("CARGO_PKG_VERSION"));
         assert_eq!((info.cores, info.concurrency), (8, 3));
         assert_eq!(info.arch, std::env::consts::ARCH);
-        assert_eq!(info.encodings, vec!["tree".to_string()]);
+        assert_eq!(
+            info.encodings,
+            vec!["tree".to_string(), "lsystem".to_string()]
+        );
         assert_ne!(info.determinism, v1::DeterminismMode::Unspecified as i32);
     }
 
@@ -137,7 +140,7 @@ mod tests {
             individual_id: 1,
             seed: 1,
             genotype: robot::Genotype::Tree(genome),
-            max_modules: 50,
+            decode: robot::DecodeSettings::default(),
             settings: sim::Settings::default(),
         });
         let status = w.evaluate(Request::new(req.clone())).await.unwrap_err();

@@ -140,6 +140,9 @@ pub enum ConvertError {
         /// The largest accepted value.
         max: usize,
     },
+    /// A decode setting other than the module limit out of its range.
+    #[error("{0}")]
+    DecodeSetting(#[from] robot::DecodeSettingsError),
     /// An enum value this version does not know.
     #[error("{field}: unknown value {value}")]
     UnknownEnum {

@@ -7,7 +7,7 @@ use super::settings::{
 };
 use super::tree::{genotype_from_proto, genotype_to_proto};
 use crate::v1;
-use robot::{Genotype, Morphology};
+use robot::{DecodeSettings, Genotype, Morphology};
 use sim::{Evaluation, Pose, Settings, SimFailure, Traits};
 
 /// Everything one evaluation needs: what an `EvaluateRequest` carries, checked.
@@ -19,8 +19,8 @@ pub struct EvaluateJob {
     pub seed: u64,
     /// What to decode.
     pub genotype: Genotype,
-    /// Module limit for decoding.
-    pub max_modules: usize,
+    /// How to decode the genotype (module limit, and the L-system encoding's brain settings).
+    pub decode: DecodeSettings,
     /// How to simulate.
     pub settings: Settings,
 }
@@ -31,7 +31,7 @@ pub fn evaluate_request(job: &EvaluateJob) -> v1::EvaluateRequest {
         individual_id: job.individual_id,
         seed: job.seed,
         genotype: Some(genotype_to_proto(&job.genotype)),
-        decode: Some(decode_settings_to_proto(job.max_modules)),
+        decode: Some(decode_settings_to_proto(&job.decode)),
         sim: Some(sim_settings_to_proto(&job.settings)),
     }
 }
@@ -42,7 +42,7 @@ pub fn job_from_proto(req: &v1::EvaluateRequest) -> Result<EvaluateJob, ConvertE
         .decode
         .as_ref()
         .ok_or(ConvertError::Missing("decode settings"))?;
-    let max_modules = decode_settings_from_proto(decode)?;
+    let decode = decode_settings_from_proto(decode)?;
     let sim = req
         .sim
         .as_ref()
@@ -52,12 +52,12 @@ pub fn job_from_proto(req: &v1::EvaluateRequest) -> Result<EvaluateJob, ConvertE
         .genotype
         .as_ref()
         .ok_or(ConvertError::Missing("genotype"))?;
-    let genotype = genotype_from_proto(genotype, max_modules)?;
+    let genotype = genotype_from_proto(genotype, decode.max_modules)?;
     Ok(EvaluateJob {
         individual_id: req.individual_id,
         seed: req.seed,
         genotype,
-        max_modules,
+        decode,
         settings,
     })
 }

@@ -2,6 +2,7 @@
 
 use super::ConvertError;
 use crate::v1;
+use robot::DecodeSettings;
 use sim::Settings;
 
 /// The largest `max_modules` a request may ask for: twenty times the paper's 50, far beyond any
@@ -45,22 +46,36 @@ pub fn sim_settings_from_proto(settings: &v1::SimSettings) -> Result<Settings, C
     Ok(s)
 }
 
-/// The decode settings for a module limit.
-pub fn decode_settings_to_proto(max_modules: usize) -> v1::DecodeSettings {
+/// Decode settings as a message.
+pub fn decode_settings_to_proto(settings: &DecodeSettings) -> v1::DecodeSettings {
     v1::DecodeSettings {
         // Saturate: a limit beyond u32 is rejected on the way back in anyway.
-        max_modules: u32::try_from(max_modules).unwrap_or(u32::MAX),
+        max_modules: u32::try_from(settings.max_modules).unwrap_or(u32::MAX),
+        neighbour_distance: settings.neighbour_distance,
+        weight_scale: settings.weight_scale,
     }
 }
 
-/// The module limit from decode settings, in `1..=MAX_DECODE_MODULES`.
-pub fn decode_settings_from_proto(settings: &v1::DecodeSettings) -> Result<usize, ConvertError> {
+/// Decode settings from a message: a module limit in `1..=MAX_DECODE_MODULES`, and the rest checked
+/// with [`DecodeSettings::validate`]; zeros are rejected.
+pub fn decode_settings_from_proto(
+    settings: &v1::DecodeSettings,
+) -> Result<DecodeSettings, ConvertError> {
     let value = settings.max_modules;
-    match usize::try_from(value) {
-        Ok(n) if (1..=MAX_DECODE_MODULES).contains(&n) => Ok(n),
-        _ => Err(ConvertError::MaxModules {
-            value,
-            max: MAX_DECODE_MODULES,
-        }),
-    }
+    let max_modules = match usize::try_from(value) {
+        Ok(n) if (1..=MAX_DECODE_MODULES).contains(&n) => n,
+        _ => {
+            return Err(ConvertError::MaxModules {
+                value,
+                max: MAX_DECODE_MODULES,
+            });
+        }
+    };
+    let s = DecodeSettings {
+        max_modules,
+        neighbour_distance: settings.neighbour_distance,
+        weight_scale: settings.weight_scale,
+    };
+    s.validate()?;
+    Ok(s)
 }
