@@ -152,7 +152,14 @@ async fn two_workers_give_the_in_process_traits_bit_for_bit() {
         assert_same(&format!("{name} on worker A"), &ra[i], &expected[i]);
         assert_same(&format!("{name} on worker B"), &rb[i], &expected[i]);
     }
-    // One debug line per evaluation.
+    // One debug line per evaluation. The log reaches us through a pipe drained by another thread, so the
+    // last line may still be on its way when the last response is in.
+    let deadline = tokio::time::Instant::now() + Duration::from_secs(10);
+    while a.log().matches("evaluated").count() < jobs.len()
+        && tokio::time::Instant::now() < deadline
+    {
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
     assert_eq!(
         a.log().matches("evaluated").count(),
         jobs.len(),
