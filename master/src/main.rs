@@ -64,7 +64,10 @@ fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     if let Command::LocalWorker { args } = cli.command {
         let argv = std::iter::once("worker".to_string()).chain(args);
-        return worker_cli(argv);
+        return match worker::run_cli(argv) {
+            code if code == std::process::ExitCode::SUCCESS => Ok(()),
+            _ => anyhow::bail!("local worker failed"),
+        };
     }
     tracing_subscriber::fmt()
         .with_env_filter(
@@ -180,9 +183,4 @@ async fn execute(mut cfg: Config, text: String, workers: WorkerArgs) -> anyhow::
     }
     tracing::info!(database = %cfg.database.display(), "experiment complete");
     Ok(())
-}
-
-// TEMP until the worker library lands.
-fn worker_cli(_argv: impl Iterator<Item = String>) -> anyhow::Result<()> {
-    anyhow::bail!("local workers are not available yet")
 }

@@ -393,7 +393,7 @@ fn a_worker_killed_mid_generation_loses_nothing_and_a_restarted_one_rejoins() {
             && scalar(
                 &db,
                 "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-            ) >= POPULATION + 1
+            ) > POPULATION
     }));
     victim.kill();
     let at_kill = scalar(
@@ -539,4 +539,77 @@ fn bad_configs_stop_the_master_before_anything_is_written() {
     assert!(!out.status.success());
     assert!(err.contains("another experiment"), "{err}");
     assert_eq!(contents(&db), before);
+}
+
+/// Processes whose parent is `pid`, from /proc.
+fn children_of(pid: u32) -> Vec<u32> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(child) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let Ok(stat) = std::fs::read_to_string(format!("/proc/{child}/stat")) else {
+            continue;
+        };
+        // "pid (comm) state ppid ...": comm may hold spaces, so split after the last ')'.
+        let ppid = stat
+            .rsplit_once(')')
+            .and_then(|(_, rest)| rest.split_whitespace().nth(1))
+            .and_then(|p| p.parse::<u32>().ok());
+        if ppid == Some(pid) {
+            out.push(child);
+        }
+    }
+    out
+}
+
+fn alive(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|s| {
+        !s.rsplit_once(')')
+            .is_some_and(|(_, r)| r.trim_start().starts_with('Z'))
+    })
+}
+
+#[test]
+fn local_workers_run_an_experiment_and_die_with_a_killed_master() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config(dir.path(), "local", "");
+    let db = dir.path().join("local.sqlite");
+    let log = dir.path().join("local.log");
+    // No --worker: the master starts its own worker processes on loopback.
+    let mut m = spawn_master(
+        &[
+            "run",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--db",
+            db.to_str().unwrap(),
+            "--local-workers",
+            "2",
+        ],
+        &log,
+    );
+    assert!(wait_until(Duration::from_secs(120), || {
+        db.exists()
+            && scalar(
+                &db,
+                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+            ) > 0
+    }));
+    let workers = children_of(m.pid());
+    assert_eq!(workers.len(), 2, "expected two local worker processes");
+    m.kill();
+    let gone = wait_until(Duration::from_secs(30), || {
+        !workers.iter().any(|w| alive(*w))
+    });
+    assert!(gone, "local workers outlived their master");
+    // The stopped run resumes on fresh local workers and ends complete.
+    run_master(&[
+        "resume",
+        "--db",
+        db.to_str().unwrap(),
+        "--local-workers",
+        "2",
+    ]);
+    assert_integrity(&db);
 }

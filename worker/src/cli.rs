@@ -44,6 +44,10 @@ pub struct ServeArgs {
     /// Largest request accepted, in bytes; larger ones get INVALID_ARGUMENT.
     #[arg(long, env = "WORKER_MAX_MESSAGE_BYTES", default_value_t = crate::limits::DEFAULT_MAX_MESSAGE_BYTES)]
     pub max_message_bytes: usize,
+    /// Stop (finishing in-flight work) when stdin closes: a master that starts local workers passes a pipe,
+    /// so its workers never outlive it, even after a kill -9.
+    #[arg(long)]
+    pub exit_with_parent: bool,
 }
 
 /// Options of `worker eval`.

@@ -47,7 +47,7 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
     Server::builder()
         .add_service(health)
         .add_service(BadRequestsAreInvalid::new(worker))
-        .serve_with_incoming_shutdown(incoming, shutdown(reporter))
+        .serve_with_incoming_shutdown(incoming, shutdown(reporter, args.exit_with_parent))
         .await
         .context("server failed")?;
     tracing::info!("stopped");
@@ -65,7 +65,21 @@ fn resolve(listen: &str) -> Result<SocketAddr> {
 
 /// Resolves on SIGTERM or ctrl-c; from then on health reports NOT_SERVING and no new connection is
 /// accepted, while requests already running finish.
-async fn shutdown(reporter: HealthReporter) {
+async fn shutdown(reporter: HealthReporter, exit_with_parent: bool) {
+    let orphaned = async {
+        if !exit_with_parent {
+            return std::future::pending::<()>().await;
+        }
+        use tokio::io::AsyncReadExt;
+        let mut stdin = tokio::io::stdin();
+        let mut buf = [0u8; 64];
+        // Anything read is ignored; end of file (or an error) means the parent is gone.
+        while let Ok(n) = stdin.read(&mut buf).await {
+            if n == 0 {
+                break;
+            }
+        }
+    };
     let ctrl_c = async {
         if let Err(e) = tokio::signal::ctrl_c().await {
             tracing::warn!("cannot listen for ctrl-c: {e}");
@@ -89,6 +103,7 @@ async fn shutdown(reporter: HealthReporter) {
     tokio::select! {
         () = ctrl_c => tracing::info!("ctrl-c: finishing in-flight evaluations"),
         () = term => tracing::info!("SIGTERM: finishing in-flight evaluations"),
+        () = orphaned => tracing::info!("parent gone (stdin closed): finishing in-flight evaluations"),
     }
     reporter
         .set_not_serving::<WorkerServer<WorkerService>>()
