@@ -2,11 +2,11 @@
 //! panels.
 
 use super::axis::{generation_tick, padded, tick};
+use super::legend::{self, Entry, Swatch};
 use super::{FONT, Figure, err};
 use crate::stats::summary::Band;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// One line of a panel: a median per generation with its band; `None` is a gap.
 #[derive(Debug, Clone)]
@@ -64,7 +64,12 @@ impl Figure for BandFigure {
             None => root.clone(),
         };
         let (legend, area) = area.split_vertically(LEGEND_HEIGHT);
-        draw_legend(&legend, &self.legend_entries())?;
+        let entries: Vec<Entry> = self
+            .legend_entries()
+            .into_iter()
+            .map(|(label, c)| (Swatch::Line(c), label))
+            .collect();
+        legend::row(&legend, &entries)?;
         let cols = self.columns.max(1);
         let rows = self.panels.len().div_ceil(cols).max(1);
         for (panel, cell) in self.panels.iter().zip(area.split_evenly((rows, cols))) {
@@ -91,45 +96,6 @@ impl BandFigure {
         }
         entries
     }
-}
-
-/// One legend for the whole figure, centred in its strip, so no panel's legend covers its data.
-fn draw_legend<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    entries: &[(String, RGBColor)],
-) -> Result<(), String> {
-    let style = TextStyle::from((FONT, 15).into_font())
-        .color(&BLACK)
-        .pos(Pos::new(HPos::Left, VPos::Center));
-    let (swatch, gap, spacing) = (26i32, 6i32, 28i32);
-    let widths: Vec<i32> = entries
-        .iter()
-        .map(|(label, _)| {
-            area.estimate_text_size(label, &style)
-                .map(|(w, _)| w as i32)
-                .map_err(err)
-        })
-        .collect::<Result<_, _>>()?;
-    let total: i32 = widths.iter().map(|w| swatch + gap + w).sum::<i32>()
-        + spacing * (entries.len() as i32 - 1).max(0);
-    let (width, height) = area.dim_in_pixel();
-    let mut x = ((width as i32 - total) / 2).max(4);
-    let y = height as i32 / 2;
-    for ((label, colour), w) in entries.iter().zip(&widths) {
-        area.draw(&PathElement::new(
-            [(x, y), (x + swatch, y)],
-            colour.stroke_width(3),
-        ))
-        .map_err(err)?;
-        area.draw(&Text::new(
-            label.clone(),
-            (x + swatch + gap, y),
-            style.clone(),
-        ))
-        .map_err(err)?;
-        x += swatch + gap + w + spacing;
-    }
-    Ok(())
 }
 
 /// Runs of consecutive generations with a value.

@@ -5,6 +5,7 @@
 mod axis;
 mod bands;
 mod histogram;
+mod legend;
 mod scatter;
 
 pub use bands::{BandFigure, Line, Panel};

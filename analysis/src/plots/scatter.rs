@@ -1,9 +1,13 @@
 //! Offspring against midparent values, with the regression line and the 45-degree line (h^2 = 1).
 
 use super::axis::{clip_line, padded, tick};
+use super::legend::{self, Swatch};
 use super::{FONT, Figure, err};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+
+/// Height of the legend under the plot: three rows and a margin.
+const LEGEND: u32 = 3 * legend::ROW + 10;
 
 /// A parent-offspring scatter plot.
 #[derive(Debug, Clone)]
@@ -24,7 +28,7 @@ pub struct Scatter {
 
 impl Figure for Scatter {
     fn size(&self) -> (u32, u32) {
-        (620, 600)
+        (620, 600 + LEGEND)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
@@ -37,7 +41,9 @@ impl Figure for Scatter {
         // One range for both axes, so the 45-degree line is at 45 degrees.
         let (lo, hi) = padded(points.iter().flat_map(|&(x, y)| [x, y])).unwrap_or((0.0, 1.0));
         let span = hi - lo;
-        let mut chart = ChartBuilder::on(root)
+        let (_, height) = root.dim_in_pixel();
+        let (plot, legend_area) = root.split_vertically(height - LEGEND);
+        let mut chart = ChartBuilder::on(&plot)
             .caption(&self.title, (FONT, 20))
             .margin(14)
             .x_label_area_size(46)
@@ -56,6 +62,8 @@ impl Figure for Scatter {
             .draw()
             .map_err(err)?;
         if points.is_empty() {
+            let note = [(Swatch::Cross(RGBColor(200, 30, 30)), self.fit_label.clone())];
+            legend::column(&legend_area, &note, 14 + 62)?;
             let centre = (lo + span * 0.2, lo + span * 0.5);
             chart
                 .draw_series(std::iter::once(Text::new(
@@ -67,15 +75,19 @@ impl Figure for Scatter {
             return Ok(());
         }
         let c = self.colour;
+        // Fainter points when there are many, so that overlapping ones show as darker.
+        let alpha = match points.len() {
+            0..=100 => 0.6,
+            101..=1000 => 0.4,
+            _ => 0.25,
+        };
         chart
             .draw_series(
                 points
                     .iter()
-                    .map(|&p| Circle::new(p, 3, c.mix(0.35).filled())),
+                    .map(|&p| Circle::new(p, 3, c.mix(alpha).filled())),
             )
-            .map_err(err)?
-            .label(format!("offspring, n = {}", points.len()))
-            .legend(move |(x, y)| Circle::new((x + 10, y), 4, c.mix(0.6).filled()));
+            .map_err(err)?;
         let grey = RGBColor(110, 110, 110);
         chart
             .draw_series(DashedLineSeries::new(
@@ -84,37 +96,31 @@ impl Figure for Scatter {
                 5,
                 grey.stroke_width(2),
             ))
-            .map_err(err)?
-            .label("45° line (h² = 1)")
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(2)));
-        let red = RGBColor(200, 30, 30);
-        match self.line.and_then(|(a, b)| clip_line(a, b, lo, hi)) {
-            Some((p, q)) => {
-                chart
-                    .draw_series(LineSeries::new([p, q], red.stroke_width(3)))
-                    .map_err(err)?
-                    .label(&self.fit_label)
-                    .legend(move |(x, y)| {
-                        PathElement::new([(x, y), (x + 20, y)], red.stroke_width(3))
-                    });
-            }
-            None => {
-                // The reason still belongs in the legend: an invisible series carries it.
-                chart
-                    .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-                    .map_err(err)?
-                    .label(&self.fit_label)
-                    .legend(move |(x, y)| Cross::new((x + 10, y), 4, red.stroke_width(2)));
-            }
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT, 14))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.4))
-            .draw()
             .map_err(err)?;
+        let red = RGBColor(200, 30, 30);
+        let fit = self.line.and_then(|(a, b)| clip_line(a, b, lo, hi));
+        if let Some((p, q)) = fit {
+            chart
+                .draw_series(LineSeries::new([p, q], red.stroke_width(3)))
+                .map_err(err)?;
+        }
+        let entries = [
+            (
+                Swatch::Dot(c),
+                format!("offspring against midparent, n = {}", points.len()),
+            ),
+            (Swatch::Dashed(grey), "45° line (h² = 1)".to_string()),
+            (
+                if fit.is_some() {
+                    Swatch::Line(red)
+                } else {
+                    Swatch::Cross(red)
+                },
+                self.fit_label.clone(),
+            ),
+        ];
+        // Aligned with the plotting area, which starts after the y label area and the margin.
+        legend::column(&legend_area, &entries, 14 + 62)?;
         Ok(())
     }
 }

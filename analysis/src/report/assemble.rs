@@ -405,11 +405,15 @@ fn data_notes(dataset: &Dataset) -> Vec<String> {
     for r in &dataset.runs {
         let complete = r.complete_generations();
         if complete < r.generations.len() {
+            let last = r.generations.len() - 1;
+            let left_out = if complete == last {
+                "it is left out".to_string()
+            } else {
+                format!("generations {complete} to {last} are left out")
+            };
             notes.push(format!(
-                "{}: generation {complete} is not completely evaluated yet; generations {complete} to {} are left \
-                 out.",
-                r.label(),
-                r.generations.len() - 1
+                "{}: generation {complete} is not completely evaluated yet; {left_out}.",
+                r.label()
             ));
         }
     }
