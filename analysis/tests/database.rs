@@ -127,7 +127,7 @@ async fn loading_reads_every_run_and_never_writes() {
         before,
         "the database file changed"
     );
-    assert_eq!(dataset.runs.len(), 3);
+    assert_eq!(dataset.runs.len(), 3, "a database given twice is read once");
     assert_eq!(dataset.encodings(), vec!["lsystem", "tree"]);
     let tree = &dataset.runs[0];
     assert_eq!(

@@ -88,10 +88,18 @@ pub async fn load(db: &Database) -> Result<Vec<Run>> {
     Ok(runs)
 }
 
-/// Opens and reads every database, in the order given.
+/// Opens and reads every database, in the order given; a file given twice is read once, so that its runs are
+/// not counted twice.
 pub async fn load_all(paths: &[impl AsRef<Path>]) -> Result<Dataset> {
     let mut dataset = Dataset::default();
+    let mut seen = Vec::new();
     for p in paths {
+        let canonical =
+            std::fs::canonicalize(p.as_ref()).unwrap_or_else(|_| p.as_ref().to_path_buf());
+        if seen.contains(&canonical) {
+            continue;
+        }
+        seen.push(canonical);
         let db = Database::open(p.as_ref()).await?;
         dataset.runs.extend(load(&db).await?);
         db.close().await;
