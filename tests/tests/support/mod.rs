@@ -6,21 +6,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// A workspace binary of the same profile as this test (`cargo test --workspace` builds them all first).
+/// A workspace binary of this test's profile, built first if missing or stale.
 pub fn binary(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().expect("test executable path");
-    // target/<profile>/deps/<test> -> target/<profile>/<name>
-    let dir = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("test binary lives in target/<profile>/deps");
-    let path = dir.join(name);
-    assert!(
-        path.exists(),
-        "{} is missing: run the tests with `cargo test --workspace`, which builds every binary",
-        path.display()
-    );
-    path
+    heredity_tests::workspace_binary(name, name)
 }
 
 /// A child process killed (SIGKILL) when dropped.
