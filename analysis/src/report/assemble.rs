@@ -249,7 +249,10 @@ pub fn write_report(
                     lines: series
                         .iter()
                         .map(|(e, bands)| Line {
-                            label: e.clone(),
+                            label: {
+                                let runs = dataset.runs_of(e).count();
+                                format!("{e} ({runs} run{})", if runs == 1 { "" } else { "s" })
+                            },
                             colour: colour_of(e),
                             bands: bands.clone(),
                         })

@@ -19,6 +19,7 @@ figcaption { font-size: .9em; color: #444; }
 .grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(380px, 1fr)); gap: 1em; }
 .wide { overflow-x: auto; }
 .preface { background: #f6f8fa; border: 1px solid #e1e4e8; padding: .6em 1em; }
+details { margin-bottom: 1.5em; }
 details summary { cursor: pointer; color: #0550ae; }
 ";
 
