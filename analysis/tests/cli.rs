@@ -44,9 +44,17 @@ fn help_names_every_subcommand_and_trait() {
 async fn an_unknown_trait_lists_the_known_ones() {
     let dir = temp_dir();
     let db = database(&dir).await;
-    let o = analysis(&["best", "--db", &db, "--trait", "wingspan"]);
+    let o = Command::new(env!("CARGO_BIN_EXE_analysis"))
+        .args(["best", "--db", &db, "--trait", "wingspan"])
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("run analysis");
     assert!(!o.status.success());
     let err = text(&o.stderr);
+    assert!(
+        err.starts_with("error: ") && !err.contains("backtrace"),
+        "{err}"
+    );
     assert!(
         err.contains("unknown trait \"wingspan\"; the known traits are: fitness, speed, balance"),
         "{err}"
