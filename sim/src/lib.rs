@@ -3,12 +3,29 @@
 //! `sim` knows nothing of gRPC or SQL. [`evaluate`] is the whole public contract: a phenotype and settings in,
 //! traits (or the reason the run failed) out, bit-identical for the same inputs and binary.
 
+mod controller;
+mod episode;
+pub mod geometry;
+mod measure;
+mod physics;
+mod servo;
 mod settings;
+mod world;
 
+pub use physics::{JointModel, Physics};
 pub use settings::{Settings, SettingsError};
 
+use controller::{BrainError, Controller};
 use robot::{Morphology, Phenotype};
 use serde::{Deserialize, Serialize};
+use std::panic::AssertUnwindSafe;
+
+/// Which determinism this build of the simulator offers, for the worker's Info call.
+pub const DETERMINISM: &str = if cfg!(feature = "enhanced-determinism") {
+    "enhanced: bit-identical across platforms (rapier enhanced-determinism)"
+} else {
+    "binary: bit-identical for the same binary and CPU architecture"
+};
 
 /// Pose of the core at one sample time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -74,10 +91,124 @@ pub enum SimFailure {
         /// Joints in the body.
         body: usize,
     },
+    /// A brain gene or weight that cannot drive a servo (non-finite, a non-positive period, a bad index).
+    #[error("invalid brain: {reason}")]
+    InvalidBrain {
+        /// What is wrong, naming the oscillator or connection.
+        reason: String,
+    },
+    /// The physics engine could not build the body.
+    #[error("invalid body: {reason}")]
+    InvalidBody {
+        /// What the engine refused.
+        reason: String,
+    },
+    /// The physics engine gave up on the run (it panicked on a broken state).
+    #[error("physics engine failure: {reason}")]
+    Engine {
+        /// The engine's message.
+        reason: String,
+    },
+    /// A setting outside its sane range.
+    #[error(transparent)]
+    InvalidSettings(#[from] SettingsError),
+}
+
+impl From<BrainError> for SimFailure {
+    fn from(e: BrainError) -> Self {
+        match e {
+            BrainError::Mismatch { brain, body } => SimFailure::BrainMismatch { brain, body },
+            BrainError::Invalid(reason) => SimFailure::InvalidBrain { reason },
+        }
+    }
 }
 
 /// Simulates `phenotype` on flat ground for `settings.duration` and measures its traits.
 pub fn evaluate(phenotype: &Phenotype, settings: &Settings) -> Result<Evaluation, SimFailure> {
-    let _ = (phenotype, settings);
-    todo!("issue 3")
+    evaluate_with(phenotype, settings, &Physics::default())
+}
+
+/// [`evaluate`] with other engine parameters than the build's defaults: for the fidelity and speed studies.
+pub fn evaluate_with(
+    phenotype: &Phenotype,
+    settings: &Settings,
+    physics: &Physics,
+) -> Result<Evaluation, SimFailure> {
+    settings.validate()?;
+    physics.validate()?;
+    let body = &phenotype.body;
+    let joints = body.joint_count();
+    let mut controller = Controller::new(&phenotype.brain, joints, 1.0 / settings.control_rate)?;
+    let mut world = world::build(body, settings.timestep, physics)
+        .map_err(|e| SimFailure::InvalidBody { reason: e.0 })?;
+
+    let run = guarded_run(&mut world, &mut controller, settings)?;
+    let dx = run.last.position[0] - run.first.position[0];
+    let dy = run.last.position[1] - run.first.position[1];
+    Ok(Evaluation {
+        traits: Traits {
+            morphology: Morphology::of(body),
+            speed: 100.0 * dx.hypot(dy) / run.last.t,
+            balance: run.balance.value(),
+        },
+        trajectory: run.trajectory,
+    })
+}
+
+/// [`episode::run`], with a panic inside rapier turned into [`SimFailure::Engine`].
+///
+/// rapier panics on some broken states (e.g. a non-finite multibody) instead of reporting them; such a
+/// run is a failed evaluation, never a crashed caller. The world is not used again after a panic.
+fn guarded_run(
+    world: &mut world::World,
+    controller: &mut Controller,
+    settings: &Settings,
+) -> Result<episode::Run, SimFailure> {
+    match std::panic::catch_unwind(AssertUnwindSafe(|| {
+        episode::run(world, controller, settings)
+    })) {
+        Ok(run) => run,
+        Err(panic) => Err(SimFailure::Engine {
+            reason: panic_message(&*panic),
+        }),
+    }
+}
+
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rapier3d::math::Vec3;
+    use robot::brain::reference_gait;
+
+    #[test]
+    fn a_broken_multibody_is_a_failure_not_a_panic() {
+        let tree = robot::body::from_json(
+            r#"{"module":"core","children":{"front":{"module":"joint","rotation":0,
+                "children":{"front":{"module":"brick","rotation":0}}}}}"#,
+        )
+        .unwrap();
+        let body = robot::Body::build(&tree).unwrap();
+        let settings = Settings::default();
+        let mut world = world::build(&body, settings.timestep, &Physics::default()).unwrap();
+        let core = world.core;
+        world.physics.bodies[core].set_linvel(Vec3::new(f32::INFINITY, 0.0, 0.0), true);
+        let brain = robot::Brain::Oscillators(reference_gait(1));
+        let mut controller = Controller::new(&brain, 1, 0.125).unwrap();
+        let err = guarded_run(&mut world, &mut controller, &settings).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                SimFailure::Engine { .. } | SimFailure::NonFinite { .. }
+            ),
+            "{err}"
+        );
+    }
 }

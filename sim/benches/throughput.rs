@@ -1,0 +1,117 @@
+//! Throughput: seconds per evaluation on one core, for the reference bodies and for growing random bodies.
+//!
+//! `cargo bench -p sim --bench throughput [-- --runs 7 --hz 60 --joints multibody --iters 4]`
+//!
+//! Each reference body walks its fixed gait for the default 30 s; the median wall time of `--runs` runs is
+//! reported with the real-time factor. Times are CPU seconds of the evaluating thread (Linux), so that other
+//! work on a shared machine does not count; elsewhere they are wall seconds. Then random tree individuals of about 5, 10, 20 and 50 modules show
+//! how the cost grows with body size. Everything runs on this one thread.
+
+mod common;
+
+use common::{Options, REFERENCE_BODIES, median, random_individual, reference};
+use robot::TreeParams;
+use robot::brain::Phenotype;
+use sim::{Physics, Settings, evaluate_with};
+use std::time::Instant;
+
+/// Target from issue 3: at most this many seconds per 30-s evaluation (median).
+const TARGET_SECONDS: f64 = 0.15;
+
+fn main() {
+    let opts = Options::from_env();
+    let physics = opts.physics();
+    let settings = opts.settings();
+    let runs: usize = opts.get("runs").unwrap_or(7);
+    println!(
+        "throughput: {:?} joints, {} solver iterations x {} PGS, friction in bias pass {}, length unit {}, \
+         step 1/{:.0} s, {} s per evaluation, median of {runs} runs, one thread, {} seconds",
+        physics.joints,
+        physics.solver_iterations,
+        physics.pgs_iterations,
+        physics.friction_in_bias_pass,
+        physics.length_unit,
+        1.0 / settings.timestep,
+        settings.duration,
+        if thread_cpu_seconds().is_some() {
+            "CPU"
+        } else {
+            "wall"
+        }
+    );
+
+    let mut medians = Vec::new();
+    for name in REFERENCE_BODIES {
+        let p = reference(name);
+        let m = time(&p, &settings, &physics, runs);
+        medians.push(m);
+        println!(
+            "  {name:7} {:2} modules {:2} joints: {m:.4} s per evaluation, real-time factor {:5.0}x",
+            p.body.size(),
+            p.body.joint_count(),
+            settings.duration / m
+        );
+    }
+    let worst = medians.iter().copied().fold(0.0, f64::max);
+    println!(
+        "  slowest reference body {worst:.4} s -> {} (target <= {TARGET_SECONDS} s)",
+        if worst <= TARGET_SECONDS {
+            "PASS"
+        } else {
+            "FAIL"
+        }
+    );
+
+    println!("  cost by body size (random tree individuals, generation 0, seed 1):");
+    for target in [5.0, 10.0, 20.0, 50.0] {
+        let params = TreeParams {
+            random_size_mean: target,
+            random_size_sd: 0.0,
+            ..TreeParams::default()
+        };
+        let bodies: Vec<Phenotype> = (0..5).map(|id| random_individual(1, id, &params)).collect();
+        let mut times = Vec::new();
+        for p in &bodies {
+            times.push(time(p, &settings, &physics, runs.div_ceil(2)));
+        }
+        let mean = |f: fn(&Phenotype) -> usize| {
+            bodies.iter().map(f).sum::<usize>() as f64 / bodies.len() as f64
+        };
+        println!(
+            "    about {target:2.0} modules (mean {:4.1} modules, {:4.1} joints over {} bodies): median {:.4} s, \
+             range {:.4}-{:.4} s",
+            mean(|p| p.body.size()),
+            mean(|p| p.body.joint_count()),
+            bodies.len(),
+            median(&times),
+            times.iter().copied().fold(f64::INFINITY, f64::min),
+            times.iter().copied().fold(0.0, f64::max)
+        );
+    }
+}
+
+/// Median time (s) of `runs` evaluations: CPU time of this thread where Linux reports it (other processes
+/// share the machine, so wall time would count their work too), else wall time. A failed run is reported.
+fn time(p: &Phenotype, settings: &Settings, physics: &Physics, runs: usize) -> f64 {
+    let mut t = Vec::with_capacity(runs);
+    for _ in 0..runs {
+        let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
+        let r = evaluate_with(p, settings, physics);
+        let elapsed = match (cpu, thread_cpu_seconds()) {
+            (Some(a), Some(b)) => b - a,
+            _ => wall.elapsed().as_secs_f64(),
+        };
+        t.push(elapsed);
+        if let Err(f) = r {
+            println!("    (a run failed: {f})");
+        }
+    }
+    median(&t)
+}
+
+/// CPU time this thread has run (s), from /proc/thread-self/schedstat (nanoseconds on the CPU).
+fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
