@@ -85,7 +85,22 @@ pub(crate) fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
-/// Colours by position of the encoding among those present, so an encoding keeps its colour in every figure.
+/// The colour of an encoding: fixed for the two encodings of the paper, so that a report over one of them and
+/// a report over both agree; others follow in order of their position among those present.
+pub fn encoding_colour(encoding: &str, present: &[String]) -> RGBColor {
+    match encoding {
+        "tree" => colour(0),
+        "lsystem" => colour(1),
+        other => {
+            let others = present
+                .iter()
+                .filter(|e| !matches!(e.as_str(), "tree" | "lsystem"));
+            colour(2 + others.take_while(|e| e.as_str() != other).count())
+        }
+    }
+}
+
+/// The `index`-th colour of the palette.
 pub fn colour(index: usize) -> RGBColor {
     const PALETTE: [RGBColor; 6] = [
         RGBColor(31, 119, 180),
@@ -157,4 +172,27 @@ pub fn save_all(
         files.extend(r?);
     }
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_encodings_keep_their_colours() {
+        let one = vec!["tree".to_string()];
+        let all = vec![
+            "cppn".to_string(),
+            "lsystem".to_string(),
+            "tree".to_string(),
+            "x".to_string(),
+        ];
+        assert_eq!(encoding_colour("tree", &one), encoding_colour("tree", &all));
+        assert_ne!(
+            encoding_colour("tree", &all),
+            encoding_colour("lsystem", &all)
+        );
+        assert_eq!(encoding_colour("cppn", &all), colour(2));
+        assert_eq!(encoding_colour("x", &all), colour(3));
+    }
 }

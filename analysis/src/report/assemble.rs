@@ -112,7 +112,7 @@ pub fn write_report(
         }
     };
     let encodings = dataset.encodings();
-    let colour_of = |e: &str| plots::colour(encodings.iter().position(|x| x == e).unwrap_or(0));
+    let colour_of = |e: &str| plots::encoding_colour(e, &encodings);
     let tables_dir = out.join("tables");
     let figures_dir = out.join("figures");
     let mut tables: Vec<(Table, Option<Table>)> = Vec::new();
