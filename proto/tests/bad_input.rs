@@ -256,7 +256,8 @@ fn requests_name_missing_and_bad_fields() {
     );
     let msg = job_err(|r| {
         let s = r.sim.as_mut().unwrap();
-        (s.record_trajectory, s.duration, s.sample_rate) = (true, 600.0, 100.0);
+        // A fine step so that the sample rate itself is allowed: only the trajectory's length is at fault.
+        (s.record_trajectory, s.duration, s.timestep, s.sample_rate) = (true, 600.0, 0.001, 100.0);
     });
     assert!(
         msg.starts_with("settings.sample_rate = 100 is not valid"),
@@ -265,10 +266,8 @@ fn requests_name_missing_and_bad_fields() {
     assert!(msg.contains("50000 samples"), "{msg}");
     // The same rate without a trajectory only feeds the balance trait: fine.
     let mut req = good_request();
-    (
-        req.sim.as_mut().unwrap().duration,
-        req.sim.as_mut().unwrap().sample_rate,
-    ) = (600.0, 100.0);
+    let s = req.sim.as_mut().unwrap();
+    (s.duration, s.timestep, s.sample_rate) = (600.0, 0.001, 100.0);
     assert!(job_from_proto(&req).is_ok());
     let msg = job_err(|r| r.decode.as_mut().unwrap().max_modules = 0);
     assert!(
