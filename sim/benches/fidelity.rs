@@ -38,12 +38,15 @@ fn main() {
     let threads: usize = opts.get("threads").unwrap_or(1);
     println!(
         "fidelity: {count} random tree individuals (seed {seed}), {:?} joints, {} solver iterations x {} PGS, \
-         friction in bias pass {}, length unit {}, step 1/{:.0} s vs 1/{:.0} s, {} s each",
+         friction in bias pass {}, length unit {}, prediction {} m, soft CCD {} m, armature {} kg m^2, step 1/{:.0} s vs 1/{:.0} s, {} s each",
         physics.joints,
         physics.solver_iterations,
         physics.pgs_iterations,
         physics.friction_in_bias_pass,
         physics.length_unit,
+        physics.prediction_distance,
+        physics.soft_ccd,
+        physics.armature,
         1.0 / coarse.timestep,
         1.0 / fine.timestep,
         coarse.duration

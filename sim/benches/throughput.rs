@@ -1,6 +1,6 @@
 //! Throughput: seconds per evaluation on one core, for the reference bodies and for growing random bodies.
 //!
-//! `cargo bench -p sim --bench throughput [-- --runs 7 --hz 60 --joints multibody --iters 4]`
+//! `cargo bench -p sim --bench throughput [-- --runs 7 --hz 60 --joints multibody --iters 2 --growth false]`
 //!
 //! Each reference body walks its fixed gait for the default 30 s; the median wall time of `--runs` runs is
 //! reported with the real-time factor. Times are CPU seconds of the evaluating thread (Linux), so that other
@@ -24,13 +24,16 @@ fn main() {
     let settings = opts.settings();
     let runs: usize = opts.get("runs").unwrap_or(7);
     println!(
-        "throughput: {:?} joints, {} solver iterations x {} PGS, friction in bias pass {}, length unit {}, \
+        "throughput: {:?} joints, {} solver iterations x {} PGS, friction in bias pass {}, length unit {}, prediction {} m, soft CCD {} m, armature {} kg m^2, \
          step 1/{:.0} s, {} s per evaluation, median of {runs} runs, one thread, {} seconds",
         physics.joints,
         physics.solver_iterations,
         physics.pgs_iterations,
         physics.friction_in_bias_pass,
         physics.length_unit,
+        physics.prediction_distance,
+        physics.soft_ccd,
+        physics.armature,
         1.0 / settings.timestep,
         settings.duration,
         if thread_cpu_seconds().is_some() {
@@ -43,10 +46,11 @@ fn main() {
     let mut medians = Vec::new();
     for name in REFERENCE_BODIES {
         let p = reference(name);
-        let m = time(&p, &settings, &physics, runs);
+        let (m, wall) = time(&p, &settings, &physics, runs);
         medians.push(m);
         println!(
-            "  {name:7} {:2} modules {:2} joints: {m:.4} s per evaluation, real-time factor {:5.0}x",
+            "  {name:7} {:2} modules {:2} joints: {m:.4} s per evaluation (wall {wall:.4} s), real-time \
+             factor {:5.0}x",
             p.body.size(),
             p.body.joint_count(),
             settings.duration / m
@@ -62,6 +66,10 @@ fn main() {
         }
     );
 
+    // `--growth false` stops here, for quick comparisons of engine options.
+    if !opts.get("growth").unwrap_or(true) {
+        return;
+    }
     println!("  cost by body size (random tree individuals, generation 0, seed 1):");
     for target in [5.0, 10.0, 20.0, 50.0] {
         let params = TreeParams {
@@ -72,7 +80,7 @@ fn main() {
         let bodies: Vec<Phenotype> = (0..5).map(|id| random_individual(1, id, &params)).collect();
         let mut times = Vec::new();
         for p in &bodies {
-            times.push(time(p, &settings, &physics, runs.div_ceil(2)));
+            times.push(time(p, &settings, &physics, runs.div_ceil(2)).0);
         }
         let mean = |f: fn(&Phenotype) -> usize| {
             bodies.iter().map(f).sum::<usize>() as f64 / bodies.len() as f64
@@ -91,22 +99,24 @@ fn main() {
 }
 
 /// Median time (s) of `runs` evaluations: CPU time of this thread where Linux reports it (other processes
-/// share the machine, so wall time would count their work too), else wall time. A failed run is reported.
-fn time(p: &Phenotype, settings: &Settings, physics: &Physics, runs: usize) -> f64 {
-    let mut t = Vec::with_capacity(runs);
+/// share the machine, so wall time would count their work too), else wall time; and the median wall time.
+/// A failed run is reported.
+fn time(p: &Phenotype, settings: &Settings, physics: &Physics, runs: usize) -> (f64, f64) {
+    let (mut t, mut w) = (Vec::with_capacity(runs), Vec::with_capacity(runs));
     for _ in 0..runs {
         let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
         let r = evaluate_with(p, settings, physics);
-        let elapsed = match (cpu, thread_cpu_seconds()) {
+        let elapsed = wall.elapsed().as_secs_f64();
+        t.push(match (cpu, thread_cpu_seconds()) {
             (Some(a), Some(b)) => b - a,
-            _ => wall.elapsed().as_secs_f64(),
-        };
-        t.push(elapsed);
+            _ => elapsed,
+        });
+        w.push(elapsed);
         if let Err(f) = r {
             println!("    (a run failed: {f})");
         }
     }
-    median(&t)
+    (median(&t), median(&w))
 }
 
 /// CPU time this thread has run (s), from /proc/thread-self/schedstat (nanoseconds on the CPU).

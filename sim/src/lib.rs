@@ -8,7 +8,7 @@ mod episode;
 pub mod geometry;
 mod measure;
 mod physics;
-mod servo;
+pub mod servo;
 mod settings;
 mod world;
 

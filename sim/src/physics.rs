@@ -29,8 +29,17 @@ pub struct Physics {
     pub pgs_iterations: usize,
     /// rapier's `friction_in_bias_pass`: whether friction also acts while penetrations are pushed out.
     pub friction_in_bias_pass: bool,
-    /// rapier's `length_unit` (m): scales its slop, prediction and contact-recycling distances.
+    /// rapier's `length_unit` (m): scales its slop and contact-recycling distances.
     pub length_unit: f64,
+    /// How far ahead contacts are predicted for slow parts (m).
+    pub prediction_distance: f64,
+    /// Cap (m) on rapier's soft CCD: a moving part predicts contacts as far ahead as it travels in one
+    /// step, up to this; without it a falling part sinks into the ground by one step's travel before its
+    /// contact exists. 0 turns it off.
+    pub soft_ccd: f64,
+    /// Servo rotor inertia at each hinge (kg m^2, multibody hinges only): a physical constant,
+    /// [`crate::servo::ARMATURE`], kept here so that the fidelity study can show what it does.
+    pub armature: f64,
     /// Whether parts of the robot collide with each other (those joined by a hinge never do).
     pub self_collisions: bool,
     /// Whether resting parts may fall asleep.
@@ -45,6 +54,9 @@ impl Default for Physics {
             pgs_iterations: 4,
             friction_in_bias_pass: false,
             length_unit: 0.1,
+            prediction_distance: 0.002,
+            soft_ccd: 0.05,
+            armature: crate::servo::ARMATURE,
             self_collisions: true,
             sleeping: false,
         }
@@ -67,12 +79,31 @@ impl Physics {
         };
         count("physics.solver_iterations", self.solver_iterations)?;
         count("physics.pgs_iterations", self.pgs_iterations)?;
-        if !(self.length_unit.is_finite() && self.length_unit > 0.0) {
+        if !(self.soft_ccd.is_finite() && self.soft_ccd >= 0.0) {
             return Err(SettingsError {
-                name: "physics.length_unit",
-                value: self.length_unit,
-                expected: "a positive length in metres",
+                name: "physics.soft_ccd",
+                value: self.soft_ccd,
+                expected: "0 (off) or a positive length in metres",
             });
+        }
+        if !(self.armature.is_finite() && self.armature >= 0.0) {
+            return Err(SettingsError {
+                name: "physics.armature",
+                value: self.armature,
+                expected: "a non-negative inertia in kg m^2",
+            });
+        }
+        for (name, value) in [
+            ("physics.length_unit", self.length_unit),
+            ("physics.prediction_distance", self.prediction_distance),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(SettingsError {
+                    name,
+                    value,
+                    expected: "a positive length in metres",
+                });
+            }
         }
         Ok(())
     }

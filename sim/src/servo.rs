@@ -32,13 +32,13 @@ pub const DAMPING: f64 = 1.0;
 /// The gain is that of the exact solution of `d angle/dt = GAIN * error` over one step, so a servo
 /// inside its proportional band closes the same share of its error per second at any step size and can
 /// never overshoot within a step.
-pub fn commanded_speed(error: f64, dt: f64) -> f64 {
+pub(crate) fn commanded_speed(error: f64, dt: f64) -> f64 {
     let gain = -(-GAIN * dt).exp_m1() / dt;
     (gain * error).clamp(-SPEED_LIMIT, SPEED_LIMIT)
 }
 
 /// The angle of a hinge (rad): the child's rotation about the joint's left vector, right-hand rule.
-pub fn angle(world: &World, hinge: Hinge) -> f64 {
+pub(crate) fn angle(world: &World, hinge: Hinge) -> f64 {
     match hinge {
         Hinge::Impulse(h) => {
             let Some(joint) = world.physics.impulse_joints.get(h) else {
@@ -70,7 +70,7 @@ pub fn angle(world: &World, hinge: Hinge) -> f64 {
 }
 
 /// Sets the speed the hinge's motor drives toward (rad/s).
-pub fn drive(world: &mut World, hinge: Hinge, speed: f64) {
+pub(crate) fn drive(world: &mut World, hinge: Hinge, speed: f64) {
     let speed = speed as Real;
     match hinge {
         Hinge::Impulse(h) => {

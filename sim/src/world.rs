@@ -56,10 +56,12 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
     p.dt = dt as Real;
     p.num_solver_iterations = physics.solver_iterations;
     p.length_unit = physics.length_unit as Real;
-    // No body may tunnel through the ground at these speeds and sizes; CCD only costs time.
+    // Shape-cast CCD with substeps only costs time here: nothing is thin or fast enough to tunnel, and the
+    // cheaper soft CCD (per body, `Physics::soft_ccd`) keeps falling parts from sinking in.
     p.max_ccd_substeps = 0;
     p.num_internal_pgs_iterations = physics.pgs_iterations;
     p.friction_in_bias_pass = physics.friction_in_bias_pass;
+    p.normalized_prediction_distance = (physics.prediction_distance / physics.length_unit) as Real;
 
     let ground = world.insert_body(RigidBodyBuilder::fixed());
     world.insert_collider(
@@ -134,7 +136,7 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
         // degrees of freedom) carries none.
         let dofs = mb.armature().len();
         for i in ROOT_DOFS..dofs {
-            mb.armature_mut()[i] = servo::ARMATURE as Real;
+            mb.armature_mut()[i] = physics.armature as Real;
         }
     }
     debug_assert_eq!(modules[0].kind, ModuleKind::Core);
@@ -183,6 +185,7 @@ fn rigid_body(origin: [f64; 3], physics: &Physics) -> RigidBodyBuilder {
         .translation(vec3(origin))
         .can_sleep(physics.sleeping)
         .ccd_enabled(false)
+        .soft_ccd_prediction(physics.soft_ccd as Real)
 }
 
 /// Adds the collider of one module piece to the body whose origin is at `origin` (world, at rest, lifted by `lift`).

@@ -57,7 +57,7 @@ impl Options {
     }
 
     /// Engine options: `--joints impulse|multibody`, `--iters N`, `--pgs N`, `--friction-in-bias true|false`,
-    /// `--length-unit L`, `--self-collisions true|false`, `--sleep true|false`.
+    /// `--length-unit L`, `--prediction M`, `--soft-ccd M`, `--armature I`, `--self-collisions true|false`, `--sleep true|false`.
     pub fn physics(&self) -> Physics {
         let d = Physics::default();
         let joints = match self.get::<String>("joints").as_deref() {
@@ -74,6 +74,9 @@ impl Options {
                 .get("friction-in-bias")
                 .unwrap_or(d.friction_in_bias_pass),
             length_unit: self.get("length-unit").unwrap_or(d.length_unit),
+            prediction_distance: self.get("prediction").unwrap_or(d.prediction_distance),
+            soft_ccd: self.get("soft-ccd").unwrap_or(d.soft_ccd),
+            armature: self.get("armature").unwrap_or(d.armature),
             self_collisions: self.get("self-collisions").unwrap_or(d.self_collisions),
             sleeping: self.get("sleep").unwrap_or(d.sleeping),
         }
@@ -123,8 +126,11 @@ fn pearson(a: &[f64], b: &[f64]) -> f64 {
     cov / (va * vb).sqrt()
 }
 
-/// Median of a sample.
+/// Median of a sample (NaN for an empty one).
 pub fn median(v: &[f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let n = s.len();
