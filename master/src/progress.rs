@@ -40,11 +40,9 @@ impl GenerationProgress {
         // stderr draws only when it is a terminal, so logs and CI stay clean.
         let bar = ProgressBar::with_draw_target(Some(pending as u64), ProgressDrawTarget::stderr());
         bar.set_style(
-            ProgressStyle::with_template(
-                "{prefix} [{bar:30}] {pos}/{len} {per_sec:.1} eta {eta} {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
+            ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} eta {eta} {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
         );
         bar.set_prefix(format!("run {run} gen {generation}/{}", generations - 1));
         GenerationProgress {
@@ -68,7 +66,8 @@ impl GenerationProgress {
         self.bar.inc(1);
         let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
         self.bar.set_message(format!(
-            "best {} median {} cm/s, failed {failed}, workers {workers_alive}",
+            "{:.1} evals/s, best {} median {} cm/s, failed {failed}, workers {workers_alive}",
+            self.bar.per_sec(),
             fmt(s.best),
             fmt(s.median)
         ));

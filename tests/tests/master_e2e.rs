@@ -613,3 +613,49 @@ fn local_workers_run_an_experiment_and_die_with_a_killed_master() {
     ]);
     assert_integrity(&db);
 }
+
+#[test]
+fn several_runs_share_one_database_each_with_its_own_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config(dir.path(), "runs", "");
+    let w = start_worker("127.0.0.1:0", 1);
+    let db = dir.path().join("runs.sqlite");
+    run_master(&[
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--db",
+        db.to_str().unwrap(),
+        "--runs",
+        "2",
+        "--worker",
+        &w.url(),
+    ]);
+    let seeds: Vec<(i64, i64, Option<String>)> = block_on(async {
+        sqlx::query_as("SELECT run, seed, finished_at FROM experiments ORDER BY run")
+            .fetch_all(&open(&db).await)
+            .await
+            .unwrap()
+    });
+    assert_eq!(seeds.len(), 2);
+    assert_eq!(seeds[0].1, 11, "run 0 keeps the config's seed");
+    assert_ne!(seeds[0].1, seeds[1].1, "each run has its own seed");
+    assert!(seeds.iter().all(|s| s.2.is_some()), "both runs finished");
+    let per_run = scalar(
+        &db,
+        "SELECT COUNT(*) FROM individuals GROUP BY experiment_id LIMIT 1",
+    );
+    assert_eq!(per_run, POPULATION * GENERATIONS);
+    let total = scalar(&db, "SELECT COUNT(*) FROM individuals");
+    assert_eq!(total, 2 * POPULATION * GENERATIONS);
+    // The two runs evolved different robots.
+    let shared = scalar(
+        &db,
+        "SELECT COUNT(*) FROM individuals a JOIN individuals b
+         ON a.genotype = b.genotype AND a.experiment_id < b.experiment_id AND a.generation = 0",
+    );
+    assert!(
+        shared < POPULATION,
+        "runs share {shared} of their first generation"
+    );
+}
