@@ -186,6 +186,58 @@ fn run_master(args: &[&str]) {
     );
 }
 
+/// The arguments of `master run --config CFG --db DB --worker URL...`.
+fn run_args(cfg: &str, db: &Path, workers: &[&Proc]) -> Vec<String> {
+    let mut args: Vec<String> = ["run", "--config", cfg, "--db"].map(String::from).into();
+    args.push(db.to_str().unwrap().to_string());
+    for w in workers {
+        args.extend(["--worker".to_string(), w.url()]);
+    }
+    args
+}
+
+/// Runs the experiment of `cfg` to the end on `workers` into `db`.
+fn run_on(cfg: &str, db: &Path, workers: &[&Proc]) {
+    let args = run_args(cfg, db, workers);
+    run_master(&args.iter().map(String::as_str).collect::<Vec<_>>());
+}
+
+/// Starts the experiment of `cfg`, kills the master (kill -9) once `evaluated` results are stored, and checks
+/// that the run was really cut short.
+fn run_and_kill(cfg: &str, db: &Path, worker: &Proc, evaluated: i64) {
+    let args = run_args(cfg, db, &[worker]);
+    let log = db.with_extension("log");
+    let mut m = spawn_master(&args.iter().map(String::as_str).collect::<Vec<_>>(), &log);
+    let reached = wait_until(Duration::from_secs(120), || {
+        db.exists()
+            && scalar(
+                db,
+                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+            ) >= evaluated
+    });
+    assert!(reached, "the master never stored {evaluated} results");
+    m.kill();
+    let done = scalar(
+        db,
+        "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+    );
+    assert!(
+        done < POPULATION * GENERATIONS,
+        "killed too late to test resume ({done} done)"
+    );
+}
+
+/// `master resume --db DB --worker URL`, to completion.
+fn resume_on(db: &Path, worker: &Proc) {
+    run_master(&[
+        "resume",
+        "--db",
+        db.to_str().unwrap(),
+        "--worker",
+        &worker.url(),
+    ]);
+}
+
 #[test]
 fn results_do_not_depend_on_worker_count_or_a_kill_and_resume() {
     let dir = tempfile::tempdir().unwrap();
@@ -195,74 +247,19 @@ fn results_do_not_depend_on_worker_count_or_a_kill_and_resume() {
     let b = start_worker("127.0.0.1:0", 1);
 
     let one = dir.path().join("one.sqlite");
-    run_master(&[
-        "run",
-        "--config",
-        cfg,
-        "--db",
-        one.to_str().unwrap(),
-        "--worker",
-        &a.url(),
-    ]);
+    run_on(cfg, &one, &[&a]);
     assert_integrity(&one);
-
     let two = dir.path().join("two.sqlite");
-    run_master(&[
-        "run",
-        "--config",
-        cfg,
-        "--db",
-        two.to_str().unwrap(),
-        "--worker",
-        &a.url(),
-        "--worker",
-        &b.url(),
-    ]);
+    run_on(cfg, &two, &[&a, &b]);
     assert_integrity(&two);
     let reference = contents(&one);
     assert_eq!(reference.len() as i64, POPULATION * GENERATIONS);
     assert_eq!(contents(&two), reference, "1 worker vs 2 workers");
 
-    // Kill the master (kill -9) once about half the evaluations are stored, then resume.
+    // Kill the master once about half the evaluations are stored, then resume on another worker.
     let resumed = dir.path().join("resumed.sqlite");
-    let log = dir.path().join("killed.log");
-    let mut m = spawn_master(
-        &[
-            "run",
-            "--config",
-            cfg,
-            "--db",
-            resumed.to_str().unwrap(),
-            "--worker",
-            &a.url(),
-        ],
-        &log,
-    );
-    let half = POPULATION * GENERATIONS / 2;
-    let reached = wait_until(Duration::from_secs(120), || {
-        resumed.exists()
-            && scalar(
-                &resumed,
-                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-            ) >= half
-    });
-    assert!(reached, "the master never got halfway");
-    m.kill();
-    let done = scalar(
-        &resumed,
-        "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-    );
-    assert!(
-        done < POPULATION * GENERATIONS,
-        "killed too late to test resume ({done} done)"
-    );
-    run_master(&[
-        "resume",
-        "--db",
-        resumed.to_str().unwrap(),
-        "--worker",
-        &b.url(),
-    ]);
+    run_and_kill(cfg, &resumed, &a, POPULATION * GENERATIONS / 2);
+    resume_on(&resumed, &b);
     assert_integrity(&resumed);
     assert_eq!(
         contents(&resumed),
@@ -271,15 +268,7 @@ fn results_do_not_depend_on_worker_count_or_a_kill_and_resume() {
     );
 
     // Running a finished experiment again changes nothing.
-    run_master(&[
-        "run",
-        "--config",
-        cfg,
-        "--db",
-        one.to_str().unwrap(),
-        "--worker",
-        &a.url(),
-    ]);
+    run_on(cfg, &one, &[&a]);
     assert_eq!(contents(&one), reference);
 }
 
@@ -291,15 +280,7 @@ fn an_lsystem_run_resumes_exactly_with_its_innovation_registry() {
     let a = start_worker("127.0.0.1:0", 1);
 
     let one = dir.path().join("one.sqlite");
-    run_master(&[
-        "run",
-        "--config",
-        cfg,
-        "--db",
-        one.to_str().unwrap(),
-        "--worker",
-        &a.url(),
-    ]);
+    run_on(cfg, &one, &[&a]);
     assert_integrity(&one);
     let reference = contents(&one);
     let states = encoding_states(&one);
@@ -317,42 +298,15 @@ fn an_lsystem_run_resumes_exactly_with_its_innovation_registry() {
         .collect();
     assert_ne!(counters.first(), counters.last(), "{counters:?}");
 
-    let resumed = dir.path().join("resumed.sqlite");
-    let log = dir.path().join("killed.log");
-    let mut m = spawn_master(
-        &[
-            "run",
-            "--config",
-            cfg,
-            "--db",
-            resumed.to_str().unwrap(),
-            "--worker",
-            &a.url(),
-        ],
-        &log,
-    );
     // Kill after generation 1 is complete, so that at least two generations are bred after the resume.
-    let reached = wait_until(Duration::from_secs(120), || {
-        resumed.exists()
-            && scalar(
-                &resumed,
-                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-            ) >= 2 * POPULATION
-    });
-    assert!(reached, "the master never finished generation 1");
-    m.kill();
+    let resumed = dir.path().join("resumed.sqlite");
+    run_and_kill(cfg, &resumed, &a, 2 * POPULATION);
     let bred = scalar(&resumed, "SELECT COUNT(*) FROM generations");
     assert!(
         bred < GENERATIONS,
         "killed too late to test resume ({bred} generations bred)"
     );
-    run_master(&[
-        "resume",
-        "--db",
-        resumed.to_str().unwrap(),
-        "--worker",
-        &a.url(),
-    ]);
+    resume_on(&resumed, &a);
     assert_integrity(&resumed);
     assert_eq!(
         contents(&resumed),
