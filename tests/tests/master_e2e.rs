@@ -396,6 +396,21 @@ fn a_worker_killed_mid_generation_loses_nothing_and_a_restarted_one_rejoins() {
     assert_eq!(contents(&db), contents(&calm));
 }
 
+/// Runs `master run` on `cfg` and `db` with one worker, expecting it to refuse; returns what it said.
+fn refused(cfg: &Path, db: &Path, worker: &str) -> String {
+    let out = master(&[
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--db",
+        db.to_str().unwrap(),
+        "--worker",
+        worker,
+    ]);
+    assert!(!out.status.success(), "master accepted {}", cfg.display());
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
 #[test]
 fn bad_configs_stop_the_master_before_anything_is_written() {
     let dir = tempfile::tempdir().unwrap();
@@ -420,20 +435,7 @@ fn bad_configs_stop_the_master_before_anything_is_written() {
             .unwrap();
         }
         let db = dir.path().join(format!("{name}.sqlite"));
-        let out = master(&[
-            "run",
-            "--config",
-            path.to_str().unwrap(),
-            "--db",
-            db.to_str().unwrap(),
-            "--worker",
-            &w.url(),
-        ]);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            !out.status.success(),
-            "{name}: master accepted a bad config"
-        );
+        let err = refused(&path, &db, &w.url());
         assert!(
             err.contains(key),
             "{name}: the error does not name {key}:\n{err}"
@@ -444,17 +446,7 @@ fn bad_configs_stop_the_master_before_anything_is_written() {
     // An unreachable worker.
     let path = config(dir.path(), "unreachable", "");
     let db = dir.path().join("unreachable.sqlite");
-    let out = master(&[
-        "run",
-        "--config",
-        path.to_str().unwrap(),
-        "--db",
-        db.to_str().unwrap(),
-        "--worker",
-        "http://127.0.0.1:9",
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
+    let err = refused(&path, &db, "http://127.0.0.1:9");
     assert!(
         err.contains("127.0.0.1:9") && err.contains("unreachable"),
         "{err}"
@@ -469,28 +461,10 @@ fn bad_configs_stop_the_master_before_anything_is_written() {
         .replace("seed = 11", "seed = 12")
         .replace("generations = 5", "generations = 1");
     std::fs::write(&theirs, text).unwrap();
-    run_master(&[
-        "run",
-        "--config",
-        theirs.to_str().unwrap(),
-        "--db",
-        db.to_str().unwrap(),
-        "--worker",
-        &w.url(),
-    ]);
+    run_on(theirs.to_str().unwrap(), &db, &[&w]);
     let before = contents(&db);
     let ours = config(dir.path(), "ours", "");
-    let out = master(&[
-        "run",
-        "--config",
-        ours.to_str().unwrap(),
-        "--db",
-        db.to_str().unwrap(),
-        "--worker",
-        &w.url(),
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
+    let err = refused(&ours, &db, &w.url());
     assert!(err.contains("another experiment"), "{err}");
     assert_eq!(contents(&db), before);
 }
