@@ -127,6 +127,19 @@ impl Genotype {
         }
     }
 
+    /// A genotype from the JSON [`Genotype::to_json`] writes; the encoding is told by the keys (an L-system
+    /// genome has `grammar` and `cppn`, a tree genome is a module tree with `module` at its root).
+    pub fn from_json(text: &str) -> Result<Genotype, DecodeError> {
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            DecodeError::Tree(TreeError::Body(crate::BodyError::Json(e.to_string())))
+        })?;
+        if value.get("grammar").is_some() || value.get("cppn").is_some() {
+            Ok(Genotype::LSystem(LSystemGenome::from_value(&value)?))
+        } else {
+            Ok(Genotype::Tree(TreeGenome::from_value(&value)?))
+        }
+    }
+
     /// Name of the encoding.
     pub fn encoding(&self) -> &'static str {
         match self {

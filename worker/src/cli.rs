@@ -57,7 +57,8 @@ pub struct EvalArgs {
     /// A body file (see bodies/); its joints are driven by the fixed reference gait.
     #[arg(long, value_name = "FILE")]
     pub body: Option<PathBuf>,
-    /// A tree genome file: the body format with an "oscillator" object on every joint.
+    /// A genome file as the master stores it (`genotype_json`): a tree genome (the body format with an
+    /// "oscillator" on every joint) or an L-system genome (`grammar` and `cppn`).
     #[arg(long, value_name = "FILE")]
     pub genome: Option<PathBuf>,
     /// Seed of the individual (reported; the simulation itself is deterministic).

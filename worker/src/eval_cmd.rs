@@ -4,7 +4,7 @@ use crate::cli::EvalArgs;
 use crate::evaluate;
 use anyhow::{Context, Result};
 use robot::brain::reference_gait;
-use robot::{Body, TreeGenome};
+use robot::{Body, DecodeSettings, Genotype, TreeGenome};
 use sim::{Evaluation, Settings};
 use std::path::Path;
 use std::process::ExitCode;
@@ -17,7 +17,7 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     let (path, genome) = load(args)?;
     let settings = settings(args)?;
     let phenotype = genome
-        .decode(args.max_modules)
+        .decode(&DecodeSettings::default().with_max_modules(args.max_modules))
         .with_context(|| format!("{} does not decode into a robot", path.display()))?;
     let (result, wall) = evaluate::run(&phenotype, &settings);
     let name = path.display().to_string();
@@ -36,7 +36,7 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
 }
 
 /// The genome to evaluate and the file it came from.
-fn load(args: &EvalArgs) -> Result<(&Path, TreeGenome)> {
+fn load(args: &EvalArgs) -> Result<(&Path, Genotype)> {
     let read = |p: &Path| {
         std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))
     };
@@ -49,11 +49,11 @@ fn load(args: &EvalArgs) -> Result<(&Path, TreeGenome)> {
                 .joint_count();
             let genome = TreeGenome::from_body(&tree, &reference_gait(joints))
                 .with_context(|| format!("cannot give {} the reference gait", p.display()))?;
-            Ok((p.as_path(), genome))
+            Ok((p.as_path(), Genotype::Tree(genome)))
         }
         (None, Some(p)) => {
-            let genome = TreeGenome::from_json(&read(p)?)
-                .with_context(|| format!("{} is not a valid tree genome file", p.display()))?;
+            let genome = Genotype::from_json(&read(p)?)
+                .with_context(|| format!("{} is not a valid genome file", p.display()))?;
             Ok((p.as_path(), genome))
         }
         // clap's argument group makes one of them required.

@@ -105,6 +105,42 @@ fn eval_of_a_genome_file_and_the_table_output() {
 }
 
 #[test]
+fn eval_of_an_lsystem_genome_file_matches_the_library() {
+    use robot::rng::{Purpose, stream};
+    // The first seed whose random grammar grows a robot with joints, so the CPG brain is exercised.
+    let (genotype, phenotype) = (0..100)
+        .map(|seed| {
+            let mut rng = stream(seed, Purpose::Genesis, 0, 0);
+            let g = robot::Genotype::LSystem(robot::LSystemGenome::random(
+                &robot::LSystemParams::default(),
+                &mut rng,
+            ));
+            let p = g.decode(&robot::DecodeSettings::default()).unwrap();
+            (g, p)
+        })
+        .find(|(_, p)| p.body.joint_count() > 1)
+        .expect("some random grammar has joints");
+    let dir = tempfile::tempdir().unwrap();
+    let path = scratch(&dir, "lsystem.json", &genotype.to_json());
+    let out = worker(&[
+        "eval",
+        "--genome",
+        path.to_str().unwrap(),
+        "--json",
+        "--duration",
+        "2",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let traits: sim::Traits = serde_json::from_value(v["traits"].clone()).unwrap();
+    let settings = sim::Settings {
+        duration: 2.0,
+        ..sim::Settings::default()
+    };
+    assert_eq!(traits, sim::evaluate(&phenotype, &settings).unwrap().traits);
+}
+
+#[test]
 fn eval_errors_name_the_problem() {
     let dir = tempfile::tempdir().unwrap();
     let collision = scratch(
