@@ -152,8 +152,9 @@ pub async fn run_one(
             break;
         }
         let t = Instant::now();
-        let parents = store.load_generation(experiment_id, generation).await?;
-        let parents: Vec<(Genotype, Fitness)> = parents
+        // Reloaded: the rows now hold this generation's fitness.
+        let evaluated = store.load_generation(experiment_id, generation).await?;
+        let parents: Vec<(Genotype, Fitness)> = evaluated
             .iter()
             .map(|p| Ok((decode_stored(p, &breeder)?, p.fitness)))
             .collect::<anyhow::Result<_>>()?;
@@ -163,7 +164,7 @@ pub async fn run_one(
             .map(|o| {
                 (
                     o.genotype,
-                    Some((individuals[o.parents.0].id, individuals[o.parents.1].id)),
+                    Some((evaluated[o.parents.0].id, evaluated[o.parents.1].id)),
                 )
             })
             .collect();

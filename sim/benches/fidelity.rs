@@ -10,7 +10,9 @@
 
 mod common;
 
-use common::{Options, REFERENCE_BODIES, median, par_map, random_individual, reference, spearman};
+use common::{
+    Options, REFERENCE_BODIES, describe, median, par_map, random_individual, reference, spearman,
+};
 use robot::TreeParams;
 use sim::{Evaluation, Settings, SimFailure, evaluate_with};
 use std::time::Instant;
@@ -37,16 +39,8 @@ fn main() {
     let seed: u64 = opts.get("seed").unwrap_or(1);
     let threads: usize = opts.get("threads").unwrap_or(1);
     println!(
-        "fidelity: {count} random tree individuals (seed {seed}), {:?} joints, {} solver iterations x {} PGS, \
-         friction in bias pass {}, length unit {}, prediction {} m, soft CCD {} m, armature {} kg m^2, step 1/{:.0} s vs 1/{:.0} s, {} s each",
-        physics.joints,
-        physics.solver_iterations,
-        physics.pgs_iterations,
-        physics.friction_in_bias_pass,
-        physics.length_unit,
-        physics.prediction_distance,
-        physics.soft_ccd,
-        physics.armature,
+        "fidelity: {count} random tree individuals (seed {seed}), {}, step 1/{:.0} s vs 1/{:.0} s, {} s each",
+        describe(&physics),
         1.0 / coarse.timestep,
         1.0 / fine.timestep,
         coarse.duration

@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{Options, REFERENCE_BODIES, median, random_individual, reference};
+use common::{Options, REFERENCE_BODIES, describe, median, random_individual, reference};
 use robot::TreeParams;
 use robot::brain::Phenotype;
 use sim::{Physics, Settings, evaluate_with};
@@ -24,16 +24,8 @@ fn main() {
     let settings = opts.settings();
     let runs: usize = opts.get("runs").unwrap_or(7);
     println!(
-        "throughput: {:?} joints, {} solver iterations x {} PGS, friction in bias pass {}, length unit {}, prediction {} m, soft CCD {} m, armature {} kg m^2, \
-         step 1/{:.0} s, {} s per evaluation, median of {runs} runs, one thread, {} seconds",
-        physics.joints,
-        physics.solver_iterations,
-        physics.pgs_iterations,
-        physics.friction_in_bias_pass,
-        physics.length_unit,
-        physics.prediction_distance,
-        physics.soft_ccd,
-        physics.armature,
+        "throughput: {}, step 1/{:.0} s, {} s per evaluation, median of {runs} runs, one thread, {} seconds",
+        describe(&physics),
         1.0 / settings.timestep,
         settings.duration,
         if thread_cpu_seconds().is_some() {

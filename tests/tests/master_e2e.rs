@@ -117,6 +117,14 @@ fn scalar(db: &Path, sql: &'static str) -> i64 {
     })
 }
 
+/// Individuals whose evaluation is stored (ok or failed).
+fn evaluated(db: &Path) -> i64 {
+    scalar(
+        db,
+        "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+    )
+}
+
 /// Integrity of a finished run: full generations, parents from the previous generation, nothing pending.
 fn assert_integrity(db: &Path) {
     block_on(async {
@@ -202,25 +210,18 @@ fn run_on(cfg: &str, db: &Path, workers: &[&Proc]) {
     run_master(&args.iter().map(String::as_str).collect::<Vec<_>>());
 }
 
-/// Starts the experiment of `cfg`, kills the master (kill -9) once `evaluated` results are stored, and checks
+/// Starts the experiment of `cfg`, kills the master (kill -9) once `at_least` results are stored, and checks
 /// that the run was really cut short.
-fn run_and_kill(cfg: &str, db: &Path, worker: &Proc, evaluated: i64) {
+fn run_and_kill(cfg: &str, db: &Path, worker: &Proc, at_least: i64) {
     let args = run_args(cfg, db, &[worker]);
     let log = db.with_extension("log");
     let mut m = spawn_master(&args.iter().map(String::as_str).collect::<Vec<_>>(), &log);
     let reached = wait_until(Duration::from_secs(120), || {
-        db.exists()
-            && scalar(
-                db,
-                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-            ) >= evaluated
+        db.exists() && evaluated(db) >= at_least
     });
-    assert!(reached, "the master never stored {evaluated} results");
+    assert!(reached, "the master never stored {at_least} results");
     m.kill();
-    let done = scalar(
-        db,
-        "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-    );
+    let done = evaluated(db);
     assert!(
         done < POPULATION * GENERATIONS,
         "killed too late to test resume ({done} done)"
@@ -343,17 +344,10 @@ fn a_worker_killed_mid_generation_loses_nothing_and_a_restarted_one_rejoins() {
     );
     // Kill the victim in the middle of generation 1.
     assert!(wait_until(Duration::from_secs(120), || {
-        db.exists()
-            && scalar(
-                &db,
-                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-            ) > POPULATION
+        db.exists() && evaluated(&db) > POPULATION
     }));
     victim.kill();
-    let at_kill = scalar(
-        &db,
-        "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-    );
+    let at_kill = evaluated(&db);
     assert!(
         at_kill < POPULATION * GENERATIONS,
         "the run ended before the kill"
@@ -518,11 +512,7 @@ fn local_workers_run_an_experiment_and_die_with_a_killed_master() {
         &log,
     );
     assert!(wait_until(Duration::from_secs(120), || {
-        db.exists()
-            && scalar(
-                &db,
-                "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-            ) > 0
+        db.exists() && evaluated(&db) > 0
     }));
     let workers = children_of(m.pid());
     assert_eq!(workers.len(), 2, "expected two local worker processes");

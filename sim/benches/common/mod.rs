@@ -32,6 +32,22 @@ pub fn random_individual(seed: u64, id: u64, params: &TreeParams) -> Phenotype {
         .unwrap_or_else(|e| panic!("random genotype {id} does not decode: {e}"))
 }
 
+/// The engine options in one line, for a bench's header.
+pub fn describe(physics: &Physics) -> String {
+    format!(
+        "{:?} joints, {} solver iterations x {} PGS, friction in bias pass {}, length unit {}, prediction {} m, \
+         soft CCD {} m, armature {} kg m^2",
+        physics.joints,
+        physics.solver_iterations,
+        physics.pgs_iterations,
+        physics.friction_in_bias_pass,
+        physics.length_unit,
+        physics.prediction_distance,
+        physics.soft_ccd,
+        physics.armature,
+    )
+}
+
 /// Command-line options of a bench: `--key value` pairs after `cargo bench ... --`.
 pub struct Options {
     args: Vec<String>,
