@@ -1,153 +1,383 @@
-//! Fidelity gate: does the default physics step rank robots like a step four times smaller?
+//! Fidelity gate: does the default physics rank and measure moving robots like a converged reference?
 //!
-//! `cargo bench -p sim --bench fidelity [-- --hz 60 --joints multibody --iters 4 --threads 2 --count 100]`
+//! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 1000 --random 50]`
 //!
-//! Over `--count` random tree individuals (generation 0 of seed `--seed`, the tree encoding's defaults),
-//! speed is measured at the step and at a quarter of it; Spearman's rank correlation must reach 0.9.
-//! Then each reference body with the fixed gait must neither fail, sink nor fly off at the step.
-//! Engine options: `--joints`, `--iters`, `--pgs`, `--friction-in-bias`, `--length-unit`; `--csv PATH` writes every pair; `--fine-hz` replaces the
-//! quarter step (e.g. `--hz 240 --fine-hz 241` measures how chaotic the robots are, whatever the step).
+//! The reference is the default engine at `--reference-hz` (1000 steps per second); it is converged when
+//! halving its step no longer changes the ranks, which the gate measures (Spearman's rho between the
+//! reference and half its step). The candidate is the default physics, or the engine options given (as in
+//! the other benches). Samples, each robot simulated for 30 s:
+//!
+//! - the four reference bodies under seven gaits (the reference wave, other phase lags, periods and an
+//!   amplitude, every joint in phase);
+//! - the evolved fixture: the last generation of a paper-setup run of each encoding, driven by its own genes
+//!   (`benches/fixtures/`);
+//! - `--random` random generation-0 tree robots, reported apart (most hardly move).
+//!
+//! The gate: rho >= 0.9 against the reference over the moving sample (gaits + evolved) and over the
+//! evolved fixture alone; median relative speed error < 15 % over robots faster than 0.5 cm/s at the
+//! reference; the spider with every joint in phase (a body and gait with four-fold symmetry, whose exact
+//! motion goes nowhere) drifts less than a tenth of its travelling-wave speed; and the reference bodies stay
+//! on the ground and finite. Reference speeds are kept in `target/fidelity-reference.tsv` so that candidate
+//! physics can be compared without re-running the reference (`--fresh` recomputes it).
 
 mod common;
 
 use common::{
-    Options, REFERENCE_BODIES, describe, median, par_map, random_individual, reference, spearman,
+    GAITS, Options, REFERENCE_BODIES, describe, evolved, median, par_map, random_individual,
+    reference, spearman, with_gait,
 };
 use robot::TreeParams;
-use sim::{Evaluation, Settings, SimFailure, evaluate_with};
+use robot::brain::Phenotype;
+use sim::{Evaluation, Physics, Settings, evaluate_with};
+use std::collections::HashMap;
 use std::time::Instant;
 
-/// Required rank correlation (issue 3).
-const GATE: f64 = 0.9;
+/// Required rank correlation against the reference.
+const GATE_RHO: f64 = 0.9;
+/// Required median relative speed error against the reference, over robots faster than [`MOVING`].
+const GATE_ERROR: f64 = 0.15;
+/// Speed (cm/s) above which a robot counts for the relative error.
+const MOVING: f64 = 0.5;
+/// Largest drift of a symmetric gait, as a share of the same body's travelling-wave speed.
+const GATE_DRIFT: f64 = 0.1;
 /// Highest the core may be lifted by its own legs (m) before we call it flying off: ten core heights.
 const FLY_OFF_Z: f64 = 0.45;
 /// Lowest the core centre may go (m): it is 0.0225 above its bottom face, so this is 1.25 cm into the ground.
 const SINK_Z: f64 = 0.01;
 
+/// Which part of the sample a robot belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Group {
+    Gait,
+    EvolvedTree,
+    EvolvedLSystem,
+    Random,
+}
+
+struct Robot {
+    name: String,
+    group: Group,
+    phenotype: Phenotype,
+}
+
+fn sample(random: usize) -> Vec<Robot> {
+    let mut v = Vec::new();
+    for body in REFERENCE_BODIES {
+        for gait in &GAITS {
+            v.push(Robot {
+                name: format!("{body}/{}", gait.name),
+                group: Group::Gait,
+                phenotype: with_gait(body, gait),
+            });
+        }
+    }
+    for (encoding, group) in [
+        ("tree", Group::EvolvedTree),
+        ("lsystem", Group::EvolvedLSystem),
+    ] {
+        for (name, phenotype) in evolved(encoding) {
+            v.push(Robot {
+                name,
+                group,
+                phenotype,
+            });
+        }
+    }
+    let params = TreeParams::default();
+    for id in 0..random {
+        v.push(Robot {
+            name: format!("random-{id}"),
+            group: Group::Random,
+            phenotype: random_individual(1, id as u64, &params),
+        });
+    }
+    v
+}
+
+/// Speed (cm/s, NaN for a failed run) and CPU-or-wall seconds of one evaluation.
+fn run(p: &Phenotype, settings: &Settings, physics: &Physics) -> (f64, f64) {
+    let t = Instant::now();
+    let speed = evaluate_with(p, settings, physics).map_or(f64::NAN, |e| e.traits.speed);
+    (speed, t.elapsed().as_secs_f64())
+}
+
+/// Reference speeds computed earlier, keyed by robot, step and engine description.
+struct Cache {
+    path: std::path::PathBuf,
+    speeds: HashMap<String, f64>,
+}
+
+impl Cache {
+    fn open(fresh: bool) -> Cache {
+        let dir = std::env::var_os("CARGO_TARGET_DIR")
+            .map(std::path::PathBuf::from)
+            .unwrap_or_else(|| format!("{}/../target", env!("CARGO_MANIFEST_DIR")).into());
+        let path = dir.join("fidelity-reference.tsv");
+        let speeds = if fresh {
+            HashMap::new()
+        } else {
+            std::fs::read_to_string(&path)
+                .unwrap_or_default()
+                .lines()
+                .filter_map(|l| {
+                    let (k, v) = l.rsplit_once('\t')?;
+                    Some((k.to_string(), v.parse().ok()?))
+                })
+                .collect()
+        };
+        Cache { path, speeds }
+    }
+
+    fn key(robot: &str, hz: f64, physics: &Physics) -> String {
+        format!("{robot}\t{hz}\t{}", describe(physics))
+    }
+
+    fn save(&self) {
+        let mut lines: Vec<String> = self
+            .speeds
+            .iter()
+            .map(|(k, v)| format!("{k}\t{v}"))
+            .collect();
+        lines.sort();
+        let _ = std::fs::create_dir_all(self.path.parent().unwrap());
+        if let Err(e) = std::fs::write(&self.path, lines.join("\n") + "\n") {
+            println!(
+                "  (could not save the reference cache {}: {e})",
+                self.path.display()
+            );
+        }
+    }
+}
+
+/// Speeds of every robot at `hz` with the default engine, from the cache where it has them.
+fn reference_speeds(robots: &[Robot], hz: f64, threads: usize, cache: &mut Cache) -> Vec<f64> {
+    let physics = Physics::default();
+    let settings = Settings {
+        timestep: 1.0 / hz,
+        ..Settings::default()
+    };
+    let missing: Vec<usize> = (0..robots.len())
+        .filter(|&i| {
+            !cache
+                .speeds
+                .contains_key(&Cache::key(&robots[i].name, hz, &physics))
+        })
+        .collect();
+    if !missing.is_empty() {
+        let started = Instant::now();
+        let speeds = par_map(missing.len(), threads, |k| {
+            run(&robots[missing[k]].phenotype, &settings, &physics).0
+        });
+        for (&i, s) in missing.iter().zip(speeds) {
+            cache
+                .speeds
+                .insert(Cache::key(&robots[i].name, hz, &physics), s);
+        }
+        cache.save();
+        println!(
+            "  reference at 1/{hz} s: {} robots simulated in {:.0} s wall",
+            missing.len(),
+            started.elapsed().as_secs_f64()
+        );
+    }
+    robots
+        .iter()
+        .map(|r| cache.speeds[&Cache::key(&r.name, hz, &physics)])
+        .collect()
+}
+
+/// Spearman's rho over the pairs where both runs finished.
+fn rho(a: &[f64], b: &[f64], keep: impl Fn(usize) -> bool) -> (f64, usize) {
+    let (x, y): (Vec<f64>, Vec<f64>) = (0..a.len())
+        .filter(|&i| keep(i) && a[i].is_finite() && b[i].is_finite())
+        .map(|i| (a[i], b[i]))
+        .unzip();
+    (spearman(&x, &y), x.len())
+}
+
+fn verdict(ok: bool) -> &'static str {
+    if ok { "PASS" } else { "FAIL" }
+}
+
 fn main() {
     let opts = Options::from_env();
     let physics = opts.physics();
-    let coarse = opts.settings();
-    // `--fine-hz` replaces the quarter step, e.g. to measure the chaos floor between two nearly equal steps.
-    let fine = Settings {
-        timestep: opts
-            .get::<f64>("fine-hz")
-            .map_or(coarse.timestep / 4.0, |hz| 1.0 / hz),
-        ..coarse.clone()
-    };
-    let count: usize = opts.get("count").unwrap_or(100);
-    let seed: u64 = opts.get("seed").unwrap_or(1);
+    let candidate = opts.settings();
     let threads: usize = opts.get("threads").unwrap_or(1);
+    let reference_hz: f64 = opts.get("reference-hz").unwrap_or(1000.0);
+    let random: usize = opts.get("random").unwrap_or(50);
+    let mut cache = Cache::open(opts.get("fresh").unwrap_or(false));
+    let robots = sample(random);
     println!(
-        "fidelity: {count} random tree individuals (seed {seed}), {}, step 1/{:.0} s vs 1/{:.0} s, {} s each",
+        "fidelity: candidate {}, step 1/{:.0} s; reference: default engine at 1/{reference_hz} s, checked at \
+         1/{} s; {} robots, {} s each",
         describe(&physics),
-        1.0 / coarse.timestep,
-        1.0 / fine.timestep,
-        coarse.duration
+        1.0 / candidate.timestep,
+        2.0 * reference_hz,
+        robots.len(),
+        candidate.duration
     );
 
-    let params = TreeParams::default();
+    let reference = reference_speeds(&robots, reference_hz, threads, &mut cache);
+    let moving = |i: usize| robots[i].group != Group::Random;
+    // The halving check needs only the moving sample; the random robots' entries stay NaN.
+    let halved: Vec<f64> = {
+        let movers: Vec<Robot> = robots
+            .iter()
+            .filter(|r| r.group != Group::Random)
+            .map(|r| Robot {
+                name: r.name.clone(),
+                group: r.group,
+                phenotype: r.phenotype.clone(),
+            })
+            .collect();
+        let mut s = reference_speeds(&movers, 2.0 * reference_hz, threads, &mut cache);
+        s.resize(robots.len(), f64::NAN);
+        s
+    };
+
     let started = Instant::now();
-    let results = par_map(count, threads, |i| {
-        let p = random_individual(seed, i as u64, &params);
-        let a = evaluate_with(&p, &coarse, &physics);
-        let b = evaluate_with(&p, &fine, &physics);
-        (p.body.size(), p.body.joint_count(), a, b)
+    let results = par_map(robots.len(), threads, |i| {
+        run(&robots[i].phenotype, &candidate, &physics)
     });
-    let mut pairs = Vec::new();
-    let mut worst = Vec::new();
-    let mut failures = 0;
-    for (i, (size, joints, a, b)) in results.iter().enumerate() {
-        match (a, b) {
-            (Ok(a), Ok(b)) => {
-                pairs.push((a.traits.speed, b.traits.speed));
-                worst.push((i, *size, *joints, a.traits.speed, b.traits.speed));
-            }
-            _ => {
-                failures += 1;
-                println!(
-                    "  individual {i} ({size} modules, {joints} joints) failed: coarse {}, fine {}",
-                    outcome(a),
-                    outcome(b)
-                );
-            }
-        }
-    }
-    if let Some(path) = opts.get::<String>("csv") {
-        let mut csv = String::from("individual,modules,joints,coarse_cm_s,fine_cm_s\n");
-        for (i, size, joints, a, b) in &worst {
-            csv.push_str(&format!("{i},{size},{joints},{a},{b}\n"));
-        }
-        std::fs::write(&path, csv).unwrap_or_else(|e| panic!("{path}: {e}"));
-    }
-    worst.sort_by(|x, y| (y.3 - y.4).abs().total_cmp(&(x.3 - x.4).abs()));
-    for (i, size, joints, a, b) in worst.iter().take(5) {
+    let wall = started.elapsed().as_secs_f64();
+    let speeds: Vec<f64> = results.iter().map(|r| r.0).collect();
+    let failed = speeds.iter().filter(|s| !s.is_finite()).count();
+
+    let (halving, n) = rho(&reference, &halved, moving);
+    println!(
+        "  reference converged? rho(1/{reference_hz} s, 1/{} s) = {halving:.3} over {n} moving robots",
+        2.0 * reference_hz
+    );
+    let groups: [(&str, Box<dyn Fn(usize) -> bool>); 5] = [
+        ("moving sample (gaits + evolved)", Box::new(moving)),
+        (
+            "evolved fixture (both encodings)",
+            Box::new(|i| matches!(robots[i].group, Group::EvolvedTree | Group::EvolvedLSystem)),
+        ),
+        (
+            "  evolved tree",
+            Box::new(|i| robots[i].group == Group::EvolvedTree),
+        ),
+        (
+            "  evolved L-system",
+            Box::new(|i| robots[i].group == Group::EvolvedLSystem),
+        ),
+        (
+            "reference bodies x gaits",
+            Box::new(|i| robots[i].group == Group::Gait),
+        ),
+    ];
+    let mut gate = true;
+    for (k, (label, keep)) in groups.iter().enumerate() {
+        let (r, n) = rho(&speeds, &reference, keep);
+        let (rh, _) = rho(&halved, &reference, keep);
+        let gated = k < 2;
+        gate &= !gated || r >= GATE_RHO;
         println!(
-            "  largest difference: individual {i} ({size} modules, {joints} joints): {a:.3} vs {b:.3} cm/s"
+            "  rho vs reference, {label:34} {r:.3} over {n:3} (reference halved: {rh:.3}){}",
+            if gated {
+                format!(" -> {}", verdict(r >= GATE_RHO))
+            } else {
+                String::new()
+            }
         );
     }
-    let (sa, sb): (Vec<f64>, Vec<f64>) = pairs.iter().copied().unzip();
-    let rho = spearman(&sa, &sb);
-    let abs_diff: Vec<f64> = pairs.iter().map(|(a, b)| (a - b).abs()).collect();
+    let (r, n) = rho(&speeds, &reference, |i| robots[i].group == Group::Random);
+    println!("  rho vs reference, random generation 0 (apart)      {r:.3} over {n:3}");
+
+    let errors: Vec<f64> = (0..robots.len())
+        .filter(|&i| moving(i) && reference[i] > MOVING && speeds[i].is_finite())
+        .map(|i| (speeds[i] - reference[i]).abs() / reference[i])
+        .collect();
+    let halving_errors: Vec<f64> = (0..robots.len())
+        .filter(|&i| moving(i) && reference[i] > MOVING && halved[i].is_finite())
+        .map(|i| (halved[i] - reference[i]).abs() / reference[i])
+        .collect();
+    let error = median(&errors);
+    gate &= error < GATE_ERROR;
     println!(
-        "  speed cm/s: median coarse {:.3}, median fine {:.3}, median |difference| {:.3}, max coarse {:.2}, \
-         max fine {:.2}",
-        median(&sa),
-        median(&sb),
-        median(&abs_diff),
-        sa.iter().copied().fold(0.0, f64::max),
-        sb.iter().copied().fold(0.0, f64::max)
-    );
-    println!(
-        "  Spearman rho = {rho:.3} over {} pairs ({failures} failed runs) -> {} (gate {GATE}), {:.1} s wall",
-        pairs.len(),
-        if rho >= GATE { "PASS" } else { "FAIL" },
-        started.elapsed().as_secs_f64()
+        "  median relative speed error over {} robots faster than {MOVING} cm/s: {:.1} % (reference halved: \
+         {:.1} %) -> {}",
+        errors.len(),
+        100.0 * error,
+        100.0 * median(&halving_errors),
+        verdict(error < GATE_ERROR)
     );
 
-    let mut bodies_ok = true;
-    // Dense samples, so that a brief hop or dip shows in the core's height range.
+    let speed_of = |name: &str| speeds[robots.iter().position(|r| r.name == name).unwrap()];
+    let (drift, wave) = (speed_of("spider/in-phase"), speed_of("spider/wave"));
+    let drift_ok = drift < GATE_DRIFT * wave;
+    gate &= drift_ok;
+    println!(
+        "  symmetric gait: spider in phase drifts {drift:.4} cm/s, its wave walks {wave:.4} cm/s (ratio {:.2}) -> {}",
+        drift / wave,
+        verdict(drift_ok)
+    );
+
+    let mut worst: Vec<usize> = (0..robots.len()).filter(|&i| moving(i)).collect();
+    worst.sort_by(|&a, &b| {
+        let d = |i: usize| (speeds[i] - reference[i]).abs();
+        d(b).total_cmp(&d(a))
+    });
+    for &i in worst.iter().take(5) {
+        println!(
+            "  largest difference: {} ({} modules): {:.3} vs reference {:.3} cm/s",
+            robots[i].name,
+            robots[i].phenotype.body.size(),
+            speeds[i],
+            reference[i]
+        );
+    }
+    let evolved_costs: Vec<f64> = (0..robots.len())
+        .filter(|&i| matches!(robots[i].group, Group::EvolvedTree | Group::EvolvedLSystem))
+        .map(|i| results[i].1)
+        .collect();
+    println!(
+        "  cost: {failed} failed runs; evolved fixture median {:.3} s per evaluation ({threads} threads, {wall:.0} s wall \
+         for the whole sample)",
+        median(&evolved_costs)
+    );
+
+    let bodies_ok = reference_bodies_stay_down(&candidate, &physics);
+    gate &= bodies_ok;
+    println!("  fidelity gate: {}", verdict(gate));
+}
+
+/// The reference bodies with the fixed gait at the candidate physics: no failure, all numbers finite, the
+/// core's centre between [`SINK_Z`] and [`FLY_OFF_Z`] high, sampled densely.
+fn reference_bodies_stay_down(candidate: &Settings, physics: &Physics) -> bool {
+    let mut all = true;
     let recorded = Settings {
         record_trajectory: true,
-        sample_rate: (1.0 / coarse.timestep).min(100.0),
-        ..coarse.clone()
+        sample_rate: (1.0 / candidate.timestep).min(100.0),
+        ..candidate.clone()
     };
     for name in REFERENCE_BODIES {
-        let r = evaluate_with(&reference(name), &recorded, &physics);
-        match &r {
+        match evaluate_with(&reference(name), &recorded, physics) {
             Ok(e) => {
-                let (lo, hi) = core_height_range(e);
+                let (lo, hi) = core_height_range(&e);
                 let finite = e.traits.speed.is_finite()
                     && e.traits.balance.is_finite()
                     && e.trajectory
                         .iter()
                         .all(|p| p.position.iter().chain(&p.rpy).all(|v| v.is_finite()));
                 let ok = finite && lo > SINK_Z && hi < FLY_OFF_Z;
-                bodies_ok &= ok;
+                all &= ok;
                 println!(
                     "  {name:7} speed {:6.3} cm/s, balance {:.3}, core z in [{lo:.4}, {hi:.4}] m, finite {finite} -> {}",
                     e.traits.speed,
                     e.traits.balance,
-                    if ok { "ok" } else { "FAIL" }
+                    verdict(ok)
                 );
             }
             Err(f) => {
-                bodies_ok = false;
+                all = false;
                 println!("  {name:7} FAILED: {f}");
             }
         }
     }
-    println!(
-        "  reference bodies: {}",
-        if bodies_ok { "PASS" } else { "FAIL" }
-    );
-}
-
-fn outcome(r: &Result<Evaluation, SimFailure>) -> String {
-    match r {
-        Ok(e) => format!("{:.3} cm/s", e.traits.speed),
-        Err(f) => f.to_string(),
-    }
+    all
 }
 
 fn core_height_range(e: &Evaluation) -> (f64, f64) {

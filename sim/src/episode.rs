@@ -22,7 +22,7 @@ pub struct Run {
 /// Simulates `world` under `controller` for the settings' duration (whole physics steps).
 ///
 /// The controller sets targets at the control rate (held in between); every physics step, each servo
-/// turns its target into a speed command from the hinge's current angle; poses are sampled at the sample
+/// sets its motor from its target and the hinge's current angle; poses are sampled at the sample
 /// rate, both ends included. Every step is checked, so a broken run stops at once with its reason.
 pub fn run(
     world: &mut World,
@@ -57,8 +57,9 @@ pub fn run(
         }
         for (i, &target) in targets.iter().enumerate() {
             let hinge = world.hinges[i];
-            let error = target * geometry::JOINT_RANGE - servo::angle(world, hinge);
-            servo::drive(world, hinge, servo::commanded_speed(error, dt));
+            let drive =
+                servo::drive_for(target * geometry::JOINT_RANGE, servo::angle(world, hinge));
+            servo::set_drive(world, hinge, drive);
         }
         world.physics.step();
         measure::check(world, t + dt)?;

@@ -40,6 +40,15 @@ pub struct Physics {
     /// Servo rotor inertia at each hinge (kg m^2, multibody hinges only): a physical constant,
     /// [`crate::servo::ARMATURE`], kept here so that the fidelity study can show what it does.
     pub armature: f64,
+    /// How hard each servo's motor holds its speed target (N m s/rad): [`crate::servo::DAMPING`], kept here
+    /// so that the fidelity study can show what it does.
+    pub motor_damping: f64,
+    /// Whether rapier may keep a contact pair's points while the pair moved less than a tenth of
+    /// [`Physics::length_unit`] since they were computed, instead of computing them again.
+    pub contact_recycling: bool,
+    /// Natural frequency (Hz) of the springs that push parts out of the ground (rapier's static contact
+    /// softness, damping ratio 10).
+    pub ground_stiffness_hz: f64,
     /// Whether parts of the robot collide with each other (those joined by a hinge never do).
     pub self_collisions: bool,
     /// Whether resting parts may fall asleep.
@@ -57,6 +66,9 @@ impl Default for Physics {
             prediction_distance: 0.002,
             soft_ccd: 0.05,
             armature: crate::servo::ARMATURE,
+            motor_damping: crate::servo::DAMPING,
+            contact_recycling: false,
+            ground_stiffness_hz: 60.0,
             self_collisions: true,
             sleeping: false,
         }
@@ -94,6 +106,8 @@ impl Physics {
             });
         }
         for (name, value) in [
+            ("physics.motor_damping", self.motor_damping),
+            ("physics.ground_stiffness_hz", self.ground_stiffness_hz),
             ("physics.length_unit", self.length_unit),
             ("physics.prediction_distance", self.prediction_distance),
         ] {

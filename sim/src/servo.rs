@@ -1,10 +1,16 @@
 //! The servo of a joint: position control toward the controller's target within torque and speed limits.
 //!
-//! Like a hobby servo (and RoboGen's servo model), the servo commands a joint speed proportional to the
-//! angle error, saturated at its speed limit, and the motor reaches that speed with at most its stall
-//! torque, its rotor inertia ([`ARMATURE`]) geared up onto the hinge. rapier solves the speed target as an
-//! implicit motor constraint, so the servo stays stable at any time step; the proportional step is
-//! discretised exactly, so it behaves the same at every step size.
+//! A hobby servo is a DC motor behind a gearbox, driven by a proportional controller on the angle error:
+//! the drive saturates outside a narrow band around the target ([`PROPORTIONAL_BAND`]), and the motor's
+//! torque falls linearly from its stall torque at rest to zero at its no-load speed (the DC motor's
+//! torque-speed line, from its back-EMF). So the servo asks for the speed `GAIN * error`, saturated at
+//! [`SPEED_LIMIT`], and its torque is `DAMPING * (asked speed - joint speed)`, at most [`TORQUE_LIMIT`],
+//! with its rotor inertia ([`ARMATURE`]) geared onto the hinge.
+//!
+//! rapier solves that torque implicitly: inside the band as a spring (stiffness `DAMPING * GAIN`) and damper
+//! toward the target, outside it as a damper toward the saturated speed. Both are exact for any step, so
+//! the servo's own dynamics (a 15-ms motor time constant, a 9-Hz closed loop) need no small step to
+//! converge; they are slow enough that a step of a few milliseconds resolves them.
 
 use crate::world::{Hinge, World};
 use rapier3d::math::Real;
@@ -14,27 +20,36 @@ use rapier3d::prelude::*;
 pub const TORQUE_LIMIT: f64 = 0.177;
 /// No-load speed (rad/s): 60 degrees in 0.2 s.
 pub const SPEED_LIMIT: f64 = 5.24;
-/// Angle error below which the servo slows down proportionally (rad), about 6 degrees.
+/// Angle error below which the servo's drive falls proportionally (rad), about 6 degrees.
 pub const PROPORTIONAL_BAND: f64 = 0.1;
-/// Gain from angle error to commanded speed (1/s).
+/// Gain from angle error to asked speed (1/s).
 pub const GAIN: f64 = SPEED_LIMIT / PROPORTIONAL_BAND;
 /// Rotor inertia seen at the output shaft (kg m^2): a micro servo's rotor (about 1e-8 kg m^2) through its
-/// gearbox (about 1:200, no-load motor speed over output speed). It bounds how fast the hinge can pick up
-/// speed (stall torque / armature = 350 rad/s^2, full speed in 15 ms) and, like a real gearbox, softens the
-/// blows a limb deals and takes. Only multibody hinges model it (rapier's armature).
+/// gearbox (about 1:200, no-load motor speed over output speed). With [`DAMPING`] it sets the motor's
+/// mechanical time constant (15 ms) and, like a real gearbox, softens the blows a limb deals and takes.
+/// Only multibody hinges model it (rapier's armature).
 pub const ARMATURE: f64 = 5e-4;
-/// Motor damping (N m s/rad): how hard the motor holds its speed target. At this value a torque-limited
-/// motor reaches its commanded speed within a millisecond for any limb these modules can form.
-pub const DAMPING: f64 = 1.0;
+/// Slope of the motor's torque-speed line (N m s/rad): stall torque over no-load speed, so that a fully
+/// driven motor gives its stall torque at rest and none at its no-load speed.
+pub const DAMPING: f64 = TORQUE_LIMIT / SPEED_LIMIT;
 
-/// The speed a servo commands for `error` = target - angle (rad), with the physics step `dt`.
-///
-/// The gain is that of the exact solution of `d angle/dt = GAIN * error` over one step, so a servo
-/// inside its proportional band closes the same share of its error per second at any step size and can
-/// never overshoot within a step.
-pub(crate) fn commanded_speed(error: f64, dt: f64) -> f64 {
-    let gain = -(-GAIN * dt).exp_m1() / dt;
-    (gain * error).clamp(-SPEED_LIMIT, SPEED_LIMIT)
+/// What a servo asks its motor for in one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Drive {
+    /// Inside the band: toward this angle (rad), with a drive proportional to the error.
+    Hold(f64),
+    /// Outside the band: at this speed (rad/s), the saturated drive.
+    Slew(f64),
+}
+
+/// What a servo at `angle` asks for to reach `target` (both rad).
+pub(crate) fn drive_for(target: f64, angle: f64) -> Drive {
+    let error = target - angle;
+    if error.abs() <= PROPORTIONAL_BAND {
+        Drive::Hold(target)
+    } else {
+        Drive::Slew(SPEED_LIMIT.copysign(error))
+    }
 }
 
 /// The angle of a hinge (rad): the child's rotation about the joint's left vector, right-hand rule.
@@ -69,24 +84,34 @@ pub(crate) fn angle(world: &World, hinge: Hinge) -> f64 {
     }
 }
 
-/// Sets the speed the hinge's motor drives toward (rad/s).
-pub(crate) fn drive(world: &mut World, hinge: Hinge, speed: f64) {
-    let speed = speed as Real;
+/// Sets the hinge's motor for one step of `drive`, with the world's motor damping.
+pub(crate) fn set_drive(world: &mut World, hinge: Hinge, drive: Drive) {
+    let damping = world.motor_damping;
+    // Torque = stiffness * (position - angle) + damping * (velocity - speed), solved implicitly by rapier.
+    let (position, velocity, stiffness) = match drive {
+        Drive::Hold(target) => (target, 0.0, damping * GAIN),
+        Drive::Slew(speed) => (0.0, speed, 0.0),
+    };
+    let set = |data: &mut GenericJoint| {
+        data.set_motor(
+            JointAxis::AngX,
+            position as Real,
+            velocity as Real,
+            stiffness as Real,
+            damping as Real,
+        );
+    };
     match hinge {
         Hinge::Impulse(h) => {
             if let Some(joint) = world.physics.impulse_joints.get_mut(h, false) {
-                joint
-                    .data
-                    .set_motor_velocity(JointAxis::AngX, speed, DAMPING as Real);
+                set(&mut joint.data);
             }
         }
         Hinge::Multibody(h) => {
             if let Some((mb, link)) = world.physics.multibody_joints.get_mut(h)
                 && let Some(l) = mb.link_mut(link)
             {
-                l.joint
-                    .data
-                    .set_motor_velocity(JointAxis::AngX, speed, DAMPING as Real);
+                set(&mut l.joint.data);
             }
         }
     }
@@ -123,7 +148,7 @@ mod tests {
         (0..(seconds / dt).round() as usize)
             .map(|_| {
                 let a = angle(w, hinge);
-                drive(w, hinge, commanded_speed(target - a, dt));
+                set_drive(w, hinge, drive_for(target, a));
                 w.physics.step();
                 angle(w, hinge)
             })
@@ -142,21 +167,23 @@ mod tests {
                 (last - target).abs() < 0.005,
                 "rotation {rotation}: {last} vs {target}"
             );
+            // The torque-speed line caps the speed at the no-load speed, plus what gravity adds when it
+            // pulls the brick along (its torque over the line's slope, a few per cent here).
             let fastest = angles
                 .windows(2)
                 .map(|a| ((a[1] - a[0]) / dt).abs())
                 .fold(0.0, f64::max);
             assert!(
-                fastest <= SPEED_LIMIT * 1.01,
+                fastest <= SPEED_LIMIT * 1.05,
                 "rotation {rotation}: {fastest} rad/s"
             );
-            // Full speed over most of the way: within 2 % of the target after the time the speed limit allows
-            // plus three time constants of the proportional band.
+            // Full speed over most of the way: within 2 % of the target after the time the speed limit allows,
+            // plus three time constants of the band and of the motor.
             let reached = angles
                 .iter()
                 .position(|a| (a - target).abs() < 0.02 * target.abs())
                 .unwrap();
-            let allowed = target.abs() / SPEED_LIMIT + 3.0 / GAIN;
+            let allowed = target.abs() / SPEED_LIMIT + 3.0 / GAIN + 3.0 * ARMATURE / DAMPING;
             assert!(
                 reached as f64 * dt <= allowed,
                 "rotation {rotation}: {reached} steps"
@@ -190,8 +217,9 @@ mod tests {
 
     #[test]
     fn the_torque_limit_decides_what_an_arm_can_hold() {
-        // A load at the brick's centre, 0.041 m out from the hinge: 0.2 kg needs 0.08 N m (held), 1 kg needs
-        // 0.40 N m, beyond the 0.177 N m stall torque, so the arm sags to the end of its range.
+        // A load at the brick's centre, 0.041 m out from the hinge: 0.2 kg needs 0.08 N m, held with the
+        // droop a proportional servo needs for that torque; 1 kg needs 0.40 N m, beyond the 0.177 N m
+        // stall torque, so the arm sags to the end of its range.
         let dt = 1.0 / 240.0;
         for (load, holds) in [(0.2, true), (1.0, false)] {
             let mut w = arm(0, dt);
@@ -199,7 +227,11 @@ mod tests {
             w.physics.bodies[brick].set_additional_mass(load, true);
             let last = *swing(&mut w, 0.0, 1.0, dt).last().unwrap();
             if holds {
-                assert!(last.abs() < 0.01, "load {load}: {last}");
+                let droop = f64::from(load) * 9.81 * 0.041 / (DAMPING * GAIN);
+                assert!(
+                    last > 0.0 && (last - droop).abs() < 0.25 * droop,
+                    "load {load}: {last} vs {droop}"
+                );
             } else {
                 assert!(
                     last > crate::geometry::JOINT_RANGE - 0.02,
@@ -210,23 +242,30 @@ mod tests {
     }
 
     #[test]
-    fn speed_saturates_and_keeps_the_sign() {
-        assert_eq!(commanded_speed(1.0, 1.0 / 240.0), SPEED_LIMIT);
-        assert_eq!(commanded_speed(-1.0, 1.0 / 60.0), -SPEED_LIMIT);
-        assert_eq!(commanded_speed(0.0, 1.0 / 60.0), 0.0);
+    fn the_drive_saturates_outside_the_band() {
+        assert_eq!(drive_for(1.0, 0.0), Drive::Slew(SPEED_LIMIT));
+        assert_eq!(drive_for(-0.5, 0.2), Drive::Slew(-SPEED_LIMIT));
+        assert_eq!(drive_for(0.3, 0.25), Drive::Hold(0.3));
     }
 
     #[test]
-    fn inside_the_band_the_error_decays_alike_at_any_step() {
-        // Closing the error step by step must give exp(-GAIN t) whatever the step.
-        for dt in [1.0 / 60.0, 1.0 / 240.0, 1.0 / 1000.0] {
-            let mut e: f64 = 0.05;
-            let steps = (0.1 / dt).round() as usize;
-            for _ in 0..steps {
-                e -= commanded_speed(e, dt) * dt;
-            }
-            let exact = 0.05 * (-GAIN * steps as f64 * dt).exp();
-            assert!((e - exact).abs() < 1e-12, "dt {dt}: {e} vs {exact}");
+    fn a_swing_is_the_same_at_a_coarse_and_a_fine_step() {
+        // The servo is solved implicitly, so its motion does not depend on the step: angles along a swing to
+        // 0.6 rad and back, sampled every 50 ms, agree at 1/60 s and 1/960 s.
+        let sample = |dt: f64| {
+            let mut w = arm(90, dt);
+            let mut a = swing(&mut w, 0.6, 0.3, dt);
+            a.extend(swing(&mut w, -0.2, 0.3, dt));
+            let every = (0.05 / dt).round() as usize;
+            a.into_iter()
+                .skip(every - 1)
+                .step_by(every)
+                .collect::<Vec<_>>()
+        };
+        let (coarse, fine) = (sample(1.0 / 60.0), sample(1.0 / 960.0));
+        assert_eq!(coarse.len(), fine.len());
+        for (c, f) in coarse.iter().zip(&fine) {
+            assert!((c - f).abs() < 0.03, "{coarse:?} vs {fine:?}");
         }
     }
 }

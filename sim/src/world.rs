@@ -32,6 +32,8 @@ pub struct World {
     pub parts: Vec<RigidBodyHandle>,
     /// The hinges, in body joint order.
     pub hinges: Vec<Hinge>,
+    /// Motor damping of every servo (N m s/rad).
+    pub motor_damping: f64,
 }
 
 /// Why the engine refused a body.
@@ -62,6 +64,8 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
     p.num_internal_pgs_iterations = physics.pgs_iterations;
     p.friction_in_bias_pass = physics.friction_in_bias_pass;
     p.normalized_prediction_distance = (physics.prediction_distance / physics.length_unit) as Real;
+    p.contact_recycling = physics.contact_recycling;
+    p.static_contact_softness.natural_frequency = physics.ground_stiffness_hz as Real;
 
     let ground = world.insert_body(RigidBodyBuilder::fixed());
     world.insert_collider(
@@ -145,6 +149,7 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
         core,
         parts,
         hinges,
+        motor_damping: physics.motor_damping,
     })
 }
 
@@ -232,7 +237,7 @@ fn hinge(
             geometry::JOINT_RANGE as Real,
         ])
         .motor_model(MotorModel::ForceBased)
-        .motor_velocity(0.0, servo::DAMPING as Real)
+        .motor_velocity(0.0, physics.motor_damping as Real)
         .motor_max_force(servo::TORQUE_LIMIT as Real)
         .contacts_enabled(false);
     match physics.joints {

@@ -36,7 +36,7 @@ pub fn random_individual(seed: u64, id: u64, params: &TreeParams) -> Phenotype {
 pub fn describe(physics: &Physics) -> String {
     format!(
         "{:?} joints, {} solver iterations x {} PGS, friction in bias pass {}, length unit {}, prediction {} m, \
-         soft CCD {} m, armature {} kg m^2",
+         soft CCD {} m, armature {} kg m^2, motor damping {} N m s/rad, contact recycling {}, ground stiffness {} Hz",
         physics.joints,
         physics.solver_iterations,
         physics.pgs_iterations,
@@ -45,6 +45,9 @@ pub fn describe(physics: &Physics) -> String {
         physics.prediction_distance,
         physics.soft_ccd,
         physics.armature,
+        physics.motor_damping,
+        physics.contact_recycling,
+        physics.ground_stiffness_hz,
     )
 }
 
@@ -93,6 +96,9 @@ impl Options {
             prediction_distance: self.get("prediction").unwrap_or(d.prediction_distance),
             soft_ccd: self.get("soft-ccd").unwrap_or(d.soft_ccd),
             armature: self.get("armature").unwrap_or(d.armature),
+            motor_damping: self.get("motor-damping").unwrap_or(d.motor_damping),
+            contact_recycling: self.get("recycling").unwrap_or(d.contact_recycling),
+            ground_stiffness_hz: self.get("ground-hz").unwrap_or(d.ground_stiffness_hz),
             self_collisions: self.get("self-collisions").unwrap_or(d.self_collisions),
             sleeping: self.get("sleep").unwrap_or(d.sleeping),
         }
@@ -177,4 +183,136 @@ pub fn par_map<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync)
         }
     });
     out.into_iter().map(|r| r.unwrap()).collect()
+}
+
+/// The most modules an evolved body of the fixture may have (the paper's cap).
+pub const FIXTURE_MAX_MODULES: usize = 50;
+
+/// The evolved fixture of one encoding (`"tree"` or `"lsystem"`): the last generation of a paper-setup run
+/// (`sim/benches/fixtures/README.md`), as (name, phenotype) pairs driven by their own genes.
+pub fn evolved(encoding: &str) -> Vec<(String, Phenotype)> {
+    fixture(&format!("evolved-{encoding}.jsonl"), encoding)
+}
+
+/// The robots of one fixture file of `benches/fixtures/`: JSON lines with `id` and `genotype` (and
+/// `encoding`, else `encoding`), named `encoding-id`, decoded with the paper's 50-module cap.
+pub fn fixture(file: &str, encoding: &str) -> Vec<(String, Phenotype)> {
+    let path = format!("{}/benches/fixtures/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let settings = robot::DecodeSettings {
+        max_modules: FIXTURE_MAX_MODULES,
+        ..robot::DecodeSettings::default()
+    };
+    text.lines()
+        .enumerate()
+        .map(|(line, row)| {
+            let at = || format!("{path}:{}", line + 1);
+            let row: serde_json::Value =
+                serde_json::from_str(row).unwrap_or_else(|e| panic!("{}: {e}", at()));
+            let genotype = robot::Genotype::from_json(&row["genotype"].to_string())
+                .unwrap_or_else(|e| panic!("{}: {e}", at()));
+            let phenotype = genotype
+                .decode(&settings)
+                .unwrap_or_else(|e| panic!("{}: {e}", at()));
+            let encoding = row["encoding"].as_str().unwrap_or(encoding);
+            (format!("{encoding}-{}", row["id"]), phenotype)
+        })
+        .collect()
+}
+
+/// CPU time this thread has run (s), from /proc/thread-self/schedstat (nanoseconds on the CPU); `None`
+/// where Linux does not report it.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
+
+/// Runs `f` and returns its result with the CPU seconds of this thread it took (wall seconds where the
+/// CPU time is not reported), so that other work on a shared machine does not count.
+pub fn cpu_timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let (wall, cpu) = (std::time::Instant::now(), thread_cpu_seconds());
+    let r = f();
+    let elapsed = wall.elapsed().as_secs_f64();
+    let t = match (cpu, thread_cpu_seconds()) {
+        (Some(a), Some(b)) => b - a,
+        _ => elapsed,
+    };
+    (r, t)
+}
+
+/// A gait of the reference bodies: every joint at one period and amplitude, joint `i` lagging `i * lag` periods.
+#[derive(Debug, Clone, Copy)]
+pub struct Gait {
+    /// Short name for tables.
+    pub name: &'static str,
+    /// Period (s).
+    pub period: f64,
+    /// Phase lag between consecutive joints (periods).
+    pub lag: f64,
+    /// Share of the joint range.
+    pub amplitude: f64,
+}
+
+/// The gaits the fidelity gate drives the reference bodies with: the reference wave first, then other lags,
+/// periods and amplitudes, and every joint in phase.
+pub const GAITS: [Gait; 7] = [
+    Gait {
+        name: "wave",
+        period: 1.0,
+        lag: 0.25,
+        amplitude: 1.0,
+    },
+    Gait {
+        name: "lag-1/8",
+        period: 1.0,
+        lag: 0.125,
+        amplitude: 1.0,
+    },
+    Gait {
+        name: "lag-1/2",
+        period: 1.0,
+        lag: 0.5,
+        amplitude: 1.0,
+    },
+    Gait {
+        name: "in-phase",
+        period: 1.0,
+        lag: 0.0,
+        amplitude: 1.0,
+    },
+    Gait {
+        name: "fast",
+        period: 0.5,
+        lag: 0.25,
+        amplitude: 1.0,
+    },
+    Gait {
+        name: "slow",
+        period: 2.0,
+        lag: 0.25,
+        amplitude: 1.0,
+    },
+    Gait {
+        name: "half",
+        period: 1.0,
+        lag: 0.25,
+        amplitude: 0.5,
+    },
+];
+
+/// Reference body `name` driven by `gait`.
+pub fn with_gait(name: &str, gait: &Gait) -> Phenotype {
+    let mut p = reference(name);
+    let joints = p.body.joint_count();
+    p.brain = Brain::Oscillators(
+        (0..joints)
+            .map(|i| robot::brain::Oscillator {
+                period: gait.period,
+                phase: (i as f64 * gait.lag).fract(),
+                amplitude: gait.amplitude,
+            })
+            .collect(),
+    );
+    p
 }

@@ -1,0 +1,85 @@
+//! Scaling: seconds per 30-s evaluation of evolved bodies by size, one core, at the default physics.
+//!
+//! `cargo bench -p sim --bench scaling [-- --runs 3 --hz 240 ...engine options]`
+//!
+//! Four evolved bodies of each size (5, 10, 20, 30, 40 and 50 modules, from the paper-setup runs of both
+//! encodings, `benches/fixtures/evolved-by-size.jsonl`), each driven by its own genes, evaluated `--runs`
+//! times; the median CPU time of this thread per body, then the median over the bodies of a size. Beside
+//! it, Revolve2 1.2.4 on MuJoCo (its 1-ms step, 20-Hz control, random CPG brain) on bodies of a quick-run
+//! database, measured on one core of this machine (issue 9), interpolated linearly by size.
+
+mod common;
+
+use common::{Options, cpu_timed, describe, fixture, median};
+use sim::evaluate_with;
+
+/// Revolve2 seconds per 30-s evaluation by module count, measured on this machine (issue 9).
+const REVOLVE2: [(f64, f64); 6] = [
+    (10.0, 0.88),
+    (16.0, 1.52),
+    (20.0, 1.56),
+    (23.0, 2.31),
+    (30.0, 3.25),
+    (32.0, 4.16),
+];
+
+/// Revolve2's cost at `size` modules, interpolated (None outside the measured sizes).
+fn revolve2(size: f64) -> Option<f64> {
+    REVOLVE2.windows(2).find_map(|w| {
+        let ((a, ta), (b, tb)) = (w[0], w[1]);
+        (a..=b)
+            .contains(&size)
+            .then(|| ta + (tb - ta) * (size - a) / (b - a))
+    })
+}
+
+fn main() {
+    let opts = Options::from_env();
+    let physics = opts.physics();
+    let settings = opts.settings();
+    let runs: usize = opts.get("runs").unwrap_or(3);
+    println!(
+        "scaling: {}, step 1/{:.0} s, {} s per evaluation, median of {runs} runs per body, one thread",
+        describe(&physics),
+        1.0 / settings.timestep,
+        settings.duration
+    );
+    let robots = fixture("evolved-by-size.jsonl", "evolved");
+    let mut sizes: Vec<usize> = robots.iter().map(|(_, p)| p.body.size()).collect();
+    sizes.sort_unstable();
+    sizes.dedup();
+    println!("  modules  joints  s per evaluation (bodies)         Revolve2  ratio");
+    for size in sizes {
+        let bodies: Vec<_> = robots
+            .iter()
+            .filter(|(_, p)| p.body.size() == size)
+            .collect();
+        let mut per_body = Vec::new();
+        for (name, p) in &bodies {
+            let mut times = Vec::new();
+            for _ in 0..runs {
+                let (r, t) = cpu_timed(|| evaluate_with(p, &settings, &physics));
+                if let Err(e) = r {
+                    println!("    ({name} failed: {e})");
+                }
+                times.push(t);
+            }
+            per_body.push(median(&times));
+        }
+        let joints = bodies
+            .iter()
+            .map(|(_, p)| p.body.joint_count())
+            .sum::<usize>() as f64
+            / bodies.len() as f64;
+        let m = median(&per_body);
+        let list: Vec<String> = per_body.iter().map(|t| format!("{t:.3}")).collect();
+        let (rev, ratio) = match revolve2(size as f64) {
+            Some(r) => (format!("{r:6.2} s"), format!("{:5.1}x", r / m)),
+            None => ("      -".into(), "    -".into()),
+        };
+        println!(
+            "  {size:7}  {joints:6.1}  {m:.3} ({:24})  {rev}  {ratio}",
+            list.join(" ")
+        );
+    }
+}
