@@ -9,7 +9,10 @@
 
 mod common;
 
-use common::{Options, REFERENCE_BODIES, describe, median, random_individual, reference};
+use common::{
+    Options, REFERENCE_BODIES, cpu_timed, describe, median, random_individual, reference,
+    thread_cpu_seconds,
+};
 use robot::TreeParams;
 use robot::brain::Phenotype;
 use sim::{Physics, Settings, evaluate_with};
@@ -96,24 +99,13 @@ fn main() {
 fn time(p: &Phenotype, settings: &Settings, physics: &Physics, runs: usize) -> (f64, f64) {
     let (mut t, mut w) = (Vec::with_capacity(runs), Vec::with_capacity(runs));
     for _ in 0..runs {
-        let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
-        let r = evaluate_with(p, settings, physics);
-        let elapsed = wall.elapsed().as_secs_f64();
-        t.push(match (cpu, thread_cpu_seconds()) {
-            (Some(a), Some(b)) => b - a,
-            _ => elapsed,
-        });
-        w.push(elapsed);
+        let wall = Instant::now();
+        let (r, cpu) = cpu_timed(|| evaluate_with(p, settings, physics));
+        t.push(cpu);
+        w.push(wall.elapsed().as_secs_f64());
         if let Err(f) = r {
             println!("    (a run failed: {f})");
         }
     }
     (median(&t), median(&w))
-}
-
-/// CPU time this thread has run (s), from /proc/thread-self/schedstat (nanoseconds on the CPU).
-fn thread_cpu_seconds() -> Option<f64> {
-    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
-    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
-    Some(ns as f64 * 1e-9)
 }

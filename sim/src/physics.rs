@@ -43,6 +43,9 @@ pub struct Physics {
     /// How hard each servo's motor holds its speed target (N m s/rad): [`crate::servo::DAMPING`], kept here
     /// so that the fidelity study can show what it does.
     pub motor_damping: f64,
+    /// Whether each substep assembles the multibody's mass matrix anew (rapier's default), or the substeps
+    /// of a step reuse the one of its first substep.
+    pub mass_matrix_every_substep: bool,
     /// Whether rapier may keep a contact pair's points while the pair moved less than a tenth of
     /// [`Physics::length_unit`] since they were computed, instead of computing them again.
     pub contact_recycling: bool,
@@ -67,6 +70,7 @@ impl Default for Physics {
             soft_ccd: 0.05,
             armature: crate::servo::ARMATURE,
             motor_damping: crate::servo::DAMPING,
+            mass_matrix_every_substep: true,
             contact_recycling: false,
             ground_stiffness_hz: 60.0,
             self_collisions: true,

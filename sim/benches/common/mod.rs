@@ -36,7 +36,7 @@ pub fn random_individual(seed: u64, id: u64, params: &TreeParams) -> Phenotype {
 pub fn describe(physics: &Physics) -> String {
     format!(
         "{:?} joints, {} solver iterations x {} PGS, friction in bias pass {}, length unit {}, prediction {} m, \
-         soft CCD {} m, armature {} kg m^2, motor damping {} N m s/rad, contact recycling {}, ground stiffness {} Hz",
+         soft CCD {} m, armature {} kg m^2, motor damping {} N m s/rad, contact recycling {}, ground stiffness {} Hz, mass matrix every substep {}",
         physics.joints,
         physics.solver_iterations,
         physics.pgs_iterations,
@@ -48,6 +48,7 @@ pub fn describe(physics: &Physics) -> String {
         physics.motor_damping,
         physics.contact_recycling,
         physics.ground_stiffness_hz,
+        physics.mass_matrix_every_substep,
     )
 }
 
@@ -98,6 +99,9 @@ impl Options {
             armature: self.get("armature").unwrap_or(d.armature),
             motor_damping: self.get("motor-damping").unwrap_or(d.motor_damping),
             contact_recycling: self.get("recycling").unwrap_or(d.contact_recycling),
+            mass_matrix_every_substep: self
+                .get("mass-matrix-every-substep")
+                .unwrap_or(d.mass_matrix_every_substep),
             ground_stiffness_hz: self.get("ground-hz").unwrap_or(d.ground_stiffness_hz),
             self_collisions: self.get("self-collisions").unwrap_or(d.self_collisions),
             sleeping: self.get("sleep").unwrap_or(d.sleeping),
