@@ -1,7 +1,8 @@
 //! The master's own cost per generation (variation + database writes) against the generation's wall time,
-//! and the speed-up from one to two local workers, on the quick config.
+//! and the speed-up from one to two local workers, on the quick config or another.
 //!
-//! `cargo bench -p master --bench overhead` (runs the experiment twice; takes a minute or two).
+//! `cargo bench -p master --bench overhead [-- --config master/benches/late-workload.toml]` (runs the
+//! experiment twice, with one and with two local workers; a few minutes).
 
 use sqlx::sqlite::SqliteConnectOptions;
 use std::process::Command;
@@ -46,10 +47,29 @@ fn run(workers: u32, config: &str) -> Figures {
 }
 
 fn main() {
-    let config = concat!(env!("CARGO_MANIFEST_DIR"), "/../experiments/quick.toml");
+    let args: Vec<String> = std::env::args().collect();
+    let config = args
+        .iter()
+        .position(|a| a == "--config")
+        .and_then(|i| args.get(i + 1))
+        .map(|p| {
+            // cargo runs benches in the package directory; a relative path means the workspace's.
+            let path = std::path::Path::new(p);
+            if path.is_absolute() || path.exists() {
+                path.to_path_buf()
+            } else {
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("..")
+                    .join(path)
+            }
+        })
+        .unwrap_or_else(|| {
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../experiments/quick.toml").into()
+        });
+    let config = config.to_str().expect("UTF-8 config path");
     let one = run(1, config);
     let two = run(2, config);
-    println!("quick config: {} generations", one.gens.len());
+    println!("{config}: {} generations", one.gens.len());
     println!("gen | 1 worker: wall s, master s, master % | 2 workers: wall s, master s, master %");
     for ((g, w1, m1), (_, w2, m2)) in one.gens.iter().zip(&two.gens) {
         println!(
