@@ -2,7 +2,8 @@
 //!
 //! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 1000 --random 50]`
 //!
-//! The reference is the default engine at `--reference-hz` (1000 steps per second); it is converged when
+//! The reference is the engine without approximation ([`reference_physics`]: the mass matrix at every
+//! substep, 2 substeps x 4 sweeps) at `--reference-hz` (1000 steps per second); it is converged when
 //! halving its step no longer changes the ranks, which the gate measures (Spearman's rho between the
 //! reference and half its step). The candidate is the default physics, or the engine options given (as in
 //! the other benches). Samples, each robot simulated for 30 s:
@@ -53,6 +54,9 @@ enum Group {
     EvolvedLSystem,
     Random,
 }
+
+/// Which robots of the sample a figure is over.
+type Filter<'a> = Box<dyn Fn(usize) -> bool + 'a>;
 
 struct Robot {
     name: String,
@@ -149,9 +153,20 @@ impl Cache {
     }
 }
 
-/// Speeds of every robot at `hz` with the default engine, from the cache where it has them.
+/// The reference engine: rapier's multibody solved without approximation (the mass matrix assembled at
+/// every substep, 2 substeps of 4 sweeps per step); only the step makes it converge.
+fn reference_physics() -> Physics {
+    Physics {
+        solver_iterations: 2,
+        pgs_iterations: 4,
+        mass_matrix_every_substep: true,
+        ..Physics::default()
+    }
+}
+
+/// Speeds of every robot at `hz` with the reference engine, from the cache where it has them.
 fn reference_speeds(robots: &[Robot], hz: f64, threads: usize, cache: &mut Cache) -> Vec<f64> {
-    let physics = Physics::default();
+    let physics = reference_physics();
     let settings = Settings {
         timestep: 1.0 / hz,
         ..Settings::default()
@@ -209,10 +224,11 @@ fn main() {
     let mut cache = Cache::open(opts.get("fresh").unwrap_or(false));
     let robots = sample(random);
     println!(
-        "fidelity: candidate {}, step 1/{:.0} s; reference: default engine at 1/{reference_hz} s, checked at \
-         1/{} s; {} robots, {} s each",
+        "fidelity: candidate {}, step 1/{:.0} s; reference: {} at 1/{reference_hz} s, checked at 1/{} s; {} \
+         robots, {} s each",
         describe(&physics),
         1.0 / candidate.timestep,
+        describe(&reference_physics()),
         2.0 * reference_hz,
         robots.len(),
         candidate.duration
@@ -249,7 +265,7 @@ fn main() {
         "  reference converged? rho(1/{reference_hz} s, 1/{} s) = {halving:.3} over {n} moving robots",
         2.0 * reference_hz
     );
-    let groups: [(&str, Box<dyn Fn(usize) -> bool>); 5] = [
+    let groups: [(&str, Filter); 5] = [
         ("moving sample (gaits + evolved)", Box::new(moving)),
         (
             "evolved fixture (both encodings)",

@@ -62,15 +62,15 @@ impl Default for Physics {
     fn default() -> Self {
         Physics {
             joints: JointModel::Multibody,
-            solver_iterations: 2,
-            pgs_iterations: 4,
+            solver_iterations: 4,
+            pgs_iterations: 2,
             friction_in_bias_pass: false,
             length_unit: 0.1,
             prediction_distance: 0.002,
             soft_ccd: 0.05,
             armature: crate::servo::ARMATURE,
             motor_damping: crate::servo::DAMPING,
-            mass_matrix_every_substep: true,
+            mass_matrix_every_substep: false,
             contact_recycling: false,
             ground_stiffness_hz: 60.0,
             self_collisions: true,

@@ -23,8 +23,8 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             duration: 30.0,
-            // Chosen in the fidelity study (docs/performance.md, "Simulation").
-            timestep: 1.0 / 60.0,
+            // Chosen in the fidelity study against a converged reference (docs/performance.md, "Simulation").
+            timestep: 1.0 / 120.0,
             control_rate: 8.0,
             sample_rate: 5.0,
             record_trajectory: false,
