@@ -299,6 +299,12 @@ fn main() {
             }
         );
     }
+    // The reference against itself at half its step bounds what any candidate can reach.
+    let (candidate_moving, _) = rho(&speeds, &reference, moving);
+    println!(
+        "  rank floor: the candidate's rho over the moving sample is {:.3} below the reference's own halving",
+        halving - candidate_moving
+    );
     let (r, n) = rho(&speeds, &reference, |i| robots[i].group == Group::Random);
     println!("  rho vs reference, random generation 0 (apart)      {r:.3} over {n:3}");
 
