@@ -1,11 +1,12 @@
 //! Fidelity gate: does the default physics rank and measure moving robots like a converged reference?
 //!
-//! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 1000 --random 50]`
+//! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 2000 --random 50]`
 //!
 //! The reference is the engine without approximation ([`reference_physics`]: the mass matrix at every
-//! substep, 2 substeps x 4 sweeps) at `--reference-hz` (1000 steps per second); it is converged when
+//! substep, 2 substeps x 4 sweeps) at `--reference-hz` (2000 steps per second); it is converged when
 //! halving its step no longer changes the ranks, which the gate measures (Spearman's rho between the
-//! reference and half its step). The candidate is the default physics, or the engine options given (as in
+//! reference and half its step, on every `--halving-every`-th (7th) robot of the moving sample, since
+//! the half step costs twice the reference). The candidate is the default physics, or the engine options given (as in
 //! the other benches). Samples, each robot simulated for 30 s:
 //!
 //! - the four reference bodies under seven gaits (the reference wave, other phase lags, periods and an
@@ -219,7 +220,7 @@ fn main() {
     let physics = opts.physics();
     let candidate = opts.settings();
     let threads: usize = opts.get("threads").unwrap_or(1);
-    let reference_hz: f64 = opts.get("reference-hz").unwrap_or(1000.0);
+    let reference_hz: f64 = opts.get("reference-hz").unwrap_or(2000.0);
     let random: usize = opts.get("random").unwrap_or(50);
     let mut cache = Cache::open(opts.get("fresh").unwrap_or(false));
     let robots = sample(random);
@@ -236,19 +237,27 @@ fn main() {
 
     let reference = reference_speeds(&robots, reference_hz, threads, &mut cache);
     let moving = |i: usize| robots[i].group != Group::Random;
-    // The halving check needs only the moving sample; the random robots' entries stay NaN.
+    // The halving check runs on every `--halving-every`-th robot of the moving sample (its cost is twice the
+    // reference's); the others' entries stay NaN.
+    let every: usize = opts.get("halving-every").unwrap_or(7);
+    let checked: Vec<usize> = (0..robots.len())
+        .filter(|&i| moving(i))
+        .step_by(every.max(1))
+        .collect();
     let halved: Vec<f64> = {
-        let movers: Vec<Robot> = robots
+        let subset: Vec<Robot> = checked
             .iter()
-            .filter(|r| r.group != Group::Random)
-            .map(|r| Robot {
-                name: r.name.clone(),
-                group: r.group,
-                phenotype: r.phenotype.clone(),
+            .map(|&i| Robot {
+                name: robots[i].name.clone(),
+                group: robots[i].group,
+                phenotype: robots[i].phenotype.clone(),
             })
             .collect();
-        let mut s = reference_speeds(&movers, 2.0 * reference_hz, threads, &mut cache);
-        s.resize(robots.len(), f64::NAN);
+        let speeds = reference_speeds(&subset, 2.0 * reference_hz, threads, &mut cache);
+        let mut s = vec![f64::NAN; robots.len()];
+        for (&i, v) in checked.iter().zip(speeds) {
+            s[i] = v;
+        }
         s
     };
 
@@ -261,9 +270,15 @@ fn main() {
     let failed = speeds.iter().filter(|s| !s.is_finite()).count();
 
     let (halving, n) = rho(&reference, &halved, moving);
+    let halving_errors: Vec<f64> = (0..robots.len())
+        .filter(|&i| moving(i) && reference[i] > MOVING && halved[i].is_finite())
+        .map(|i| (halved[i] - reference[i]).abs() / reference[i])
+        .collect();
     println!(
-        "  reference converged? rho(1/{reference_hz} s, 1/{} s) = {halving:.3} over {n} moving robots",
-        2.0 * reference_hz
+        "  reference converged? rho(1/{reference_hz} s, 1/{} s) = {halving:.3}, median relative speed change \
+         {:.1} %, over {n} moving robots (every {every}th)",
+        2.0 * reference_hz,
+        100.0 * median(&halving_errors)
     );
     let groups: [(&str, Filter); 5] = [
         ("moving sample (gaits + evolved)", Box::new(moving)),
@@ -287,11 +302,11 @@ fn main() {
     let mut gate = true;
     for (k, (label, keep)) in groups.iter().enumerate() {
         let (r, n) = rho(&speeds, &reference, keep);
-        let (rh, _) = rho(&halved, &reference, keep);
+        let (rh, nh) = rho(&halved, &reference, keep);
         let gated = k < 2;
         gate &= !gated || r >= GATE_RHO;
         println!(
-            "  rho vs reference, {label:34} {r:.3} over {n:3} (reference halved: {rh:.3}){}",
+            "  rho vs reference, {label:34} {r:.3} over {n:3} (reference halved: {rh:.3} over {nh}){}",
             if gated {
                 format!(" -> {}", verdict(r >= GATE_RHO))
             } else {
@@ -312,18 +327,12 @@ fn main() {
         .filter(|&i| moving(i) && reference[i] > MOVING && speeds[i].is_finite())
         .map(|i| (speeds[i] - reference[i]).abs() / reference[i])
         .collect();
-    let halving_errors: Vec<f64> = (0..robots.len())
-        .filter(|&i| moving(i) && reference[i] > MOVING && halved[i].is_finite())
-        .map(|i| (halved[i] - reference[i]).abs() / reference[i])
-        .collect();
     let error = median(&errors);
     gate &= error < GATE_ERROR;
     println!(
-        "  median relative speed error over {} robots faster than {MOVING} cm/s: {:.1} % (reference halved: \
-         {:.1} %) -> {}",
+        "  median relative speed error over {} robots faster than {MOVING} cm/s: {:.1} % -> {}",
         errors.len(),
         100.0 * error,
-        100.0 * median(&halving_errors),
         verdict(error < GATE_ERROR)
     );
 
