@@ -165,19 +165,25 @@ fn reference_physics() -> Physics {
     }
 }
 
-/// Speeds of every robot at `hz` with the reference engine, from the cache where it has them.
-fn reference_speeds(robots: &[Robot], hz: f64, threads: usize, cache: &mut Cache) -> Vec<f64> {
+/// Speeds at `hz` with the reference engine of the robots `which` (NaN for the others), from the cache where
+/// it has them.
+fn reference_speeds(
+    robots: &[Robot],
+    which: &[usize],
+    hz: f64,
+    threads: usize,
+    cache: &mut Cache,
+) -> Vec<f64> {
     let physics = reference_physics();
     let settings = Settings {
         timestep: 1.0 / hz,
         ..Settings::default()
     };
-    let missing: Vec<usize> = (0..robots.len())
-        .filter(|&i| {
-            !cache
-                .speeds
-                .contains_key(&Cache::key(&robots[i].name, hz, &physics))
-        })
+    let key = |i: usize| Cache::key(&robots[i].name, hz, &physics);
+    let missing: Vec<usize> = which
+        .iter()
+        .copied()
+        .filter(|&i| !cache.speeds.contains_key(&key(i)))
         .collect();
     if !missing.is_empty() {
         let started = Instant::now();
@@ -185,9 +191,7 @@ fn reference_speeds(robots: &[Robot], hz: f64, threads: usize, cache: &mut Cache
             run(&robots[missing[k]].phenotype, &settings, &physics).0
         });
         for (&i, s) in missing.iter().zip(speeds) {
-            cache
-                .speeds
-                .insert(Cache::key(&robots[i].name, hz, &physics), s);
+            cache.speeds.insert(key(i), s);
         }
         cache.save();
         println!(
@@ -196,10 +200,11 @@ fn reference_speeds(robots: &[Robot], hz: f64, threads: usize, cache: &mut Cache
             started.elapsed().as_secs_f64()
         );
     }
-    robots
-        .iter()
-        .map(|r| cache.speeds[&Cache::key(&r.name, hz, &physics)])
-        .collect()
+    let mut speeds = vec![f64::NAN; robots.len()];
+    for &i in which {
+        speeds[i] = cache.speeds[&key(i)];
+    }
+    speeds
 }
 
 /// Spearman's rho over the pairs where both runs finished.
@@ -235,31 +240,19 @@ fn main() {
         candidate.duration
     );
 
-    let reference = reference_speeds(&robots, reference_hz, threads, &mut cache);
+    let all: Vec<usize> = (0..robots.len()).collect();
+    let reference = reference_speeds(&robots, &all, reference_hz, threads, &mut cache);
     let moving = |i: usize| robots[i].group != Group::Random;
     // The halving check runs on every `--halving-every`-th robot of the moving sample (its cost is twice the
     // reference's); the others' entries stay NaN.
     let every: usize = opts.get("halving-every").unwrap_or(7);
-    let checked: Vec<usize> = (0..robots.len())
+    let checked: Vec<usize> = all
+        .iter()
+        .copied()
         .filter(|&i| moving(i))
         .step_by(every.max(1))
         .collect();
-    let halved: Vec<f64> = {
-        let subset: Vec<Robot> = checked
-            .iter()
-            .map(|&i| Robot {
-                name: robots[i].name.clone(),
-                group: robots[i].group,
-                phenotype: robots[i].phenotype.clone(),
-            })
-            .collect();
-        let speeds = reference_speeds(&subset, 2.0 * reference_hz, threads, &mut cache);
-        let mut s = vec![f64::NAN; robots.len()];
-        for (&i, v) in checked.iter().zip(speeds) {
-            s[i] = v;
-        }
-        s
-    };
+    let halved = reference_speeds(&robots, &checked, 2.0 * reference_hz, threads, &mut cache);
 
     let started = Instant::now();
     let results = par_map(robots.len(), threads, |i| {
