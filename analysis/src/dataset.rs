@@ -4,37 +4,7 @@ use crate::traits::Trait;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-/// Evaluation status of an individual.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Status {
-    /// Written, not evaluated yet.
-    Pending,
-    /// Evaluated; traits stored.
-    Ok,
-    /// Evaluation failed.
-    Failed,
-}
-
-impl Status {
-    /// Parses the `status` column.
-    pub fn parse(s: &str) -> Option<Status> {
-        match s {
-            "pending" => Some(Status::Pending),
-            "ok" => Some(Status::Ok),
-            "failed" => Some(Status::Failed),
-            _ => None,
-        }
-    }
-
-    /// The column value.
-    pub fn name(self) -> &'static str {
-        match self {
-            Status::Pending => "pending",
-            Status::Ok => "ok",
-            Status::Failed => "failed",
-        }
-    }
-}
+pub use lineage::Status;
 
 /// One individual with its traits.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,6 +45,8 @@ pub struct Run {
     pub name: String,
     /// Genetic encoding.
     pub encoding: String,
+    /// The trait the run selected on, stored with it.
+    pub fitness: String,
     /// Index of the run among the config's runs.
     pub run: u32,
     /// The run's seed.
@@ -98,6 +70,7 @@ impl Run {
         experiment_id: i64,
         name: String,
         encoding: String,
+        fitness: String,
         run: u32,
         seed: u64,
         population_size: u32,
@@ -121,6 +94,7 @@ impl Run {
             experiment_id,
             name,
             encoding,
+            fitness,
             run,
             seed,
             population_size,
@@ -211,10 +185,9 @@ impl Dataset {
             .collect()
     }
 
-    /// Whether the fitness column equals the speed column for every evaluated individual (the paper's setup),
-    /// so that one of them can be left out of a report.
+    /// Whether every run selected on speed (the paper's setup, as each run's stored config says), so that the
+    /// fitness and speed columns are the same and one of them can be left out of a report.
     pub fn fitness_is_speed(&self) -> bool {
-        self.evaluated()
-            .all(|i| i.get(Trait::Fitness) == i.get(Trait::Speed))
+        self.runs.iter().all(|r| r.fitness == Trait::SPEED.name())
     }
 }

@@ -13,65 +13,9 @@ pub enum AnalysisError {
         /// Every known trait name.
         known: String,
     },
-    /// The database file does not exist.
-    #[error("{}: no such file", path.display())]
-    Missing {
-        /// The path given.
-        path: PathBuf,
-    },
-    /// The file is not an SQLite database at all.
-    #[error("{}: not an SQLite database ({reason})", path.display())]
-    NotSqlite {
-        /// The path given.
-        path: PathBuf,
-        /// What SQLite said.
-        reason: String,
-    },
-    /// An SQLite database that heredity did not write.
-    #[error("{}: not a heredity run database: {reason}", path.display())]
-    NotHeredity {
-        /// The path given.
-        path: PathBuf,
-        /// What is missing or wrong.
-        reason: String,
-    },
-    /// A heredity database from a newer version.
-    #[error(
-        "{}: schema {found} is newer than schema {known}, the newest this analysis knows; use a newer heredity",
-        path.display()
-    )]
-    NewerSchema {
-        /// The path given.
-        path: PathBuf,
-        /// The database's schema version.
-        found: i64,
-        /// The newest schema this crate reads.
-        known: i64,
-    },
-    /// A value in the database that breaks the schema's rules.
-    #[error("{}: {what}", path.display())]
-    BadData {
-        /// The path given.
-        path: PathBuf,
-        /// What is wrong.
-        what: String,
-    },
-    /// An individual id that is not in the database.
-    #[error("{}: there is no individual with id {id}", path.display())]
-    UnknownIndividual {
-        /// The path given.
-        path: PathBuf,
-        /// The id asked for.
-        id: i64,
-    },
-    /// Any other failure of a query.
-    #[error("{}: {source}", path.display())]
-    Database {
-        /// The path given.
-        path: PathBuf,
-        /// The driver's error.
-        source: sqlx::Error,
-    },
+    /// A database that cannot be read: missing, not heredity's, newer, damaged.
+    #[error(transparent)]
+    Database(#[from] lineage::Error),
     /// Writing an output file failed.
     #[error("cannot write {}: {source}", path.display())]
     Write {

@@ -15,14 +15,16 @@ use std::time::Instant;
 /// Databases are opened read-only and each is read from one snapshot, so a run that the master is still
 /// writing can be analysed: its incomplete last generation is left out.
 #[derive(Parser, Debug)]
-#[command(name = "analysis", version, after_help = TRAITS_HELP)]
+#[command(name = "analysis", version, after_help = traits_help())]
 struct Cli {
     #[command(subcommand)]
     command: Command,
 }
 
-const TRAITS_HELP: &str = "Traits: fitness, speed, balance, size, joints, bricks, extent_x, extent_y, \
-extent_z, proportion, coverage, limbs, symmetry, branching.";
+/// The trait names `--trait`, `--by` and `--space-trait` accept, from the trait schema.
+fn traits_help() -> String {
+    format!("Traits: {}.", Trait::known_names())
+}
 
 #[derive(Subcommand, Debug)]
 enum Command {
@@ -222,6 +224,9 @@ mod tests {
     #[test]
     fn the_command_line_is_well_formed_and_the_help_lists_the_traits() {
         Cli::command().debug_assert();
-        assert_eq!(TRAITS_HELP, format!("Traits: {}.", Trait::known_names()));
+        let help = Cli::command().render_long_help().to_string();
+        for t in Trait::ALL {
+            assert!(help.contains(t.name()), "the help does not list {t}");
+        }
     }
 }

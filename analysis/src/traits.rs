@@ -1,92 +1,82 @@
-//! The robot traits stored per individual, by the names of their database columns.
+//! The values stored per individual that analysis works on: the fitness and every trait of the trait schema
+//! ([`sim::TRAITS`]), by the names of their database columns.
 
 use crate::error::AnalysisError;
+use sim::{TRAITS, TraitDescriptor};
 use std::fmt;
 use std::str::FromStr;
 
-/// A trait column of the `individuals` table.
+/// The fitness column (0) or a trait of the schema (k, for `TRAITS[k - 1]`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Trait {
-    /// The fitness the run selected on (the speed, in the paper's setup).
-    Fitness,
-    /// Straight-line speed of the core over the evaluation, cm/s.
-    Speed,
-    /// 1 - mean |roll| + |pitch| of the core over 360 degrees.
-    Balance,
-    /// Number of modules, the core included.
-    Size,
-    /// Number of joints.
-    Joints,
-    /// Number of bricks.
-    Bricks,
-    /// Bounding-box extent along x, in cells.
-    ExtentX,
-    /// Bounding-box extent along y, in cells.
-    ExtentY,
-    /// Bounding-box extent along z, in cells.
-    ExtentZ,
-    /// Shorter over longer side of the x-y bounding box.
-    Proportion,
-    /// Filled share of the 3-D bounding box.
-    Coverage,
-    /// Leaves over the most limbs a body of this size can have.
-    Limbs,
-    /// Best mirror symmetry about the core's x-z or y-z plane.
-    Symmetry,
-    /// Modules with every slot filled over the most a body of this size can have.
-    Branching,
+pub struct Trait(u8);
+
+/// The index of the schema trait called `name`; a compile error for a name the schema does not have.
+const fn schema_index(name: &str) -> u8 {
+    let mut k = 0;
+    while k < TRAITS.len() {
+        let (a, b) = (TRAITS[k].name.as_bytes(), name.as_bytes());
+        if a.len() == b.len() {
+            let mut i = 0;
+            while i < a.len() && a[i] == b[i] {
+                i += 1;
+            }
+            if i == a.len() {
+                return k as u8 + 1;
+            }
+        }
+        k += 1;
+    }
+    panic!("no such trait in the schema")
 }
 
 impl Trait {
-    /// Every trait, in column order.
-    pub const ALL: [Trait; 14] = [
-        Trait::Fitness,
-        Trait::Speed,
-        Trait::Balance,
-        Trait::Size,
-        Trait::Joints,
-        Trait::Bricks,
-        Trait::ExtentX,
-        Trait::ExtentY,
-        Trait::ExtentZ,
-        Trait::Proportion,
-        Trait::Coverage,
-        Trait::Limbs,
-        Trait::Symmetry,
-        Trait::Branching,
-    ];
+    /// Number of values: the fitness and every schema trait.
+    pub const COUNT: usize = TRAITS.len() + 1;
 
-    /// Number of traits.
-    pub const COUNT: usize = Trait::ALL.len();
+    /// The fitness the run selected on (the speed, in the paper's setup).
+    pub const FITNESS: Trait = Trait(0);
+    /// Straight-line speed of the core.
+    pub const SPEED: Trait = Trait(schema_index("speed"));
+    /// Number of modules.
+    pub const SIZE: Trait = Trait(schema_index("size"));
+
+    /// Every value, in column order: the fitness, then the schema's traits.
+    pub const ALL: [Trait; Trait::COUNT] = {
+        let mut all = [Trait(0); Trait::COUNT];
+        let mut k = 0;
+        while k < Trait::COUNT {
+            all[k] = Trait(k as u8);
+            k += 1;
+        }
+        all
+    };
 
     /// The six traits of the paper, which span the overall trait space by default.
     pub const PAPER: [Trait; 6] = [
-        Trait::Proportion,
-        Trait::Size,
-        Trait::Limbs,
-        Trait::Coverage,
-        Trait::Speed,
-        Trait::Balance,
+        Trait(schema_index("proportion")),
+        Trait::SIZE,
+        Trait(schema_index("limbs")),
+        Trait(schema_index("coverage")),
+        Trait::SPEED,
+        Trait(schema_index("balance")),
     ];
+
+    /// The schema's descriptor, for every value but the fitness.
+    pub fn descriptor(self) -> Option<&'static TraitDescriptor> {
+        (self.0 as usize).checked_sub(1).map(|k| &TRAITS[k])
+    }
+
+    /// The stored column it is read from.
+    pub fn column(self) -> lineage::Column {
+        match self.descriptor() {
+            Some(d) => lineage::Column::Trait(d),
+            None => lineage::Column::Fitness,
+        }
+    }
 
     /// The column name, which is also the name users type.
     pub fn name(self) -> &'static str {
-        match self {
-            Trait::Fitness => "fitness",
-            Trait::Speed => "speed",
-            Trait::Balance => "balance",
-            Trait::Size => "size",
-            Trait::Joints => "joints",
-            Trait::Bricks => "bricks",
-            Trait::ExtentX => "extent_x",
-            Trait::ExtentY => "extent_y",
-            Trait::ExtentZ => "extent_z",
-            Trait::Proportion => "proportion",
-            Trait::Coverage => "coverage",
-            Trait::Limbs => "limbs",
-            Trait::Symmetry => "symmetry",
-            Trait::Branching => "branching",
-        }
+        self.descriptor().map_or("fitness", |d| d.name)
     }
 
     /// Axis label: the name with its unit where it has one.
@@ -97,22 +87,20 @@ impl Trait {
         }
     }
 
-    /// The unit of the trait, if it has one.
+    /// The unit of the value, if it has one (the paper's fitness, speed, is in cm/s).
     pub fn unit(self) -> Option<&'static str> {
-        match self {
-            Trait::Fitness | Trait::Speed => Some("cm/s"),
-            Trait::Size | Trait::Joints | Trait::Bricks => Some("modules"),
-            Trait::ExtentX | Trait::ExtentY | Trait::ExtentZ => Some("cells"),
-            _ => None,
+        match self.descriptor() {
+            Some(d) => d.unit,
+            None => Trait::SPEED.unit(),
         }
     }
 
     /// Position in [`Trait::ALL`].
     pub fn index(self) -> usize {
-        self as usize
+        self.0 as usize
     }
 
-    /// Every trait name, comma separated, for error messages and help.
+    /// Every name, comma separated, for error messages and help.
     pub fn known_names() -> String {
         Trait::ALL.map(Trait::name).join(", ")
     }
@@ -144,12 +132,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn names_round_trip_and_index_matches_order() {
+    fn names_round_trip_and_follow_the_schema() {
         for (i, t) in Trait::ALL.into_iter().enumerate() {
             assert_eq!(t.index(), i);
             assert_eq!(t.name().parse::<Trait>().unwrap(), t);
         }
-        assert_eq!("Extent-X".parse::<Trait>().unwrap(), Trait::ExtentX);
+        assert_eq!(Trait::ALL[0], Trait::FITNESS);
+        for (k, d) in TRAITS.iter().enumerate() {
+            assert_eq!(Trait::ALL[k + 1].name(), d.name);
+        }
+        assert_eq!("Extent-X".parse::<Trait>().unwrap().name(), "extent_x");
+        assert_eq!(Trait::SPEED.label(), "speed (cm/s)");
     }
 
     #[test]

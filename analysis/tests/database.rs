@@ -8,7 +8,7 @@ use analysis::study::pairs::pooled_pairs;
 use analysis::{AnalysisError, Status, Trait};
 use common::synthetic::{self, Spec, SyntheticRun};
 use common::{path_in, temp_dir};
-use sqlx::sqlite::SqlitePool;
+use lineage::testing;
 
 async fn small_database(dir: &tempfile::TempDir) -> std::path::PathBuf {
     let path = path_in(dir, "run.sqlite");
@@ -22,11 +22,6 @@ async fn small_database(dir: &tempfile::TempDir) -> std::path::PathBuf {
     path
 }
 
-async fn writer(path: &std::path::Path) -> SqlitePool {
-    let options = sqlx::sqlite::SqliteConnectOptions::new().filename(path);
-    SqlitePool::connect_with(options).await.expect("writer")
-}
-
 #[tokio::test]
 async fn a_missing_file_is_a_clear_error() {
     let dir = temp_dir();
@@ -34,7 +29,10 @@ async fn a_missing_file_is_a_clear_error() {
         .await
         .err()
         .expect("an error");
-    assert!(matches!(e, AnalysisError::Missing { .. }), "{e:?}");
+    assert!(
+        matches!(e, AnalysisError::Database(lineage::Error::Missing { .. })),
+        "{e:?}"
+    );
     assert!(e.to_string().contains("nope.sqlite: no such file"), "{e}");
 }
 
@@ -44,7 +42,10 @@ async fn a_file_that_is_not_sqlite_is_refused() {
     let path = path_in(&dir, "notes.txt");
     std::fs::write(&path, "generation,fitness\n0,1.5\n".repeat(200)).unwrap();
     let e = Database::open(&path).await.err().expect("an error");
-    assert!(matches!(e, AnalysisError::NotSqlite { .. }), "{e:?}");
+    assert!(
+        matches!(e, AnalysisError::Database(lineage::Error::NotSqlite { .. })),
+        "{e:?}"
+    );
     assert!(e.to_string().contains("not an SQLite database"), "{e}");
 }
 
@@ -52,12 +53,10 @@ async fn a_file_that_is_not_sqlite_is_refused() {
 async fn another_sqlite_database_is_not_a_heredity_database() {
     let dir = temp_dir();
     let path = path_in(&dir, "other.sqlite");
-    let pool = synthetic::create(&path).await;
-    sqlx::raw_sql("DROP VIEW parentage; DROP TABLE individuals; DROP TABLE generations; DROP TABLE experiments; DROP TABLE meta; CREATE TABLE t (x)")
-        .execute(&pool)
+    synthetic::create(&path).await.close().await.unwrap();
+    testing::execute(&path, "DROP VIEW parentage; DROP TABLE individuals; DROP TABLE generations; DROP TABLE experiments; DROP TABLE meta; DROP TABLE _sqlx_migrations; CREATE TABLE t (x)")
         .await
         .unwrap();
-    pool.close().await;
     let e = Database::open(&path).await.err().expect("an error");
     assert!(
         e.to_string()
@@ -66,14 +65,21 @@ async fn another_sqlite_database_is_not_a_heredity_database() {
     );
 
     let path = path_in(&dir, "foreign.sqlite");
-    let pool = synthetic::create(&path).await;
-    sqlx::query("UPDATE meta SET value = 'photos' WHERE key = 'application'")
-        .execute(&pool)
-        .await
-        .unwrap();
-    pool.close().await;
+    synthetic::create(&path).await.close().await.unwrap();
+    testing::execute(
+        &path,
+        "UPDATE meta SET value = 'photos' WHERE key = 'application'",
+    )
+    .await
+    .unwrap();
     let e = Database::open(&path).await.err().expect("an error");
-    assert!(matches!(e, AnalysisError::NotHeredity { .. }), "{e:?}");
+    assert!(
+        matches!(
+            e,
+            AnalysisError::Database(lineage::Error::NotHeredity { .. })
+        ),
+        "{e:?}"
+    );
     assert!(e.to_string().contains("application = \"photos\""), "{e}");
 }
 
@@ -81,26 +87,26 @@ async fn another_sqlite_database_is_not_a_heredity_database() {
 async fn a_newer_schema_is_refused_naming_both_versions() {
     let dir = temp_dir();
     let path = small_database(&dir).await;
-    let pool = writer(&path).await;
-    sqlx::query("UPDATE meta SET value = '2' WHERE key = 'schema'")
-        .execute(&pool)
+    testing::execute(&path, "UPDATE meta SET value = '99' WHERE key = 'schema'")
         .await
         .unwrap();
-    pool.close().await;
     let e = Database::open(&path).await.err().expect("an error");
     assert!(
         matches!(
             e,
-            AnalysisError::NewerSchema {
-                found: 2,
-                known: 1,
+            AnalysisError::Database(lineage::Error::NewerSchema {
+                found: 99,
+                known: lineage::SCHEMA_VERSION,
                 ..
-            }
+            })
         ),
         "{e:?}"
     );
     assert!(
-        e.to_string().contains("schema 2 is newer than schema 1"),
+        e.to_string().contains(&format!(
+            "schema 99 is newer than schema {}",
+            lineage::SCHEMA_VERSION
+        )),
         "{e}"
     );
 }
@@ -144,7 +150,7 @@ async fn loading_reads_every_run_and_never_writes() {
         .iter()
         .flatten()
         .filter(|i| i.status == Status::Failed);
-    assert!(failed.clone().all(|i| i.get(Trait::Speed).is_none()));
+    assert!(failed.clone().all(|i| i.get(Trait::SPEED).is_none()));
 }
 
 #[tokio::test]
@@ -152,9 +158,9 @@ async fn parent_offspring_pairs_agree_with_an_independent_join() {
     let dir = temp_dir();
     let path = small_database(&dir).await;
     let dataset = db::load_all(&[&path]).await.unwrap();
-    let ours = pooled_pairs(&dataset, "tree", Trait::Size, 1);
-    let pool = writer(&path).await;
-    let rows: Vec<(f64, f64)> = sqlx::query_as(
+    let ours = pooled_pairs(&dataset, "tree", Trait::SIZE, 1);
+    let rows: Vec<(f64, f64)> = testing::query(
+        &path,
         "SELECT (p1.size + p2.size) / 2.0, CAST(c.size AS REAL)
          FROM individuals c
          JOIN experiments e ON e.id = c.experiment_id
@@ -163,19 +169,22 @@ async fn parent_offspring_pairs_agree_with_an_independent_join() {
          WHERE e.encoding = 'tree' AND c.generation = 1
            AND c.status = 'ok' AND p1.status = 'ok' AND p2.status = 'ok'",
     )
-    .fetch_all(&pool)
     .await
-    .unwrap();
-    let failed: i64 = sqlx::query_scalar(
+    .unwrap()
+    .iter()
+    .map(|r| (r[0].as_f64().unwrap(), r[1].as_f64().unwrap()))
+    .collect();
+    let failed = testing::query(
+        &path,
         "SELECT COUNT(*) FROM individuals c JOIN experiments e ON e.id = c.experiment_id
          JOIN individuals p1 ON p1.id = c.parent1_id JOIN individuals p2 ON p2.id = c.parent2_id
          WHERE e.encoding = 'tree' AND c.generation = 1
            AND 'failed' IN (c.status, p1.status, p2.status)",
     )
-    .fetch_one(&pool)
     .await
-    .unwrap();
-    pool.close().await;
+    .unwrap()[0][0]
+        .as_i64()
+        .unwrap();
     let sorted = |mut v: Vec<(f64, f64)>| {
         v.sort_by(|a, b| a.partial_cmp(b).unwrap());
         v
@@ -195,7 +204,7 @@ async fn parent_offspring_pairs_agree_with_an_independent_join() {
 async fn a_database_being_written_is_read_consistently() {
     let dir = temp_dir();
     let path = path_in(&dir, "open.sqlite");
-    let pool = synthetic::create(&path).await;
+    let store = synthetic::create(&path).await;
     let population = 10;
     let spec = Spec {
         population,
@@ -205,17 +214,17 @@ async fn a_database_being_written_is_read_consistently() {
     // The writer starts runs one after another and writes each generation in two transactions, like the
     // master: the individuals (pending), then their results.
     let writer = {
-        let pool = pool.clone();
+        let store = store.clone();
         tokio::spawn(async move {
             for run in 0..40 {
-                let mut r = SyntheticRun::start(&pool, &spec, run).await;
+                let mut r = SyntheticRun::start(&store, &spec, run).await;
                 for _ in 0..spec.generations {
-                    r.insert_next_generation(&pool).await;
+                    r.insert_next_generation(&store).await;
                     tokio::task::yield_now().await;
-                    r.evaluate(&pool).await;
+                    r.evaluate(&store).await;
                     tokio::task::yield_now().await;
                 }
-                r.finish(&pool).await;
+                r.finish(&store).await;
             }
         })
     };
@@ -262,24 +271,23 @@ async fn a_database_being_written_is_read_consistently() {
     assert_eq!(runs.len(), 40);
     assert!(reads >= 3, "only {reads} reads overlapped the writer");
     db.close().await;
-    pool.close().await;
+    store.close().await.unwrap();
 }
 
 #[tokio::test]
 async fn lineage_walks_parents_to_the_depth_asked() {
     let dir = temp_dir();
     let path = small_database(&dir).await;
-    let pool = writer(&path).await;
-    let (child, p1, p2): (i64, i64, i64) = sqlx::query_as(
+    let row = testing::query(
+        &path,
         "SELECT id, parent1_id, parent2_id FROM individuals WHERE generation = 3 AND status = 'ok'
          ORDER BY id LIMIT 1",
     )
-    .fetch_one(&pool)
     .await
     .unwrap();
-    pool.close().await;
+    let [child, p1, p2] = [0, 1, 2].map(|k| row[0][k].as_i64().unwrap());
     let db = Database::open(&path).await.unwrap();
-    let l = db::lineage(&db, child, 2, Trait::Size).await.unwrap();
+    let l = db::lineage(&db, child, 2, Trait::SIZE).await.unwrap();
     let text = l.render();
     let lines: Vec<&str> = text.lines().collect();
     // The individual, two parents and four grandparents (fewer only if a grandparent is repeated).
@@ -307,7 +315,7 @@ async fn lineage_walks_parents_to_the_depth_asked() {
             .all(|l| l.contains("generation 2") || l.contains("generation 1"))
     );
     assert!(text.contains("older ancestors beyond the depth"), "{text}");
-    let deep = db::lineage(&db, child, 10, Trait::Fitness)
+    let deep = db::lineage(&db, child, 10, Trait::FITNESS)
         .await
         .unwrap()
         .render();
@@ -315,7 +323,7 @@ async fn lineage_walks_parents_to_the_depth_asked() {
         deep.contains("generation 0") && deep.contains("(no parents)"),
         "{deep}"
     );
-    let e = db::lineage(&db, 999_999, 2, Trait::Fitness)
+    let e = db::lineage(&db, 999_999, 2, Trait::FITNESS)
         .await
         .unwrap_err();
     assert!(
@@ -330,7 +338,7 @@ async fn best_lists_the_top_of_every_generation() {
     let dir = temp_dir();
     let path = small_database(&dir).await;
     let db = Database::open(&path).await.unwrap();
-    let rows = db::best(&db, 2, Trait::Fitness).await.unwrap();
+    let rows = db::best(&db, 2, Trait::FITNESS).await.unwrap();
     // Two tree runs of 5 generations and one L-system run of 4, two each.
     assert_eq!(rows.len(), (2 * 5 + 4) * 2);
     for pair in rows.chunks(2) {
@@ -342,10 +350,10 @@ async fn best_lists_the_top_of_every_generation() {
     let first = &dataset.runs[0].generations[0];
     let best = first
         .iter()
-        .filter_map(|i| i.get(Trait::Fitness))
+        .filter_map(|i| i.get(Trait::FITNESS))
         .fold(f64::NEG_INFINITY, f64::max);
     assert_eq!(rows[0].value, best);
-    let table = db::best_table(&rows, Trait::Size);
+    let table = db::best_table(&rows, Trait::SIZE);
     assert!(
         table.to_markdown().starts_with(
             "| experiment | encoding | run | generation | rank | id | size | fitness |"

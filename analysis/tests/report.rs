@@ -16,7 +16,7 @@ use std::path::Path;
 /// Two traits keep the unoptimised test build quick; the full trait list is checked without drawing.
 fn options() -> ReportOptions {
     ReportOptions {
-        traits: Some(vec![Trait::Size, Trait::Speed]),
+        traits: Some(vec![Trait::SIZE, Trait::SPEED]),
         bootstrap: BootstrapConfig {
             replicates: 200,
             ..BootstrapConfig::default()
@@ -123,8 +123,8 @@ async fn by_default_every_trait_is_reported_and_fitness_once_when_it_is_speed() 
     let dataset = db::load_all(&[&a]).await.unwrap();
     let (traits, note) = default_traits(&dataset);
     assert_eq!(traits.len(), Trait::COUNT - 1);
-    assert!(!traits.contains(&Trait::Fitness) && traits.contains(&Trait::Speed));
-    assert!(note.unwrap().contains("Fitness equals speed"));
+    assert!(!traits.contains(&Trait::FITNESS) && traits.contains(&Trait::SPEED));
+    assert!(note.unwrap().contains("selected on speed"));
 }
 
 #[tokio::test]
@@ -167,7 +167,7 @@ async fn the_report_is_deterministic() {
             seed,
             ..options().bootstrap
         };
-        heritability_rows(&dataset, &[Trait::Size], 1, &b)
+        heritability_rows(&dataset, &[Trait::SIZE], 1, &b)
             .into_iter()
             .map(|r| match r.value {
                 Heritability::Defined(e) => (e.h2(), e.ci.ok()),
@@ -189,15 +189,12 @@ async fn zero_variance_is_undefined_with_a_reason_and_a_gap() {
     let path = path_in(&dir, "flat.sqlite");
     synthetic::write_database(&path, &[small(Spec::tree(2), 2)]).await;
     // Every robot of generation 0 gets the same size: the midparents of generation 1 do not vary.
-    let pool =
-        sqlx::SqlitePool::connect_with(sqlx::sqlite::SqliteConnectOptions::new().filename(&path))
-            .await
-            .unwrap();
-    sqlx::query("UPDATE individuals SET size = 5 WHERE generation = 0")
-        .execute(&pool)
-        .await
-        .unwrap();
-    pool.close().await;
+    lineage::testing::execute(
+        &path,
+        "UPDATE individuals SET size = 5 WHERE generation = 0",
+    )
+    .await
+    .unwrap();
     let dataset = db::load_all(&[&path]).await.unwrap();
     let out = path_in(&dir, "report");
     write_report(&dataset, &out, &options()).unwrap();
@@ -235,15 +232,15 @@ async fn zero_variance_is_undefined_with_a_reason_and_a_gap() {
 async fn a_run_still_being_written_is_analysed_up_to_its_last_complete_generation() {
     let dir = temp_dir();
     let path = path_in(&dir, "open.sqlite");
-    let pool = synthetic::create(&path).await;
+    let store = synthetic::create(&path).await;
     let spec = small(Spec::tree(1), 1);
-    let mut r = SyntheticRun::start(&pool, &spec, 0).await;
+    let mut r = SyntheticRun::start(&store, &spec, 0).await;
     for _ in 0..3 {
-        r.insert_next_generation(&pool).await;
-        r.evaluate(&pool).await;
+        r.insert_next_generation(&store).await;
+        r.evaluate(&store).await;
     }
-    // Generation 3 is written but not evaluated; the pool stays open, as the master's would.
-    r.insert_next_generation(&pool).await;
+    // Generation 3 is written but not evaluated; the store stays open, as the master's would.
+    r.insert_next_generation(&store).await;
     let dataset = db::load_all(&[&path]).await.unwrap();
     assert_eq!(dataset.runs[0].generations.len(), 4);
     assert_eq!(dataset.runs[0].complete_generations(), 3);
@@ -259,7 +256,7 @@ async fn a_run_still_being_written_is_analysed_up_to_its_last_complete_generatio
     );
     let series = read(&out.join("tables/series_speed.csv"));
     assert_eq!(series.lines().count(), 1 + 3, "{series}");
-    pool.close().await;
+    store.close().await.unwrap();
 }
 
 #[tokio::test]
@@ -285,7 +282,7 @@ async fn a_single_generation_renders_with_undefined_heritability() {
 async fn a_database_without_runs_has_no_data() {
     let dir = temp_dir();
     let path = path_in(&dir, "empty.sqlite");
-    synthetic::create(&path).await.close().await;
+    synthetic::create(&path).await.close().await.unwrap();
     let dataset = db::load_all(&[&path]).await.unwrap();
     let e = write_report(&dataset, &path_in(&dir, "report"), &options()).unwrap_err();
     assert!(

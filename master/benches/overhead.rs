@@ -4,9 +4,7 @@
 //! `cargo bench -p master --bench overhead [-- --config master/benches/late-workload.toml]` (runs the
 //! experiment twice, with one and with two local workers; a few minutes).
 
-use sqlx::sqlite::SqliteConnectOptions;
 use std::process::Command;
-use std::str::FromStr;
 use std::time::Instant;
 
 struct Figures {
@@ -32,16 +30,24 @@ fn run(workers: u32, config: &str) -> Figures {
         .build()
         .expect("runtime");
     let gens = rt.block_on(async {
-        let opts = SqliteConnectOptions::from_str(&format!("sqlite://{}", db.display()))
-            .expect("url")
-            .read_only(true);
-        let pool = sqlx::SqlitePool::connect_with(opts).await.expect("open");
-        sqlx::query_as::<_, (i64, f64, f64)>(
-            "SELECT generation, wall_seconds, master_seconds FROM generations ORDER BY generation",
-        )
-        .fetch_all(&pool)
-        .await
-        .expect("query")
+        let reader = lineage::Reader::open(&db).await.expect("open");
+        let generations = reader
+            .snapshot()
+            .await
+            .expect("read")
+            .generations()
+            .await
+            .expect("generations");
+        generations
+            .iter()
+            .map(|g| {
+                (
+                    i64::from(g.generation),
+                    g.wall_seconds.unwrap_or(f64::NAN),
+                    g.master_seconds.unwrap_or(f64::NAN),
+                )
+            })
+            .collect::<Vec<_>>()
     });
     Figures { total_s, gens }
 }

@@ -44,6 +44,11 @@ pub struct Config {
     /// Individuals per parent-selection tournament.
     #[serde(default = "defaults::tournament_size")]
     pub tournament_size: u32,
+    /// The trait selection maximises (a trait name; the paper's `speed` by default), stored with every run.
+    // Left out of the stored config JSON when it is speed, so configs from before it was a setting still match
+    // their databases on resume.
+    #[serde(default, skip_serializing_if = "is_speed")]
+    pub fitness: sim::FitnessTrait,
     /// Independent runs of this config stored in one database.
     #[serde(default = "defaults::runs")]
     pub runs: u32,
@@ -86,6 +91,10 @@ impl Default for Dispatch {
             max_attempts: 3,
         }
     }
+}
+
+fn is_speed(f: &sim::FitnessTrait) -> bool {
+    *f == sim::FitnessTrait::speed()
 }
 
 mod defaults {

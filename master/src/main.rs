@@ -2,10 +2,10 @@
 
 use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
+use lineage::Store;
 use master::config::Config;
 use master::dispatch::{LocalWorkers, Policy, Pool};
 use master::run;
-use master::store::Store;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -97,18 +97,13 @@ fn main() -> anyhow::Result<()> {
             }
             Command::Resume { db, workers } => {
                 anyhow::ensure!(db.exists(), "no database at {}", db.display());
-                let store = Store::open(&db).await?;
-                let experiments = store.experiments().await?;
+                // Read-only: a file that holds no experiment is left exactly as it was.
+                let experiments = Store::existing_experiments(&db).await?;
                 let first = experiments
                     .first()
                     .with_context(|| format!("{} holds no experiment to resume", db.display()))?;
-                let text: String =
-                    sqlx::query_scalar("SELECT config FROM experiments WHERE id = ?")
-                        .bind(first.id)
-                        .fetch_one(store.pool())
-                        .await?;
+                let text = first.config_text.clone();
                 let runs = experiments.iter().map(|e| e.runs).max().unwrap_or(1);
-                store.close().await?;
                 let mut cfg = Config::parse(&text).context("the config stored in the database")?;
                 cfg.database = db;
                 cfg.runs = cfg.runs.max(runs);
@@ -129,12 +124,8 @@ async fn execute(mut cfg: Config, text: String, workers: WorkerArgs) -> anyhow::
     }
     cfg.validate()?;
     // Refuse a foreign database before starting anything or writing to it.
-    if cfg.database.exists() {
-        let store = Store::open(&cfg.database).await?;
-        run::check_compatible(&store.experiments().await?, &cfg)
-            .with_context(|| format!("cannot use {}", cfg.database.display()))?;
-        store.close().await?;
-    }
+    run::check_compatible(&Store::existing_experiments(&cfg.database).await?, &cfg)
+        .with_context(|| format!("cannot use {}", cfg.database.display()))?;
     let policy = Policy {
         deadline: Duration::from_secs_f64(cfg.dispatch.deadline),
         max_attempts: cfg.dispatch.max_attempts,

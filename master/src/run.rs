@@ -4,13 +4,14 @@
 //! from stored results, so a stopped run continues into exactly the database an uninterrupted one produces.
 
 use crate::config::Config;
-use crate::dispatch::{Job, JobResult, Pool};
+use crate::dispatch::{Job, JobResult, NoAnswer, Pool};
 use crate::evolution::{Breeder, Fitness};
 use crate::progress::GenerationProgress;
-use crate::store::{
-    EvalRecord, ExperimentRow, NewExperiment, NewIndividual, Store, StoredIndividual,
-};
 use anyhow::{Context, bail};
+use lineage::{
+    EvalRecord, ExperimentRow, Failure, FailureCode, NewExperiment, NewIndividual, Status, Store,
+    StoredIndividual,
+};
 use prost::Message;
 use proto::convert::{self, EvaluateJob, Outcome};
 use robot::Genotype;
@@ -98,6 +99,7 @@ pub async fn run_one(
                     seed,
                     population_size: config.population_size,
                     generations: config.generations,
+                    fitness: config.fitness,
                     config_text,
                     config_json: &json,
                 })
@@ -221,12 +223,12 @@ async fn evaluate_generation(
 ) -> anyhow::Result<()> {
     let pending: Vec<&StoredIndividual> = individuals
         .iter()
-        .filter(|i| i.status == crate::store::Status::Pending)
+        .filter(|i| i.status == Status::Pending)
         .collect();
     let mut fitness: Vec<f64> = individuals.iter().filter_map(|i| i.fitness).collect();
     let mut failed = individuals
         .iter()
-        .filter(|i| i.status == crate::store::Status::Failed)
+        .filter(|i| i.status == Status::Failed)
         .count();
     if pending.is_empty() {
         return Ok(());
@@ -261,14 +263,14 @@ async fn evaluate_generation(
                     Some(r) => {
                         let record = to_record(r);
                         match &record.outcome {
-                            Ok(t) => fitness.push(t.speed),
+                            Ok(t) => fitness.push(config.fitness.of(t)),
                             Err(_) => failed += 1,
                         }
                         progress.advance(&fitness, failed, alive.load(std::sync::atomic::Ordering::Relaxed));
                         batch.push(record);
                         if batch.len() >= FLUSH_ROWS {
                             let t = Instant::now();
-                            store.record_results(&batch).await?;
+                            store.record_results(config.fitness, &batch).await?;
                             db_seconds += t.elapsed().as_secs_f64();
                             batch.clear();
                             last_flush = Instant::now();
@@ -279,7 +281,7 @@ async fn evaluate_generation(
                 _ = ticker.tick() => {
                     if !batch.is_empty() && last_flush.elapsed() >= FLUSH_EVERY {
                         let t = Instant::now();
-                        store.record_results(&batch).await?;
+                        store.record_results(config.fitness, &batch).await?;
                         db_seconds += t.elapsed().as_secs_f64();
                         batch.clear();
                         last_flush = Instant::now();
@@ -288,7 +290,7 @@ async fn evaluate_generation(
             }
         }
         let t = Instant::now();
-        store.record_results(&batch).await?;
+        store.record_results(config.fitness, &batch).await?;
         db_seconds += t.elapsed().as_secs_f64();
         anyhow::Ok(db_seconds)
     };
@@ -324,16 +326,30 @@ fn fmt_speed(v: Option<f64>) -> String {
 }
 
 fn to_record(r: JobResult) -> EvalRecord {
+    let failure = |code, message| Err(Failure { code, message });
     let (outcome, wall) = match r.outcome {
         Ok(resp) => {
             let wall = Some(resp.wall_seconds);
             match convert::outcome_from_proto(&resp) {
                 Ok(Outcome::Evaluated(e)) => (Ok(e.traits), wall),
-                Ok(Outcome::Failed(reason)) => (Err(format!("simulation failed: {reason}")), wall),
-                Err(e) => (Err(format!("worker sent an invalid response: {e}")), wall),
+                Ok(Outcome::Failed(reason)) => (
+                    failure(
+                        FailureCode::Simulation,
+                        format!("simulation failed: {reason}"),
+                    ),
+                    wall,
+                ),
+                Err(e) => (
+                    failure(
+                        FailureCode::InvalidResponse,
+                        format!("worker sent an invalid response: {e}"),
+                    ),
+                    wall,
+                ),
             }
         }
-        Err(reason) => (Err(reason), None),
+        Err(NoAnswer::Rejected(reason)) => (failure(FailureCode::Rejected, reason), None),
+        Err(NoAnswer::GaveUp(reason)) => (failure(FailureCode::GaveUp, reason), None),
     };
     EvalRecord {
         id: r.individual_id,

@@ -8,11 +8,13 @@ mod episode;
 pub mod geometry;
 mod measure;
 mod physics;
+pub mod schema;
 pub mod servo;
 mod settings;
 mod world;
 
 pub use physics::{JointModel, Physics};
+pub use schema::{FitnessTrait, TRAITS, TraitDescriptor};
 pub use settings::{Settings, SettingsError};
 
 use controller::{BrainError, Controller};

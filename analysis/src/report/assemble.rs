@@ -59,9 +59,9 @@ pub struct ReportSummary {
 /// Every trait with values, with fitness left out when it equals speed everywhere (and a note saying so).
 pub fn default_traits(dataset: &Dataset) -> (Vec<Trait>, Option<String>) {
     let mut t = dataset.traits_present();
-    if dataset.fitness_is_speed() && t.contains(&Trait::Speed) && t.contains(&Trait::Fitness) {
-        t.retain(|&x| x != Trait::Fitness);
-        let note = "Fitness equals speed in every run, so it is shown once, as speed.";
+    if dataset.fitness_is_speed() && t.contains(&Trait::SPEED) && t.contains(&Trait::FITNESS) {
+        t.retain(|&x| x != Trait::FITNESS);
+        let note = "Every run selected on speed, so fitness is shown once, as speed.";
         return (t, Some(note.to_string()));
     }
     (t, None)
@@ -531,7 +531,7 @@ fn fitness_histogram(
             let mut failed = 0;
             for r in dataset.runs_of(e).filter(|r| r.complete_generations() > 0) {
                 for i in &r.generations[0] {
-                    match i.get(Trait::Fitness) {
+                    match i.get(Trait::FITNESS) {
                         Some(v) => values.push(v),
                         None => failed += 1,
                     }
@@ -549,7 +549,7 @@ fn fitness_histogram(
         })
         .collect();
     Histogram {
-        x_label: Trait::Fitness.label(),
+        x_label: Trait::FITNESS.label(),
         panels,
     }
 }

@@ -35,7 +35,7 @@ pub struct BreederRow {
 /// The rows of one run, for every parent generation whose offspring generation is complete.
 pub fn run_rows(run: &Run) -> Vec<BreederRow> {
     let complete = run.complete_generations();
-    let fitness = |i: &crate::dataset::Individual| i.get(Trait::Fitness);
+    let fitness = |i: &crate::dataset::Individual| i.get(Trait::FITNESS);
     let mut rows = Vec::new();
     for g in 0..complete.saturating_sub(1) {
         let parents: Vec<f64> = run.generations[g].iter().filter_map(fitness).collect();
@@ -54,7 +54,7 @@ pub fn run_rows(run: &Run) -> Vec<BreederRow> {
         };
         let s = selected_mean - population_mean;
         let h2 = match heritability::estimate(
-            &offspring_pairs(run, Trait::Fitness, g + 1).pairs,
+            &offspring_pairs(run, Trait::FITNESS, g + 1).pairs,
             None,
         ) {
             Heritability::Defined(e) => Some(e.h2()),
@@ -194,7 +194,7 @@ mod tests {
 
     fn ind(id: i64, generation: u32, parents: &[i64], fitness: Option<f64>) -> Individual {
         let mut traits = [None; Trait::COUNT];
-        traits[Trait::Fitness.index()] = fitness;
+        traits[Trait::FITNESS.index()] = fitness;
         Individual {
             id,
             generation,
@@ -232,6 +232,7 @@ mod tests {
             1,
             "t".into(),
             "tree".into(),
+            "speed".into(),
             0,
             1,
             4,
@@ -248,7 +249,7 @@ mod tests {
         let h2 = r.h2.unwrap();
         assert!((h2 - 1.5).abs() < 1e-12, "{h2}");
         assert!((r.predicted.unwrap() - 0.75).abs() < 1e-12);
-        let pairs = crate::study::pairs::offspring_pairs(&run, Trait::Fitness, 1);
+        let pairs = crate::study::pairs::offspring_pairs(&run, Trait::FITNESS, 1);
         assert_eq!(
             (
                 pairs.pairs.len(),

@@ -1,19 +1,17 @@
-//! Synthetic heredity databases for tests and visual checks, written with the master's own schema
-//! (master/migrations/0001_initial.sql is executed as is) but without the master.
+//! Synthetic heredity databases for tests and visual checks, written through the lineage crate's write API
+//! (the master's own) but without the master.
 //!
 //! Each individual carries hidden breeding values; a child's are its parents' mean plus mutation, and every
 //! trait is a function of them plus noise, so traits are heritable to a degree set by the noise. Parents are
 //! chosen by size-2 tournaments on fitness (= speed), as in the paper.
 #![allow(dead_code)]
 
+use lineage::{EvalRecord, Failure, FailureCode, NewExperiment, NewIndividual, Store};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha12Rng;
-use sqlx::sqlite::{SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions};
-use sqlx::{QueryBuilder, SqlitePool};
+use robot::Morphology;
+use sim::FitnessTrait;
 use std::path::Path;
-
-/// The schema, from the master: the source of truth.
-pub const MIGRATION: &str = include_str!("../../../master/migrations/0001_initial.sql");
 
 /// Number of hidden breeding values per individual.
 const GENES: usize = 6;
@@ -73,43 +71,25 @@ impl Spec {
     }
 }
 
-/// Creates a database with the schema and returns a writing pool.
-pub async fn create(path: &Path) -> SqlitePool {
-    let options = SqliteConnectOptions::new()
-        .filename(path)
-        .create_if_missing(true)
-        .journal_mode(SqliteJournalMode::Wal)
-        .busy_timeout(std::time::Duration::from_secs(10));
-    let pool = SqlitePoolOptions::new()
-        .max_connections(1)
-        .connect_with(options)
-        .await
-        .expect("create database");
-    sqlx::raw_sql(MIGRATION)
-        .execute(&pool)
-        .await
-        .expect("schema");
-    pool
+/// Creates a database with the schema and returns its writer.
+pub async fn create(path: &Path) -> Store {
+    Store::open(path).await.expect("create database")
 }
 
 /// Writes every run of every spec into a new database at `path`.
 pub async fn write_database(path: &Path, specs: &[Spec]) {
-    let pool = create(path).await;
+    let store = create(path).await;
     for spec in specs {
         for run in 0..spec.runs {
-            let mut r = SyntheticRun::start(&pool, spec, run).await;
+            let mut r = SyntheticRun::start(&store, spec, run).await;
             for _ in 0..spec.generations {
-                r.insert_next_generation(&pool).await;
-                r.evaluate(&pool).await;
+                r.insert_next_generation(&store).await;
+                r.evaluate(&store).await;
             }
-            r.finish(&pool).await;
+            r.finish(&store).await;
         }
     }
-    sqlx::query("PRAGMA wal_checkpoint(TRUNCATE)")
-        .execute(&pool)
-        .await
-        .expect("checkpoint");
-    pool.close().await;
+    store.close().await.expect("checkpoint");
 }
 
 fn normal(rng: &mut ChaCha12Rng) -> f64 {
@@ -133,34 +113,7 @@ struct Member {
     fitness: Option<f64>,
 }
 
-/// Traits of one evaluated individual, in the column order of the schema.
-#[derive(Debug, Clone, Copy)]
-pub struct Traits {
-    /// speed (also the fitness).
-    pub speed: f64,
-    /// balance.
-    pub balance: f64,
-    /// size.
-    pub size: i64,
-    /// joints.
-    pub joints: i64,
-    /// bricks.
-    pub bricks: i64,
-    /// extents.
-    pub extent: [i64; 3],
-    /// proportion.
-    pub proportion: f64,
-    /// coverage.
-    pub coverage: f64,
-    /// limbs.
-    pub limbs: f64,
-    /// symmetry.
-    pub symmetry: f64,
-    /// branching.
-    pub branching: f64,
-}
-
-fn phenotype(g: &[f64; GENES], noise: f64, rng: &mut ChaCha12Rng) -> Traits {
+fn phenotype(g: &[f64; GENES], noise: f64, rng: &mut ChaCha12Rng) -> sim::Traits {
     let mut e = || noise * normal(rng);
     let size = (6.0 + 3.0 * g[0] + 2.0 * e()).round().clamp(1.0, 30.0) as i64;
     let joint_share = sigmoid(g[1] + e());
@@ -175,18 +128,22 @@ fn phenotype(g: &[f64; GENES], noise: f64, rng: &mut ChaCha12Rng) -> Traits {
         .clamp(1.0, size as f64) as i64;
     let ez = if g[3] + e() > 1.0 && size > 3 { 2 } else { 1 };
     let speed = (2.0 + 1.2 * g[1] + 0.6 * g[0] + 1.5 * e()).max(0.0);
-    Traits {
+    let balance = sigmoid(2.0 - 0.6 * g[1] + e());
+    let count = |v: i64| v as u32;
+    sim::Traits {
+        morphology: Morphology {
+            size: count(size),
+            joints: count(joints),
+            bricks: count(bricks),
+            extent: [count(ex), count(ey), count(ez)],
+            proportion: ex.min(ey) as f64 / ex.max(ey) as f64,
+            coverage: (size as f64 / (ex * ey * ez) as f64).min(1.0),
+            limbs: sigmoid(g[4] + e()),
+            symmetry: sigmoid(g[5] + e()),
+            branching: 0.5 * sigmoid(g[4] - g[5] + e()),
+        },
         speed,
-        balance: sigmoid(2.0 - 0.6 * g[1] + e()),
-        size,
-        joints,
-        bricks,
-        extent: [ex, ey, ez],
-        proportion: ex.min(ey) as f64 / ex.max(ey) as f64,
-        coverage: (size as f64 / (ex * ey * ez) as f64).min(1.0),
-        limbs: sigmoid(g[4] + e()),
-        symmetry: sigmoid(g[5] + e()),
-        branching: 0.5 * sigmoid(g[4] - g[5] + e()),
+        balance,
     }
 }
 
@@ -203,27 +160,26 @@ pub struct SyntheticRun {
 
 impl SyntheticRun {
     /// Inserts the experiment row.
-    pub async fn start(pool: &SqlitePool, spec: &Spec, run: u32) -> SyntheticRun {
+    pub async fn start(store: &Store, spec: &Spec, run: u32) -> SyntheticRun {
         let seed = spec
             .seed
             .wrapping_mul(1_000_003)
             .wrapping_add(u64::from(run));
-        let experiment_id = sqlx::query(
-            "INSERT INTO experiments (name, encoding, run, runs, seed, population_size, generations, config,
-                                      config_json, code_version, created_at)
-             VALUES (?, ?, ?, ?, ?, ?, ?, '', '{}', 'synthetic', '2026-01-01T00:00:00Z')",
-        )
-        .bind(&spec.name)
-        .bind(&spec.encoding)
-        .bind(run)
-        .bind(spec.runs)
-        .bind(seed as i64)
-        .bind(spec.population)
-        .bind(spec.generations)
-        .execute(pool)
-        .await
-        .expect("experiment")
-        .last_insert_rowid();
+        let experiment_id = store
+            .create_experiment(&NewExperiment {
+                name: &spec.name,
+                encoding: &spec.encoding,
+                run,
+                runs: spec.runs,
+                seed,
+                population_size: spec.population,
+                generations: spec.generations,
+                fitness: FitnessTrait::speed(),
+                config_text: "",
+                config_json: "{}",
+            })
+            .await
+            .expect("experiment");
         SyntheticRun {
             spec: spec.clone(),
             experiment_id,
@@ -247,7 +203,7 @@ impl SyntheticRun {
     }
 
     /// Writes the next generation (pending) in one transaction; returns its ids.
-    pub async fn insert_next_generation(&mut self, pool: &SqlitePool) -> Vec<i64> {
+    pub async fn insert_next_generation(&mut self, store: &Store) -> Vec<i64> {
         let g = self.next_generation;
         let mut born: Vec<Birth> = Vec::new();
         for _ in 0..self.spec.population {
@@ -270,39 +226,21 @@ impl SyntheticRun {
                 born.push((genes, Some(parents)));
             }
         }
-        let mut tx = pool.begin().await.expect("begin");
-        sqlx::query(
-            "INSERT INTO generations (experiment_id, generation, created_at) VALUES (?, ?, '2026-01-01T00:00:00Z')",
-        )
-        .bind(self.experiment_id)
-        .bind(g)
-        .execute(&mut *tx)
-        .await
-        .expect("generation");
-        let mut q = QueryBuilder::new(
-            "INSERT INTO individuals (experiment_id, generation, position, parent1_id, parent2_id, genotype,
-                                      genotype_json, eval_seed) ",
-        );
-        q.push_values(
-            born.iter().enumerate(),
-            |mut b, (position, (_, parents))| {
-                b.push_bind(self.experiment_id)
-                    .push_bind(g)
-                    .push_bind(position as i64)
-                    .push_bind(parents.map(|p| p.0))
-                    .push_bind(parents.map(|p| p.1))
-                    .push_bind(Vec::<u8>::new())
-                    .push_bind("{}")
-                    .push_bind(position as i64);
-            },
-        );
-        q.push(" RETURNING id");
-        let ids: Vec<i64> = q
-            .build_query_scalar()
-            .fetch_all(&mut *tx)
+        let rows: Vec<NewIndividual> = born
+            .iter()
+            .enumerate()
+            .map(|(position, (_, parents))| NewIndividual {
+                position: position as u32,
+                parents: *parents,
+                genotype: Vec::new(),
+                genotype_json: "{}".into(),
+                eval_seed: position as u64,
+            })
+            .collect();
+        let ids = store
+            .insert_generation(self.experiment_id, g, None, &rows)
             .await
-            .expect("individuals");
-        tx.commit().await.expect("commit");
+            .expect("generation");
         self.current = born
             .into_iter()
             .zip(&ids)
@@ -317,67 +255,44 @@ impl SyntheticRun {
     }
 
     /// Evaluates the current generation and stores the results in one transaction.
-    pub async fn evaluate(&mut self, pool: &SqlitePool) {
-        let mut tx = pool.begin().await.expect("begin");
+    pub async fn evaluate(&mut self, store: &Store) {
+        let mut records = Vec::with_capacity(self.current.len());
         for k in 0..self.current.len() {
             let failed = self.rng.random_bool(self.spec.fail_rate);
             let t = phenotype(&self.current[k].genes, self.spec.noise, &mut self.rng);
             let id = self.current[k].id;
-            if failed {
-                sqlx::query(
-                    "UPDATE individuals SET status = 'failed', failure = 'synthetic failure', attempts = 1 WHERE id = ?",
-                )
-                .bind(id)
-                .execute(&mut *tx)
-                .await
-                .expect("failure");
+            let outcome = if failed {
                 self.current[k].fitness = None;
-                continue;
-            }
-            sqlx::query(
-                "UPDATE individuals SET status = 'ok', fitness = ?, speed = ?, balance = ?, size = ?, joints = ?,
-                     bricks = ?, extent_x = ?, extent_y = ?, extent_z = ?, proportion = ?, coverage = ?, limbs = ?,
-                     symmetry = ?, branching = ?, attempts = 1, worker = 'synthetic', wall_seconds = 0.5,
-                     evaluated_at = '2026-01-01T00:00:00Z'
-                 WHERE id = ?",
-            )
-            .bind(t.speed)
-            .bind(t.speed)
-            .bind(t.balance)
-            .bind(t.size)
-            .bind(t.joints)
-            .bind(t.bricks)
-            .bind(t.extent[0])
-            .bind(t.extent[1])
-            .bind(t.extent[2])
-            .bind(t.proportion)
-            .bind(t.coverage)
-            .bind(t.limbs)
-            .bind(t.symmetry)
-            .bind(t.branching)
-            .bind(id)
-            .execute(&mut *tx)
-            .await
-            .expect("result");
-            self.current[k].fitness = Some(t.speed);
+                Err(Failure {
+                    code: FailureCode::Simulation,
+                    message: "synthetic failure".into(),
+                })
+            } else {
+                self.current[k].fitness = Some(t.speed);
+                Ok(t)
+            };
+            records.push(EvalRecord {
+                id,
+                outcome,
+                attempts: 1,
+                worker: Some("synthetic".into()),
+                wall_seconds: Some(0.5),
+            });
         }
-        sqlx::query(
-            "UPDATE generations SET completed_at = '2026-01-01T00:00:01Z', wall_seconds = 1
-             WHERE experiment_id = ? AND generation = ?",
-        )
-        .bind(self.experiment_id)
-        .bind(self.next_generation - 1)
-        .execute(&mut *tx)
-        .await
-        .expect("complete");
-        tx.commit().await.expect("commit");
+        store
+            .record_results(FitnessTrait::speed(), &records)
+            .await
+            .expect("results");
+        store
+            .complete_generation(self.experiment_id, self.next_generation - 1, 1.0)
+            .await
+            .expect("complete");
     }
 
     /// Marks the run finished.
-    pub async fn finish(&self, pool: &SqlitePool) {
-        sqlx::query("UPDATE experiments SET finished_at = '2026-01-01T00:01:00Z' WHERE id = ?")
-            .bind(self.experiment_id)
-            .execute(pool)
+    pub async fn finish(&self, store: &Store) {
+        store
+            .finish_experiment(self.experiment_id)
             .await
             .expect("finish");
     }

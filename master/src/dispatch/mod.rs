@@ -4,4 +4,4 @@ mod local;
 mod pool;
 
 pub use local::LocalWorkers;
-pub use pool::{Job, JobResult, Policy, Pool};
+pub use pool::{Job, JobResult, NoAnswer, Policy, Pool};

@@ -27,11 +27,20 @@ pub struct JobResult {
     /// Database id of the individual.
     pub individual_id: i64,
     /// The worker's answer, or why no worker could give one.
-    pub outcome: Result<EvaluateResponse, String>,
+    pub outcome: Result<EvaluateResponse, NoAnswer>,
     /// Attempts made, the final one included.
     pub attempts: u32,
     /// The worker that gave the final answer or error.
     pub worker: Option<String>,
+}
+
+/// Why no worker answered a job with a result.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NoAnswer {
+    /// A worker looked at the request and refused it; no other worker would do better.
+    Rejected(String),
+    /// Every attempt ended in a transport error or a deadline.
+    GaveUp(String),
 }
 
 /// Retry and timing policy.
@@ -301,7 +310,10 @@ impl Pool {
             | Code::OutOfRange
             | Code::Unimplemented => {
                 send(
-                    Err(format!("rejected by {url}: {}", describe(&status))),
+                    Err(NoAnswer::Rejected(format!(
+                        "rejected by {url}: {}",
+                        describe(&status)
+                    ))),
                     p.attempts,
                 );
             }
@@ -316,10 +328,10 @@ impl Pool {
                 self.take_out(w, &reason);
                 if p.attempts >= self.policy.max_attempts {
                     send(
-                        Err(format!(
+                        Err(NoAnswer::GaveUp(format!(
                             "gave up after {} attempts; last: {reason}",
                             p.attempts
-                        )),
+                        ))),
                         p.attempts,
                     );
                 } else {

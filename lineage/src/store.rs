@@ -1,0 +1,371 @@
+//! The master's write API: one handle on one run database.
+//!
+//! Offspring are written (in one transaction per generation) before they are dispatched, so a crash never loses
+//! a genotype; results are written in batches, each batch one transaction.
+
+use crate::identify::{Identity, identify_file};
+use crate::read::experiment_rows;
+use crate::rows::{EvalRecord, ExperimentRow, NewExperiment, NewIndividual, StoredIndividual};
+use crate::{Error, Result, Status};
+use sim::schema::Storage;
+use sim::{FitnessTrait, TRAITS};
+use sqlx::sqlite::{
+    SqliteArguments, SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteRow,
+    SqliteSynchronous,
+};
+use sqlx::{QueryBuilder, Row, SqlitePool};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("./migrations");
+
+/// Rows per multi-row INSERT (well under SQLite's bound-parameter limit).
+const INSERT_CHUNK: usize = 100;
+
+/// A writing handle on one run database.
+#[derive(Clone)]
+pub struct Store {
+    path: PathBuf,
+    pool: SqlitePool,
+    update_result: String,
+}
+
+type Query<'q> = sqlx::query::Query<'q, sqlx::Sqlite, SqliteArguments>;
+
+/// The statement that stores one evaluation, its trait columns from the trait schema.
+fn update_result_sql() -> String {
+    let traits: String = TRAITS.iter().map(|t| format!("{} = ?, ", t.name)).collect();
+    format!(
+        "UPDATE individuals SET status = ?, failure = ?, failure_code = ?, fitness = ?, {traits}\
+         attempts = ?, worker = ?, wall_seconds = ?, evaluated_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now')
+         WHERE id = ?"
+    )
+}
+
+impl Store {
+    /// Opens a heredity database, creating and migrating it if it is new (or an empty file).
+    ///
+    /// An existing file is identified read-only first: a file that is not a heredity database (or one of a
+    /// newer schema) is refused before a single byte of it changes.
+    pub async fn open(path: &Path) -> Result<Store> {
+        if path.exists() {
+            identify_file(path).await?;
+        } else if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|source| Error::CreateDir {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
+        let options = SqliteConnectOptions::new()
+            .filename(path)
+            .create_if_missing(true)
+            .journal_mode(SqliteJournalMode::Wal)
+            .synchronous(SqliteSynchronous::Normal)
+            .foreign_keys(true)
+            .busy_timeout(Duration::from_secs(10));
+        // One writer: SQLite serialises writes anyway, and a single connection never sees SQLITE_BUSY from itself.
+        let pool = SqlitePoolOptions::new()
+            .max_connections(1)
+            .connect_with(options)
+            .await
+            .map_err(|e| Error::sql(path, "cannot open it", e))?;
+        MIGRATOR
+            .run(&pool)
+            .await
+            .map_err(|e| Error::sql(path, "cannot migrate it", e.into()))?;
+        Ok(Store {
+            path: path.to_path_buf(),
+            pool,
+            update_result: update_result_sql(),
+        })
+    }
+
+    /// The experiment runs already in the file at `path`, read without writing or creating anything: none when
+    /// there is no file or an empty one, an error when it is not a heredity database.
+    pub async fn existing_experiments(path: &Path) -> Result<Vec<ExperimentRow>> {
+        if !path.exists() {
+            return Ok(Vec::new());
+        }
+        match identify_file(path).await? {
+            Identity::Empty => Ok(Vec::new()),
+            Identity::Heredity { .. } => {
+                let reader = crate::Reader::open(path).await?;
+                let experiments = reader.snapshot().await?.experiments().await;
+                reader.close().await;
+                experiments
+            }
+        }
+    }
+
+    fn err(&self, doing: impl Into<String>) -> impl FnOnce(sqlx::Error) -> Error + '_ {
+        let doing = doing.into();
+        move |e| Error::sql(&self.path, doing, e)
+    }
+
+    /// Every experiment run in the database, in id order.
+    pub async fn experiments(&self) -> Result<Vec<ExperimentRow>> {
+        let mut conn = self.pool.acquire().await.map_err(self.err("connect"))?;
+        experiment_rows(&self.path, &mut conn, crate::SCHEMA_VERSION).await
+    }
+
+    /// Creates an experiment row and returns its id.
+    pub async fn create_experiment(&self, e: &NewExperiment<'_>) -> Result<i64> {
+        let id = sqlx::query(
+            "INSERT INTO experiments (name, encoding, run, runs, seed, population_size, generations, fitness,
+                                      config, config_json, code_version, created_at)
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
+        )
+        .bind(e.name)
+        .bind(e.encoding)
+        .bind(e.run)
+        .bind(e.runs)
+        // u64 stored as its i64 bit pattern.
+        .bind(e.seed as i64)
+        .bind(e.population_size)
+        .bind(e.generations)
+        .bind(e.fitness.descriptor().name)
+        .bind(e.config_text)
+        .bind(e.config_json)
+        .bind(env!("CARGO_PKG_VERSION"))
+        .execute(&self.pool)
+        .await
+        .map_err(self.err("cannot create the experiment"))?
+        .last_insert_rowid();
+        Ok(id)
+    }
+
+    /// Marks a run finished.
+    pub async fn finish_experiment(&self, experiment_id: i64) -> Result<()> {
+        sqlx::query(
+            "UPDATE experiments SET finished_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now') WHERE id = ?",
+        )
+        .bind(experiment_id)
+        .execute(&self.pool)
+        .await
+        .map_err(self.err("cannot mark the run finished"))?;
+        Ok(())
+    }
+
+    /// The highest generation written for a run, if any.
+    pub async fn last_generation(&self, experiment_id: i64) -> Result<Option<u32>> {
+        let g: Option<i64> =
+            sqlx::query_scalar("SELECT MAX(generation) FROM generations WHERE experiment_id = ?")
+                .bind(experiment_id)
+                .fetch_one(&self.pool)
+                .await
+                .map_err(self.err("cannot read the last generation"))?;
+        g.map(|g| {
+            u32::try_from(g)
+                .map_err(|_| Error::bad(&self.path, format!("generation {g} is not a count")))
+        })
+        .transpose()
+    }
+
+    /// Writes a whole new generation (its row and every individual) in one transaction; returns the ids in order.
+    pub async fn insert_generation(
+        &self,
+        experiment_id: i64,
+        generation: u32,
+        encoding_state: Option<&str>,
+        individuals: &[NewIndividual],
+    ) -> Result<Vec<i64>> {
+        let doing = || format!("cannot write generation {generation}");
+        let mut tx = self.pool.begin().await.map_err(self.err(doing()))?;
+        sqlx::query(
+            "INSERT INTO generations (experiment_id, generation, encoding_state, created_at)
+             VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
+        )
+        .bind(experiment_id)
+        .bind(generation)
+        .bind(encoding_state)
+        .execute(&mut *tx)
+        .await
+        .map_err(self.err(doing()))?;
+        let mut ids = Vec::with_capacity(individuals.len());
+        for chunk in individuals.chunks(INSERT_CHUNK) {
+            let mut q = QueryBuilder::new(
+                "INSERT INTO individuals (experiment_id, generation, position, parent1_id, parent2_id,
+                                          genotype, genotype_json, eval_seed) ",
+            );
+            q.push_values(chunk, |mut b, ind| {
+                b.push_bind(experiment_id)
+                    .push_bind(generation)
+                    .push_bind(ind.position)
+                    .push_bind(ind.parents.map(|p| p.0))
+                    .push_bind(ind.parents.map(|p| p.1))
+                    .push_bind(&ind.genotype)
+                    .push_bind(&ind.genotype_json)
+                    .push_bind(ind.eval_seed as i64);
+            });
+            q.push(" RETURNING id");
+            let rows = q
+                .build()
+                .fetch_all(&mut *tx)
+                .await
+                .map_err(self.err(doing()))?;
+            ids.extend(rows.iter().map(|r| r.get::<i64, _>(0)));
+        }
+        tx.commit().await.map_err(self.err(doing()))?;
+        Ok(ids)
+    }
+
+    /// The encoding state saved with a generation (the CPPN innovation registry, for encodings that have one).
+    pub async fn encoding_state(
+        &self,
+        experiment_id: i64,
+        generation: u32,
+    ) -> Result<Option<String>> {
+        let state: Option<Option<String>> = sqlx::query_scalar(
+            "SELECT encoding_state FROM generations WHERE experiment_id = ? AND generation = ?",
+        )
+        .bind(experiment_id)
+        .bind(generation)
+        .fetch_optional(&self.pool)
+        .await
+        .map_err(self.err("cannot read the encoding state"))?;
+        state
+            .ok_or_else(|| Error::bad(&self.path, format!("generation {generation} is not stored")))
+    }
+
+    /// Every individual of one generation, in position order.
+    pub async fn load_generation(
+        &self,
+        experiment_id: i64,
+        generation: u32,
+    ) -> Result<Vec<StoredIndividual>> {
+        let rows = sqlx::query(
+            "SELECT id, position, genotype, eval_seed, status, fitness
+             FROM individuals WHERE experiment_id = ? AND generation = ? ORDER BY position",
+        )
+        .bind(experiment_id)
+        .bind(generation)
+        .fetch_all(&self.pool)
+        .await
+        .map_err(self.err(format!("cannot read generation {generation}")))?;
+        rows.iter().map(|r| self.stored(r)).collect()
+    }
+
+    fn stored(&self, r: &SqliteRow) -> Result<StoredIndividual> {
+        let e = |e| Error::sql(&self.path, "cannot read an individual", e);
+        let id: i64 = r.try_get("id").map_err(e)?;
+        let status: String = r.try_get("status").map_err(e)?;
+        let position: i64 = r.try_get("position").map_err(e)?;
+        Ok(StoredIndividual {
+            id,
+            position: u32::try_from(position).map_err(|_| {
+                Error::bad(
+                    &self.path,
+                    format!("individual {id} has position {position}"),
+                )
+            })?,
+            genotype: r.try_get("genotype").map_err(e)?,
+            eval_seed: r.try_get::<i64, _>("eval_seed").map_err(e)? as u64,
+            status: Status::parse(&status).ok_or_else(|| {
+                Error::bad(
+                    &self.path,
+                    format!("individual {id} has an unknown status {status:?}"),
+                )
+            })?,
+            fitness: r.try_get("fitness").map_err(e)?,
+        })
+    }
+
+    /// Stores a batch of evaluation results in one transaction, with the fitness read by `fitness`.
+    pub async fn record_results(&self, fitness: FitnessTrait, batch: &[EvalRecord]) -> Result<()> {
+        if batch.is_empty() {
+            return Ok(());
+        }
+        let mut tx = self
+            .pool
+            .begin()
+            .await
+            .map_err(self.err("cannot store results"))?;
+        for r in batch {
+            bind_result(
+                sqlx::query(sqlx::AssertSqlSafe(self.update_result.as_str())),
+                fitness,
+                r,
+            )
+            .execute(&mut *tx)
+            .await
+            .map_err(self.err(format!("cannot store the result of individual {}", r.id)))?;
+        }
+        tx.commit()
+            .await
+            .map_err(self.err("cannot store results"))?;
+        Ok(())
+    }
+
+    /// Marks a generation evaluated, with the wall time from dispatch to its last stored result.
+    pub async fn complete_generation(
+        &self,
+        experiment_id: i64,
+        generation: u32,
+        wall_seconds: f64,
+    ) -> Result<()> {
+        sqlx::query(
+            "UPDATE generations SET completed_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now'), wall_seconds = ?
+             WHERE experiment_id = ? AND generation = ?",
+        )
+        .bind(wall_seconds)
+        .bind(experiment_id)
+        .bind(generation)
+        .execute(&self.pool)
+        .await
+        .map_err(self.err(format!("cannot complete generation {generation}")))?;
+        Ok(())
+    }
+
+    /// Adds time the master itself spent on a generation (variation and database writes).
+    pub async fn add_master_seconds(
+        &self,
+        experiment_id: i64,
+        generation: u32,
+        seconds: f64,
+    ) -> Result<()> {
+        sqlx::query(
+            "UPDATE generations SET master_seconds = COALESCE(master_seconds, 0) + ?
+             WHERE experiment_id = ? AND generation = ?",
+        )
+        .bind(seconds)
+        .bind(experiment_id)
+        .bind(generation)
+        .execute(&self.pool)
+        .await
+        .map_err(self.err("cannot store the master's time"))?;
+        Ok(())
+    }
+
+    /// Flushes the write-ahead log into the main file so the database is one self-contained file.
+    pub async fn close(self) -> Result<()> {
+        sqlx::query("PRAGMA wal_checkpoint(TRUNCATE)")
+            .execute(&self.pool)
+            .await
+            .map_err(self.err("cannot checkpoint"))?;
+        self.pool.close().await;
+        Ok(())
+    }
+}
+
+/// Binds one result to the statement of [`update_result_sql`], in its column order.
+fn bind_result<'q>(q: Query<'q>, fitness: FitnessTrait, r: &'q EvalRecord) -> Query<'q> {
+    let t = r.outcome.as_ref().ok();
+    let failure = r.outcome.as_ref().err();
+    let mut q = q
+        .bind(if t.is_some() { "ok" } else { "failed" })
+        .bind(failure.map(|f| f.message.as_str()))
+        .bind(failure.map(|f| f.code.name()))
+        .bind(t.map(|t| fitness.of(t)));
+    for d in &TRAITS {
+        let v = t.map(|t| d.read(t));
+        q = match d.storage {
+            // Counts are exact in an f64 far beyond any body size.
+            Storage::Integer => q.bind(v.map(|v| v as i64)),
+            Storage::Real => q.bind(v),
+        };
+    }
+    q.bind(r.attempts)
+        .bind(r.worker.as_deref())
+        .bind(r.wall_seconds)
+        .bind(r.id)
+}
