@@ -194,7 +194,7 @@ fn jobs_round_trip() {
     }
 }
 
-// The tree encoding's own operators: these need `TreeGenome::random/mutate/crossover` (issue 2).
+// The tree encoding's own operators: these need `TreeGenome::random/mutate/crossover`.
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(1000))]
 

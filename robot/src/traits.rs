@@ -1,4 +1,4 @@
-//! Morphological traits of a body, exactly as DESIGN.md defines them.
+//! Morphological traits of a body, exactly as docs/conventions.md defines them.
 
 use crate::body::{Body, ModuleKind};
 use serde::{Deserialize, Serialize};
@@ -19,7 +19,7 @@ pub struct Morphology {
     pub proportion: f64,
     /// size / (extent_x * extent_y * extent_z).
     pub coverage: f64,
-    /// Leaves over the limit of possible limbs (see DESIGN.md).
+    /// Leaves over the limit of possible limbs (see docs/conventions.md).
     pub limbs: f64,
     /// Best mirror symmetry about the core's x-z or y-z plane: share of off-plane modules whose mirror cell is filled.
     pub symmetry: f64,
@@ -54,7 +54,7 @@ impl Morphology {
     }
 }
 
-/// The most leaves a body of `size` modules can have (DESIGN.md).
+/// The most leaves a body of `size` modules can have (docs/conventions.md).
 pub fn limb_limit(size: usize) -> usize {
     if size < 6 {
         size.saturating_sub(1)

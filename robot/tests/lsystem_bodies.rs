@@ -55,7 +55,7 @@ fn vertical_bricks_lift_the_body_off_the_ground() {
     let g = grammar(["C add_front BV add_left B", "B", "BV", "AJ1", "AJ2"]);
     let (body, reading) = developed(&g, 50);
     assert!(reading.dropped.is_empty(), "{:?}", reading.dropped);
-    // Worked out with the frame rules of DESIGN.md: BV at +x faces +x with up -y (left = +z); the B on
+    // Worked out with the frame rules of docs/conventions.md: BV at +x faces +x with up -y (left = +z); the B on
     // its left faces +z with up -x; the BV on that B's front faces +z with up -y (left = -x); the B on
     // its left faces -x with up -z; the last BV faces -x with up -y (left = -z).
     assert_eq!(

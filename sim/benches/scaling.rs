@@ -6,14 +6,14 @@
 //! encodings, `benches/fixtures/evolved-by-size.jsonl`), each driven by its own genes, evaluated `--runs`
 //! times; the median CPU time of this thread per body, then the median over the bodies of a size. Beside
 //! it, Revolve2 1.2.4 on MuJoCo (its 1-ms step, 20-Hz control, random CPG brain) on bodies of a quick-run
-//! database, measured on one core of this machine (issue 9), interpolated linearly by size.
+//! database, measured on one core of this machine, interpolated linearly by size.
 
 mod common;
 
 use common::{Options, cpu_timed, describe, fixture, median};
 use sim::evaluate_with;
 
-/// Revolve2 seconds per 30-s evaluation by module count, measured on this machine (issue 9).
+/// Revolve2 seconds per 30-s evaluation by module count, measured on this machine.
 const REVOLVE2: [(f64, f64); 6] = [
     (10.0, 0.88),
     (16.0, 1.52),

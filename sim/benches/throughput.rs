@@ -19,7 +19,7 @@ use sim::{Physics, Settings, evaluate_with};
 use std::time::Instant;
 
 /// Revolve2 1.2.4 on MuJoCo, seconds per 30-s evaluation of these bodies on one core of the development
-/// machine (issue 3): the speed reference users compare with.
+/// machine: the speed reference users compare with.
 const REVOLVE2_SECONDS: (f64, f64) = (1.4, 1.8);
 
 fn main() {

@@ -22,11 +22,34 @@ use robot::{Morphology, Phenotype};
 use serde::{Deserialize, Serialize};
 use std::panic::AssertUnwindSafe;
 
+/// How far the simulator's results are reproducible.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Determinism {
+    /// Bit-identical for the same binary and CPU architecture.
+    SameBinary,
+    /// Bit-identical across platforms (rapier's enhanced-determinism feature).
+    CrossPlatform,
+}
+
+impl Determinism {
+    /// One line for logs and people.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Determinism::SameBinary => {
+                "binary: bit-identical for the same binary and CPU architecture"
+            }
+            Determinism::CrossPlatform => {
+                "enhanced: bit-identical across platforms (rapier enhanced-determinism)"
+            }
+        }
+    }
+}
+
 /// Which determinism this build of the simulator offers, for the worker's Info call.
-pub const DETERMINISM: &str = if cfg!(feature = "enhanced-determinism") {
-    "enhanced: bit-identical across platforms (rapier enhanced-determinism)"
+pub const DETERMINISM: Determinism = if cfg!(feature = "enhanced-determinism") {
+    Determinism::CrossPlatform
 } else {
-    "binary: bit-identical for the same binary and CPU architecture"
+    Determinism::SameBinary
 };
 
 /// Pose of the core at one sample time.
@@ -40,7 +63,7 @@ pub struct Pose {
     pub rpy: [f64; 3],
 }
 
-/// Every trait of DESIGN.md for one evaluated robot.
+/// Every trait of docs/conventions.md for one evaluated robot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Traits {
     /// Traits of the body.

@@ -3,10 +3,8 @@
 
 mod support;
 
-use sqlx::Row;
-use sqlx::sqlite::{SqliteConnectOptions, SqlitePoolOptions};
+use lineage::{ExperimentRow, GenerationRow, IndividualRow, Reader, Status};
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 use std::time::Duration;
 use support::{Proc, master, spawn_master, start_worker, wait_until};
 
@@ -44,17 +42,11 @@ fn lsystem_config(dir: &Path, name: &str) -> PathBuf {
     path
 }
 
-/// The encoding state stored with each generation.
-fn encoding_states(db: &Path) -> Vec<(i64, Option<String>)> {
-    block_on(async {
-        let pool = open(db).await;
-        sqlx::query_as(
-            "SELECT generation, encoding_state FROM generations ORDER BY experiment_id, generation",
-        )
-        .fetch_all(&pool)
-        .await
-        .unwrap()
-    })
+/// What a database holds, read through the lineage crate's snapshot API.
+struct Contents {
+    experiments: Vec<ExperimentRow>,
+    generations: Vec<GenerationRow>,
+    individuals: Vec<IndividualRow>,
 }
 
 fn block_on<F: std::future::Future>(f: F) -> F::Output {
@@ -65,124 +57,117 @@ fn block_on<F: std::future::Future>(f: F) -> F::Output {
         .block_on(f)
 }
 
-async fn open(db: &Path) -> sqlx::SqlitePool {
-    let options = SqliteConnectOptions::from_str(&format!("sqlite://{}", db.display()))
-        .unwrap()
-        .read_only(true);
-    SqlitePoolOptions::new()
-        .max_connections(1)
-        .connect_with(options)
-        .await
-        .unwrap()
+fn read(db: &Path) -> lineage::Result<Contents> {
+    block_on(async {
+        let reader = Reader::open(db).await?;
+        let mut snapshot = reader.snapshot().await?;
+        let contents = Contents {
+            experiments: snapshot.experiments().await?,
+            generations: snapshot.generations().await?,
+            individuals: snapshot.individuals().await?,
+        };
+        drop(snapshot);
+        reader.close().await;
+        Ok(contents)
+    })
 }
 
-/// Everything the determinism contract covers, per individual in id order; floats as bits.
+fn individuals(db: &Path) -> Vec<IndividualRow> {
+    read(db).unwrap().individuals
+}
+
+/// The encoding state stored with each generation.
+fn encoding_states(db: &Path) -> Vec<(u32, Option<String>)> {
+    read(db)
+        .unwrap()
+        .generations
+        .into_iter()
+        .map(|g| (g.generation, g.encoding_state))
+        .collect()
+}
+
+/// Everything the determinism contract covers, per individual in id order, every trait of the schema
+/// included; floats as bits.
 fn contents(db: &Path) -> Vec<String> {
-    block_on(async {
-        let pool = open(db).await;
-        let rows = sqlx::query(
-            "SELECT id, experiment_id, generation, position, parent1_id, parent2_id, genotype, eval_seed, status,
-                    failure, fitness, speed, balance, size, joints, bricks, extent_x, extent_y, extent_z,
-                    proportion, coverage, limbs, symmetry, branching
-             FROM individuals ORDER BY id",
-        )
-        .fetch_all(&pool)
-        .await
-        .unwrap();
-        rows.iter()
-            .map(|r| {
-                let f = |c: &str| r.get::<Option<f64>, _>(c).map(f64::to_bits);
-                let i = |c: &str| r.get::<Option<i64>, _>(c);
-                format!(
-                    "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-                    i("id"), i("experiment_id"), i("generation"), i("position"), i("parent1_id"),
-                    i("parent2_id"), r.get::<Vec<u8>, _>("genotype"), i("eval_seed"),
-                    r.get::<String, _>("status"), r.get::<Option<String>, _>("failure"), f("fitness"),
-                    f("speed"), f("balance"), i("size"), i("joints"), i("bricks"), i("extent_x"),
-                    i("extent_y"), i("extent_z"), f("proportion"), f("coverage"), f("limbs"),
-                    f("symmetry"), f("branching")
-                )
-            })
-            .collect()
-    })
+    let bits = |v: Option<f64>| v.map(f64::to_bits);
+    individuals(db)
+        .iter()
+        .map(|r| {
+            format!(
+                "{} {} {} {} {:?} {:?} {} {} {:?} {:?} {:?}",
+                r.id,
+                r.experiment_id,
+                r.generation,
+                r.position,
+                r.parents,
+                r.genotype,
+                r.eval_seed,
+                r.status.name(),
+                r.failure,
+                bits(r.fitness),
+                r.traits.iter().map(|v| bits(*v)).collect::<Vec<_>>(),
+            )
+        })
+        .collect()
 }
 
-fn scalar(db: &Path, sql: &'static str) -> i64 {
-    block_on(async {
-        let pool = open(db).await;
-        sqlx::query_scalar::<_, i64>(sql)
-            .fetch_one(&pool)
-            .await
-            .unwrap_or(0)
-    })
-}
-
-/// Individuals whose evaluation is stored (ok or failed).
+/// Individuals whose evaluation is stored (ok or failed); none while the database is not readable yet.
 fn evaluated(db: &Path) -> i64 {
-    scalar(
-        db,
-        "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
-    )
+    read(db).map_or(0, |c| {
+        c.individuals
+            .iter()
+            .filter(|i| i.status != Status::Pending)
+            .count() as i64
+    })
 }
 
 /// Integrity of a finished run: full generations, parents from the previous generation, nothing pending.
 fn assert_integrity(db: &Path) {
-    block_on(async {
-        let pool = open(db).await;
-        let per_gen: Vec<(i64, i64)> = sqlx::query_as(
-            "SELECT generation, COUNT(*) FROM individuals GROUP BY generation ORDER BY generation",
-        )
-        .fetch_all(&pool)
-        .await
-        .unwrap();
-        let expected: Vec<(i64, i64)> = (0..GENERATIONS).map(|g| (g, POPULATION)).collect();
-        assert_eq!(per_gen, expected, "individuals per generation");
-        let bad_parents: i64 = sqlx::query_scalar(
-            "SELECT COUNT(*) FROM individuals c
-             LEFT JOIN individuals p1 ON p1.id = c.parent1_id
-             LEFT JOIN individuals p2 ON p2.id = c.parent2_id
-             WHERE c.generation > 0 AND (p1.id IS NULL OR p2.id IS NULL
-                OR p1.generation != c.generation - 1 OR p2.generation != c.generation - 1
-                OR p1.experiment_id != c.experiment_id OR p2.experiment_id != c.experiment_id
-                OR c.parent1_id = c.parent2_id)",
-        )
-        .fetch_one(&pool)
-        .await
-        .unwrap();
-        assert_eq!(
-            bad_parents, 0,
-            "children whose parents are missing, equal or from the wrong generation"
-        );
-        let orphans_gen0: i64 = sqlx::query_scalar(
-            "SELECT COUNT(*) FROM individuals WHERE generation = 0 AND (parent1_id IS NOT NULL OR parent2_id IS NOT NULL)",
-        )
-        .fetch_one(&pool)
-        .await
-        .unwrap();
-        assert_eq!(orphans_gen0, 0);
-        let pending: i64 =
-            sqlx::query_scalar("SELECT COUNT(*) FROM individuals WHERE status = 'pending'")
-                .fetch_one(&pool)
-                .await
-                .unwrap();
-        assert_eq!(pending, 0, "individuals never evaluated");
-        let unfinished: i64 =
-            sqlx::query_scalar("SELECT COUNT(*) FROM experiments WHERE finished_at IS NULL")
-                .fetch_one(&pool)
-                .await
-                .unwrap();
-        assert_eq!(unfinished, 0);
-        let ok: i64 = sqlx::query_scalar(
-            "SELECT COUNT(*) FROM individuals WHERE status = 'ok' AND fitness IS NOT NULL AND size >= 1",
-        )
-        .fetch_one(&pool)
-        .await
-        .unwrap();
-        assert!(
-            ok > POPULATION * GENERATIONS / 2,
-            "most robots evaluate fine, got {ok}"
-        );
-    });
+    let c = read(db).unwrap();
+    let per_gen: Vec<(i64, i64)> = (0..GENERATIONS)
+        .map(|g| {
+            let n = c
+                .individuals
+                .iter()
+                .filter(|i| i64::from(i.generation) == g)
+                .count();
+            (g, n as i64)
+        })
+        .collect();
+    let expected: Vec<(i64, i64)> = (0..GENERATIONS).map(|g| (g, POPULATION)).collect();
+    assert_eq!(per_gen, expected, "individuals per generation");
+    assert_eq!(c.individuals.len() as i64, POPULATION * GENERATIONS);
+    let by_id: std::collections::HashMap<i64, &IndividualRow> =
+        c.individuals.iter().map(|i| (i.id, i)).collect();
+    for child in &c.individuals {
+        match child.parents {
+            None => assert_eq!(child.generation, 0, "{} has no parents", child.id),
+            Some((a, b)) => {
+                assert_ne!(a, b, "{} has one parent twice", child.id);
+                for p in [a, b] {
+                    let parent = by_id.get(&p).expect("a parent in the database");
+                    assert_eq!(parent.generation + 1, child.generation, "{}", child.id);
+                    assert_eq!(parent.experiment_id, child.experiment_id, "{}", child.id);
+                }
+            }
+        }
+    }
+    assert!(
+        c.individuals.iter().all(|i| i.status != Status::Pending),
+        "individuals never evaluated"
+    );
+    assert!(c.experiments.iter().all(|e| e.finished));
+    assert!(c.generations.iter().all(|g| g.completed));
+    let size = sim::TRAITS.iter().position(|t| t.name == "size").unwrap();
+    let ok = c
+        .individuals
+        .iter()
+        .filter(|i| i.status == Status::Ok && i.fitness.is_some() && i.traits[size] >= Some(1.0))
+        .count() as i64;
+    assert!(
+        ok > POPULATION * GENERATIONS / 2,
+        "most robots evaluate fine, got {ok}"
+    );
 }
 
 fn run_master(args: &[&str]) {
@@ -302,7 +287,7 @@ fn an_lsystem_run_resumes_exactly_with_its_innovation_registry() {
     // Kill after generation 1 is complete, so that at least two generations are bred after the resume.
     let resumed = dir.path().join("resumed.sqlite");
     run_and_kill(cfg, &resumed, &a, 2 * POPULATION);
-    let bred = scalar(&resumed, "SELECT COUNT(*) FROM generations");
+    let bred = read(&resumed).unwrap().generations.len() as i64;
     assert!(
         bred < GENERATIONS,
         "killed too late to test resume ({bred} generations bred)"
@@ -370,10 +355,10 @@ fn a_worker_killed_mid_generation_loses_nothing_and_a_restarted_one_rejoins() {
     );
     assert_integrity(&db);
     // Every individual evaluated exactly once: one row each, with a result, none failed by the kill.
-    let failed = scalar(
-        &db,
-        "SELECT COUNT(*) FROM individuals WHERE failure LIKE 'gave up%'",
-    );
+    let failed = individuals(&db)
+        .iter()
+        .filter(|i| matches!(i.failure, Some((Some(lineage::FailureCode::GaveUp), _))))
+        .count();
     assert_eq!(failed, 0, "evaluations lost to the kill:\n{log_text}");
 
     // And the results are those of an undisturbed run.
@@ -549,29 +534,37 @@ fn several_runs_share_one_database_each_with_its_own_seed() {
         "--worker",
         &w.url(),
     ]);
-    let seeds: Vec<(i64, i64, Option<String>)> = block_on(async {
-        sqlx::query_as("SELECT run, seed, finished_at FROM experiments ORDER BY run")
-            .fetch_all(&open(&db).await)
-            .await
-            .unwrap()
-    });
+    let c = read(&db).unwrap();
+    let seeds: Vec<(u32, u64, bool)> = c
+        .experiments
+        .iter()
+        .map(|e| (e.run, e.seed, e.finished))
+        .collect();
     assert_eq!(seeds.len(), 2);
     assert_eq!(seeds[0].1, 11, "run 0 keeps the config's seed");
     assert_ne!(seeds[0].1, seeds[1].1, "each run has its own seed");
-    assert!(seeds.iter().all(|s| s.2.is_some()), "both runs finished");
-    let per_run = scalar(
-        &db,
-        "SELECT COUNT(*) FROM individuals GROUP BY experiment_id LIMIT 1",
+    assert!(seeds.iter().all(|s| s.2), "both runs finished");
+    let in_run = |e: &ExperimentRow| {
+        c.individuals
+            .iter()
+            .filter(|i| i.experiment_id == e.id)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        in_run(&c.experiments[0]).len() as i64,
+        POPULATION * GENERATIONS
     );
-    assert_eq!(per_run, POPULATION * GENERATIONS);
-    let total = scalar(&db, "SELECT COUNT(*) FROM individuals");
-    assert_eq!(total, 2 * POPULATION * GENERATIONS);
+    assert_eq!(c.individuals.len() as i64, 2 * POPULATION * GENERATIONS);
     // The two runs evolved different robots.
-    let shared = scalar(
-        &db,
-        "SELECT COUNT(*) FROM individuals a JOIN individuals b
-         ON a.genotype = b.genotype AND a.experiment_id < b.experiment_id AND a.generation = 0",
-    );
+    let first = |e: &ExperimentRow| -> Vec<Vec<u8>> {
+        in_run(e)
+            .into_iter()
+            .filter(|i| i.generation == 0)
+            .map(|i| i.genotype.clone())
+            .collect()
+    };
+    let (a, b) = (first(&c.experiments[0]), first(&c.experiments[1]));
+    let shared = a.iter().filter(|g| b.contains(g)).count() as i64;
     assert!(
         shared < POPULATION,
         "runs share {shared} of their first generation"

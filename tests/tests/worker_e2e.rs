@@ -483,7 +483,7 @@ async fn info_and_health_respond() {
         info.encodings,
         vec!["tree".to_string(), "lsystem".to_string()]
     );
-    let mode = if sim::DETERMINISM.starts_with("enhanced") {
+    let mode = if sim::DETERMINISM == sim::Determinism::CrossPlatform {
         v1::DeterminismMode::CrossPlatform
     } else {
         v1::DeterminismMode::SameBinary

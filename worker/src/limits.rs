@@ -8,8 +8,8 @@ use tonic::codegen::{BoxFuture, Context, Poll, Service, http};
 use tonic::server::NamedService;
 use tonic::{Code, Status};
 
-/// Default request size limit: 4 MiB, tonic's own default, some hundred times the largest genotype.
-pub const DEFAULT_MAX_MESSAGE_BYTES: usize = 4 * 1024 * 1024;
+/// Default request size limit: the protocol's own.
+pub const DEFAULT_MAX_MESSAGE_BYTES: usize = proto::MAX_MESSAGE_BYTES;
 
 /// Simulation slots. Entering never waits: a full worker says so at once, so that the master can send the
 /// work elsewhere instead of queueing it here without bound.

@@ -38,7 +38,7 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
         %local,
         cores,
         concurrency,
-        determinism = sim::DETERMINISM,
+        determinism = sim::DETERMINISM.describe(),
         max_message_bytes = args.max_message_bytes,
         "worker {} serving",
         env!("CARGO_PKG_VERSION")

@@ -34,10 +34,9 @@ impl WorkerService {
 
 /// Which determinism the simulator in this binary offers, as the sim crate was built.
 pub fn determinism() -> v1::DeterminismMode {
-    if sim::DETERMINISM.starts_with("enhanced") {
-        v1::DeterminismMode::CrossPlatform
-    } else {
-        v1::DeterminismMode::SameBinary
+    match sim::DETERMINISM {
+        sim::Determinism::CrossPlatform => v1::DeterminismMode::CrossPlatform,
+        sim::Determinism::SameBinary => v1::DeterminismMode::SameBinary,
     }
 }
 
@@ -109,7 +108,10 @@ mod tests {
         if cfg!(feature = "enhanced-determinism") {
             assert!(enhanced);
         }
-        assert_eq!(enhanced, sim::DETERMINISM.starts_with("enhanced"));
+        assert_eq!(
+            enhanced,
+            sim::DETERMINISM == sim::Determinism::CrossPlatform
+        );
     }
 
     #[tokio::test]

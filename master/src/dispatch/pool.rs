@@ -114,8 +114,9 @@ impl Pool {
                 .connect_timeout(policy.connect_timeout)
                 .tcp_nodelay(true);
             // Lazy: the channel reconnects by itself when a worker comes back.
-            let mut client =
-                WorkerClient::new(endpoint.connect_lazy()).max_decoding_message_size(16 << 20);
+            let mut client = WorkerClient::new(endpoint.connect_lazy())
+                .max_decoding_message_size(proto::MAX_MESSAGE_BYTES)
+                .max_encoding_message_size(proto::MAX_MESSAGE_BYTES);
             let i = info(&mut client, policy.connect_timeout)
                 .await
                 .map_err(|e| anyhow::anyhow!("worker {url} is unreachable: {e}"))?;

@@ -1,4 +1,4 @@
-//! The body file format of DESIGN.md:
+//! The body file format of docs/conventions.md:
 //! `{"module":"core","children":{"left":{"module":"joint","rotation":90,"children":{...}}}}`.
 //!
 //! Reading goes through `serde_json::Value` so that every problem is reported as a typed [`BodyError`]

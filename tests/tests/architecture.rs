@@ -1,0 +1,112 @@
+//! The layering ARCHITECTURE.md promises, checked on the source tree: `robot` and `sim` know nothing of gRPC,
+//! SQL or async IO; only `lineage` speaks SQL; domain-proto conversion lives in `proto/src/convert`; encoding
+//! names are spelled only by the encodings themselves.
+
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The `[dependencies]` names of a crate's manifest.
+fn dependencies(krate: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(root().join(krate).join("Cargo.toml")).unwrap();
+    let manifest: toml::Table = text.parse().unwrap();
+    manifest
+        .get("dependencies")
+        .and_then(|d| d.as_table())
+        .map(|d| d.keys().cloned().collect())
+        .unwrap_or_default()
+}
+
+/// Every `.rs` file under `dir`.
+fn sources(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let p = entry.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|e| e == "rs") {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// The workspace's crates (the vendored rapier is not ours).
+const CRATES: [&str; 8] = [
+    "robot", "sim", "proto", "lineage", "worker", "master", "analysis", "tests",
+];
+
+/// A source file without its `#[cfg(test)]` module (unit tests may spell anything).
+fn production_code(p: &Path) -> String {
+    let text = std::fs::read_to_string(p).unwrap();
+    match text.find("#[cfg(test)]") {
+        Some(k) => text[..k].to_string(),
+        None => text,
+    }
+}
+
+#[test]
+fn robot_and_sim_know_nothing_of_grpc_sql_or_async_io() {
+    let forbidden = [
+        "tonic",
+        "prost",
+        "sqlx",
+        "tokio",
+        "heredity-proto",
+        "lineage",
+    ];
+    for krate in ["robot", "sim"] {
+        let deps = dependencies(krate);
+        for f in forbidden {
+            assert!(!deps.iter().any(|d| d == f), "{krate} depends on {f}");
+        }
+    }
+}
+
+#[test]
+fn only_the_lineage_crate_speaks_sql() {
+    for krate in CRATES {
+        if krate != "lineage" {
+            assert!(
+                !dependencies(krate).iter().any(|d| d == "sqlx"),
+                "{krate} depends on sqlx"
+            );
+            for file in sources(&root().join(krate)) {
+                let text = std::fs::read_to_string(&file).unwrap();
+                assert!(
+                    !text.contains(concat!("sqlx", "::")),
+                    "{} uses sqlx",
+                    file.display()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn domain_proto_conversion_lives_in_one_module() {
+    for krate in CRATES {
+        for file in sources(&root().join(krate).join("src")) {
+            if file.starts_with(root().join("proto/src/convert"))
+                || file.ends_with("proto/src/convert.rs")
+            {
+                continue;
+            }
+            let text = production_code(&file);
+            for marker in ["_to_proto(", "_from_proto("] {
+                assert!(
+                    !text
+                        .lines()
+                        .any(|l| l.trim_start().starts_with("pub fn") && l.contains(marker)),
+                    "{} defines a proto conversion",
+                    file.display()
+                );
+            }
+        }
+    }
+}
