@@ -155,3 +155,76 @@ impl Breeder {
         self.decode_settings().max_modules
     }
 }
+
+#[cfg(test)]
+mod golden {
+    //! Pins what a run breeds, so that a refactor of the encodings is proven not to change any genotype,
+    //! parent or saved state.
+
+    use super::*;
+
+    /// FNV-1a: a fixed, dependency-free hash of the bred text.
+    fn fnv(hash: &mut u64, bytes: &[u8]) {
+        for b in bytes {
+            *hash ^= u64::from(*b);
+            *hash = hash.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    /// Hash of genesis and three bred generations of a 12-robot run, with a made-up fitness per robot
+    /// (some failed) so that selection and the L-system's fitness-aware crossover are exercised.
+    pub(crate) fn bred_hash(config: &Config, seed: u64) -> u64 {
+        let mut h = 0xcbf2_9ce4_8422_2325;
+        let size = 12;
+        let mut breeder = Breeder::new(config, seed);
+        let fit = |g: &Genotype, p: usize| -> Fitness {
+            let n = g.to_json().len();
+            (n % 7 != 3).then(|| (n % 101) as f64 + p as f64 * 0.001)
+        };
+        let mut parents: Vec<(Genotype, Fitness)> = (0..size)
+            .map(|p| {
+                let g = breeder.genesis(p as u32);
+                let f = fit(&g, p);
+                (g, f)
+            })
+            .collect();
+        for (g, _) in &parents {
+            fnv(&mut h, g.to_json().as_bytes());
+        }
+        fnv(&mut h, format!("{:?}", breeder.encoding_state()).as_bytes());
+        for generation in 1..=3 {
+            let born = breeder.breed(generation, size as u32, &parents).unwrap();
+            for o in &born {
+                fnv(&mut h, o.genotype.to_json().as_bytes());
+                fnv(&mut h, format!("{:?}", o.parents).as_bytes());
+            }
+            fnv(&mut h, format!("{:?}", breeder.encoding_state()).as_bytes());
+            parents = born
+                .into_iter()
+                .enumerate()
+                .map(|(p, o)| {
+                    let f = fit(&o.genotype, p);
+                    (o.genotype, f)
+                })
+                .collect();
+        }
+        h
+    }
+
+    fn config(encoding: &str) -> Config {
+        Config::parse(&format!(
+            "name = \"g\"\nencoding = \"{encoding}\"\nseed = 11\npopulation_size = 12\ndatabase = \"g.sqlite\"\n"
+        ))
+        .unwrap()
+    }
+
+    #[test]
+    fn the_tree_encoding_breeds_what_it_always_bred() {
+        assert_eq!(bred_hash(&config("tree"), 11), 1_957_586_902_465_105_727);
+    }
+
+    #[test]
+    fn the_lsystem_encoding_breeds_what_it_always_bred() {
+        assert_eq!(bred_hash(&config("lsystem"), 11), 16_360_846_028_947_399_882);
+    }
+}
