@@ -7,6 +7,7 @@
 
 mod error;
 mod evaluation;
+mod hybrid;
 mod lsystem;
 mod settings;
 mod tree;
@@ -16,6 +17,7 @@ pub use evaluation::{
     EvaluateJob, Outcome, evaluate_request, evaluate_response, job_from_proto, outcome_from_proto,
     pose_from_proto, pose_to_proto, traits_from_proto, traits_to_proto,
 };
+pub use hybrid::{hybrid_genome_from_proto, hybrid_genome_to_proto};
 pub use lsystem::{
     cppn_from_proto, cppn_to_proto, grammar_from_proto, grammar_to_proto,
     lsystem_genome_from_proto, lsystem_genome_to_proto,

@@ -2,6 +2,8 @@
 //! settings of an experiment.
 
 use crate::brain::Phenotype;
+use crate::encoding::EncodingKind;
+use crate::hybrid::{HybridError, HybridGenome};
 use crate::lsystem::{LSystemError, LSystemGenome};
 use crate::tree::{TreeError, TreeGenome};
 use serde::{Deserialize, Serialize};
@@ -13,15 +15,16 @@ pub const MAX_NEIGHBOUR_DISTANCE: u32 = 100;
 /// The largest weight scale accepted (rad/s); far above it the CPG cannot be integrated at any control rate.
 pub const MAX_WEIGHT_SCALE: f64 = 100.0;
 
-/// How a genotype becomes a phenotype. The tree encoding uses only `max_modules`.
+/// How a genotype becomes a phenotype. The tree encoding uses only `max_modules`; the L-system and hybrid
+/// encodings, whose CPG brains the CPPN weights, use all three.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DecodeSettings {
     /// Most modules a body may have.
     pub max_modules: usize,
-    /// CPG couplings join joints at most this 3-D Manhattan distance apart (L-system encoding).
+    /// CPG couplings join joints at most this 3-D Manhattan distance apart (CPPN brains).
     pub neighbour_distance: u32,
-    /// Maps the CPPN's output in [-1, 1] to a CPG weight in rad/s (L-system encoding).
+    /// Maps the CPPN's output in [-1, 1] to a CPG weight in rad/s (CPPN brains).
     pub weight_scale: f64,
 }
 
@@ -94,9 +97,15 @@ pub enum DecodeError {
     /// An L-system genome that is not valid.
     #[error(transparent)]
     LSystem(#[from] LSystemError),
+    /// A hybrid genome that is not valid.
+    #[error(transparent)]
+    Hybrid(#[from] HybridError),
     /// Settings out of range.
     #[error(transparent)]
     Settings(#[from] DecodeSettingsError),
+    /// A genome file that is not JSON at all, so no encoding can be told.
+    #[error("not JSON: {0}")]
+    Json(String),
 }
 
 /// A genotype of one of heredity's encodings.
@@ -106,6 +115,8 @@ pub enum Genotype {
     Tree(TreeGenome),
     /// The indirect encoding: L-system body grammar and CPPN brain.
     LSystem(LSystemGenome),
+    /// The tree body with the CPPN brain.
+    Hybrid(HybridGenome),
 }
 
 impl Genotype {
@@ -115,36 +126,41 @@ impl Genotype {
         match self {
             Genotype::Tree(g) => Ok(g.decode(settings.max_modules)?),
             Genotype::LSystem(g) => Ok(g.decode(settings)?),
+            Genotype::Hybrid(g) => Ok(g.decode(settings)?),
         }
     }
 
     /// The genotype as JSON, for people and other tools (the tree encoding writes its module tree with
-    /// genes, the L-system encoding its grammar and CPPN).
+    /// genes, the L-system encoding its grammar and CPPN, the hybrid encoding its body and CPPN).
     pub fn to_json(&self) -> String {
         match self {
             Genotype::Tree(g) => g.to_json(),
             Genotype::LSystem(g) => g.to_json(),
+            Genotype::Hybrid(g) => g.to_json(),
         }
     }
 
-    /// A genotype from the JSON [`Genotype::to_json`] writes; the encoding is told by the keys (an L-system
-    /// genome has `grammar` and `cppn`, a tree genome is a module tree with `module` at its root).
+    /// A genotype from the JSON [`Genotype::to_json`] writes; the encoding is told by the keys (a hybrid
+    /// genome has `body`, an L-system genome `grammar` or `cppn`, a tree genome is a module tree with
+    /// `module` at its root).
     pub fn from_json(text: &str) -> Result<Genotype, DecodeError> {
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-            DecodeError::Tree(TreeError::Body(crate::BodyError::Json(e.to_string())))
-        })?;
-        if value.get("grammar").is_some() || value.get("cppn").is_some() {
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| DecodeError::Json(e.to_string()))?;
+        if value.get("body").is_some() {
+            Ok(Genotype::Hybrid(HybridGenome::from_value(&value)?))
+        } else if value.get("grammar").is_some() || value.get("cppn").is_some() {
             Ok(Genotype::LSystem(LSystemGenome::from_value(&value)?))
         } else {
             Ok(Genotype::Tree(TreeGenome::from_value(&value)?))
         }
     }
 
-    /// Name of the encoding.
-    pub fn encoding(&self) -> &'static str {
+    /// The encoding this genotype belongs to.
+    pub fn encoding(&self) -> EncodingKind {
         match self {
-            Genotype::Tree(_) => "tree",
-            Genotype::LSystem(_) => "lsystem",
+            Genotype::Tree(_) => EncodingKind::Tree,
+            Genotype::LSystem(_) => EncodingKind::LSystem,
+            Genotype::Hybrid(_) => EncodingKind::Hybrid,
         }
     }
 }
@@ -152,6 +168,13 @@ impl Genotype {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_file_that_is_not_json_is_no_encodings_error() {
+        let e = Genotype::from_json("{\"grammar\": ").unwrap_err();
+        assert!(matches!(e, DecodeError::Json(_)), "{e:?}");
+        assert!(e.to_string().starts_with("not JSON: "), "{e}");
+    }
 
     #[test]
     fn settings_out_of_range_are_named() {

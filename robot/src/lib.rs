@@ -1,12 +1,15 @@
-//! Modular robot bodies on an integer grid, genetic encodings and their variation operators, and morphological traits.
+//! Modular robot bodies on an integer grid, genetic encodings (tree, L-system, hybrid) and their variation
+//! operators, and morphological traits. [`encoding`] is where an encoding is defined as a whole.
 //!
 //! `robot` knows nothing of gRPC, SQL or physics: it turns genotypes into bodies and brains and measures bodies.
 
 pub mod body;
 pub mod brain;
 pub mod cppn;
+pub mod encoding;
 pub mod genotype;
 pub mod grid;
+pub mod hybrid;
 pub mod lsystem;
 pub mod rng;
 pub mod traits;
@@ -15,8 +18,10 @@ pub mod tree;
 pub use body::{Body, BodyError, BodyTree, ModuleKind, Node};
 pub use brain::{Brain, Phenotype};
 pub use cppn::{CppnError, CppnGenome, CppnParams, InnovationRegistry};
+pub use encoding::{Encoding, EncodingError, EncodingKind, EncodingParams, ParamsError};
 pub use genotype::{DecodeError, DecodeSettings, DecodeSettingsError, Genotype};
 pub use grid::{Cell, Frame, Rotation, Slot};
+pub use hybrid::{HybridError, HybridGenome, HybridParams};
 pub use lsystem::{Grammar, LSystemError, LSystemGenome, LSystemParams};
 pub use traits::Morphology;
 pub use tree::{TreeError, TreeGenome, TreeParams};

@@ -126,6 +126,9 @@ pub enum ConvertError {
     /// node or link.
     #[error("invalid L-system genome: {0}")]
     LSystem(#[from] robot::LSystemError),
+    /// A hybrid genome that is not valid (its CPPN; body problems are reported as for any body).
+    #[error("invalid hybrid genome: {0}")]
+    Hybrid(#[from] robot::HybridError),
     /// The tree does not lay out as a body (collision, too many modules).
     #[error("invalid body: {0}")]
     Body(#[from] BodyError),

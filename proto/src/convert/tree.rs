@@ -1,6 +1,7 @@
 //! Module trees: plain bodies, tree genomes and genotypes.
 
 use super::ConvertError;
+use super::hybrid::{hybrid_genome_from_proto, hybrid_genome_to_proto};
 use super::lsystem::{lsystem_genome_from_proto, lsystem_genome_to_proto};
 use crate::v1;
 use robot::body::path_name;
@@ -79,14 +80,15 @@ pub fn genotype_to_proto(genotype: &Genotype) -> v1::Genotype {
     let encoding = match genotype {
         Genotype::Tree(g) => v1::genotype::Encoding::Tree(tree_genome_to_proto(g)),
         Genotype::LSystem(g) => v1::genotype::Encoding::Lsystem(lsystem_genome_to_proto(g)),
+        Genotype::Hybrid(g) => v1::genotype::Encoding::Hybrid(hybrid_genome_to_proto(g)),
     };
     v1::Genotype {
         encoding: Some(encoding),
     }
 }
 
-/// A genotype from a message, with bodies capped at `max_modules` (an L-system genome is capped when it
-/// is developed, so the limit is not needed to read it).
+/// A genotype from a message, with tree and hybrid bodies capped at `max_modules` (an L-system genome is
+/// capped when it is developed, so the limit is not needed to read it).
 pub fn genotype_from_proto(
     genotype: &v1::Genotype,
     max_modules: usize,
@@ -97,6 +99,9 @@ pub fn genotype_from_proto(
         }
         Some(v1::genotype::Encoding::Lsystem(g)) => {
             Ok(Genotype::LSystem(lsystem_genome_from_proto(g)?))
+        }
+        Some(v1::genotype::Encoding::Hybrid(g)) => {
+            Ok(Genotype::Hybrid(hybrid_genome_from_proto(g, max_modules)?))
         }
         None => Err(ConvertError::Missing("genotype encoding")),
     }
