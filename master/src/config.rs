@@ -1,29 +1,9 @@
 //! The experiment config (TOML): what to evolve, how, and where to store it. Unknown keys are errors.
 
 use anyhow::{Context, bail};
-use robot::{LSystemParams, TreeParams};
+use robot::{EncodingKind, EncodingParams, HybridParams, LSystemParams, TreeParams};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-/// Which genetic encoding an experiment evolves.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Encoding {
-    /// The direct tree encoding.
-    Tree,
-    /// The indirect encoding: L-system body grammar and HyperNEAT CPPN brain.
-    LSystem,
-}
-
-impl Encoding {
-    /// The name stored in the database.
-    pub fn name(self) -> &'static str {
-        match self {
-            Encoding::Tree => "tree",
-            Encoding::LSystem => "lsystem",
-        }
-    }
-}
 
 /// One experiment: the evolutionary setup, the encoding's variation parameters and the simulation settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,7 +12,7 @@ pub struct Config {
     /// Name of the experiment, stored with every run.
     pub name: String,
     /// The genetic encoding.
-    pub encoding: Encoding,
+    pub encoding: EncodingKind,
     /// Seed of the first run; further runs derive theirs from it.
     pub seed: u64,
     /// Individuals per generation.
@@ -55,6 +35,11 @@ pub struct Config {
     /// Variation and decoding parameters of the L-system encoding.
     #[serde(default)]
     pub lsystem: LSystemParams,
+    /// Variation and decoding parameters of the hybrid encoding. Optional so that configs of the other
+    /// encodings serialise (and are stored) exactly as they were before the hybrid existed;
+    /// [`Config::encoding_params`] fills in its defaults.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hybrid: Option<HybridParams>,
     /// Simulation settings sent with every evaluation.
     #[serde(default)]
     pub sim: sim::Settings,
@@ -104,6 +89,15 @@ mod defaults {
 }
 
 impl Config {
+    /// The sections of every encoding, the hybrid's with its defaults if the config has none.
+    pub fn encoding_params(&self) -> EncodingParams {
+        EncodingParams {
+            tree: self.tree.clone(),
+            lsystem: self.lsystem.clone(),
+            hybrid: self.hybrid.clone().unwrap_or_default(),
+        }
+    }
+
     /// Reads and validates a config file.
     pub fn load(path: &Path) -> anyhow::Result<(Config, String)> {
         let text = std::fs::read_to_string(path)
@@ -115,7 +109,11 @@ impl Config {
 
     /// Parses and validates config text.
     pub fn parse(text: &str) -> anyhow::Result<Config> {
-        let config: Config = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut config: Config = toml::from_str(text).map_err(|e| anyhow::anyhow!("{e}"))?;
+        // A hybrid run stores the section it runs with even when the file leaves it to the defaults.
+        if config.encoding == EncodingKind::Hybrid {
+            config.hybrid.get_or_insert_default();
+        }
         config.validate()?;
         Ok(config)
     }
@@ -147,8 +145,7 @@ impl Config {
         self.sim
             .validate()
             .map_err(|e| anyhow::anyhow!("sim.{e}"))?;
-        validate_tree(&self.tree)?;
-        validate_lsystem(&self.lsystem)?;
+        self.encoding_params().validate()?;
         let d = &self.dispatch;
         if !(d.deadline.is_finite() && d.deadline > 0.0) {
             bail!(
@@ -168,110 +165,6 @@ impl Config {
     }
 }
 
-fn validate_tree(p: &TreeParams) -> anyhow::Result<()> {
-    let prob = |name: &str, v: f64| -> anyhow::Result<()> {
-        if (0.0..=1.0).contains(&v) {
-            Ok(())
-        } else {
-            bail!("tree.{name} = {v}: a probability must be in [0, 1]")
-        }
-    };
-    prob("p_delete_subtree", p.p_delete_subtree)?;
-    prob("p_add_module", p.p_add_module)?;
-    prob("p_duplicate_subtree", p.p_duplicate_subtree)?;
-    prob("p_swap_subtrees", p.p_swap_subtrees)?;
-    prob("p_perturb_oscillators", p.p_perturb_oscillators)?;
-    prob("p_perturb_joint", p.p_perturb_joint)?;
-    if p.max_modules < 1 || p.max_modules > 1000 {
-        bail!("tree.max_modules = {}: must be in [1, 1000]", p.max_modules);
-    }
-    if p.min_modules > p.max_modules {
-        bail!(
-            "tree.min_modules = {} is larger than tree.max_modules = {}",
-            p.min_modules,
-            p.max_modules
-        );
-    }
-    if !(p.oscillator_sigma.is_finite() && p.oscillator_sigma >= 0.0) {
-        bail!(
-            "tree.oscillator_sigma = {}: must be >= 0",
-            p.oscillator_sigma
-        );
-    }
-    if !(p.random_size_mean.is_finite() && p.random_size_sd.is_finite() && p.random_size_sd >= 0.0)
-    {
-        bail!("tree.random_size_mean / random_size_sd must be finite, sd >= 0");
-    }
-    if p.slot_weights.iter().any(|w| !(w.is_finite() && *w >= 0.0))
-        || p.slot_weights.iter().sum::<f64>() <= 0.0
-    {
-        bail!(
-            "tree.slot_weights = {:?}: need non-negative weights with a positive sum",
-            p.slot_weights
-        );
-    }
-    Ok(())
-}
-
-fn validate_lsystem(p: &LSystemParams) -> anyhow::Result<()> {
-    if !(0.0..=1.0).contains(&p.p_mutation) {
-        bail!(
-            "lsystem.p_mutation = {}: a probability must be in [0, 1]",
-            p.p_mutation
-        );
-    }
-    if !(1..=333).contains(&p.max_segments) {
-        bail!(
-            "lsystem.max_segments = {}: must be in [1, 333] (a rule holds at most 1000 symbols)",
-            p.max_segments
-        );
-    }
-    if p.max_modules > 1000 {
-        bail!(
-            "lsystem.max_modules = {}: must be in [1, 1000]",
-            p.max_modules
-        );
-    }
-    p.decode_settings()
-        .validate()
-        .map_err(|e| anyhow::anyhow!("lsystem.{} = {}: must be {}", e.name, e.value, e.expected))?;
-    let c = &p.cppn;
-    let weights = [
-        ("p_add_node", c.p_add_node),
-        ("p_add_link", c.p_add_link),
-        ("p_remove_link", c.p_remove_link),
-        ("p_perturb_weights", c.p_perturb_weights),
-        ("p_change_activation", c.p_change_activation),
-    ];
-    for (name, w) in weights {
-        if !(w.is_finite() && w >= 0.0) {
-            bail!("lsystem.cppn.{name} = {w}: a roulette weight must be finite and >= 0");
-        }
-    }
-    if weights.iter().map(|(_, w)| w).sum::<f64>() <= 0.0 {
-        bail!("lsystem.cppn: the p_* roulette weights must have a positive sum");
-    }
-    if !(c.weight_sigma.is_finite() && c.weight_sigma >= 0.0) {
-        bail!(
-            "lsystem.cppn.weight_sigma = {}: must be >= 0",
-            c.weight_sigma
-        );
-    }
-    if !(c.max_weight > 0.0 && c.max_weight <= robot::cppn::MAX_WEIGHT) {
-        bail!(
-            "lsystem.cppn.max_weight = {}: must be in (0, 8]",
-            c.max_weight
-        );
-    }
-    if !(c.initial_weight >= 0.0 && c.initial_weight <= c.max_weight) {
-        bail!(
-            "lsystem.cppn.initial_weight = {}: must be in [0, max_weight]",
-            c.initial_weight
-        );
-    }
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -288,7 +181,7 @@ mod tests {
         assert_eq!(c.sim.duration, 30.0);
         assert_eq!(c.tree, TreeParams::default());
         let l = Config::parse(&MINIMAL.replace("\"tree\"", "\"lsystem\"")).unwrap();
-        assert_eq!(l.encoding, Encoding::LSystem);
+        assert_eq!(l.encoding, EncodingKind::LSystem);
         assert_eq!(l.encoding.name(), "lsystem");
         assert_eq!(l.lsystem, LSystemParams::default());
         assert_eq!((l.lsystem.p_mutation, l.lsystem.max_segments), (0.59, 3));
@@ -302,11 +195,31 @@ mod tests {
     fn the_lsystem_experiments_parse_with_the_papers_values() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
         let (paper, _) = Config::load(&dir.join("paper-lsystem.toml")).unwrap();
-        assert_eq!(paper.encoding, Encoding::LSystem);
+        assert_eq!(paper.encoding, EncodingKind::LSystem);
         assert_eq!(paper.lsystem, LSystemParams::default());
         assert_eq!((paper.population_size, paper.generations), (100, 50));
         let (quick, _) = Config::load(&dir.join("quick-lsystem.toml")).unwrap();
-        assert_eq!(quick.encoding, Encoding::LSystem);
+        assert_eq!(quick.encoding, EncodingKind::LSystem);
+    }
+
+    #[test]
+    fn the_hybrid_experiment_parses_and_only_it_stores_a_hybrid_section() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+        let (quick, _) = Config::load(&dir.join("quick-hybrid.toml")).unwrap();
+        assert_eq!(quick.encoding, EncodingKind::Hybrid);
+        assert_eq!(quick.hybrid, Some(HybridParams::default()));
+        let tree = Config::parse(MINIMAL).unwrap();
+        assert!(!serde_json::to_string(&tree).unwrap().contains("hybrid"));
+        let h = Config::parse(&format!(
+            "{}[hybrid]\nweight_scale = 2.0\n[hybrid.body]\nmax_modules = 20\n[hybrid.cppn]\np_add_node = 0.5\n",
+            MINIMAL.replace("\"tree\"", "\"hybrid\"")
+        ))
+        .unwrap();
+        let p = h.encoding_params().hybrid;
+        assert_eq!(
+            (p.weight_scale, p.body.max_modules, p.cppn.p_add_node),
+            (2.0, 20, 0.5)
+        );
     }
 
     fn error(extra: &str) -> String {
@@ -337,6 +250,10 @@ mod tests {
         assert!(error("[lsystem]\nweight_scale = -1.0\n").contains("lsystem.weight_scale"));
         assert!(error("[lsystem.cppn]\np_add_link = -0.1\n").contains("lsystem.cppn.p_add_link"));
         assert!(error("[lsystem.cppn]\nmax_weight = 9.0\n").contains("lsystem.cppn.max_weight"));
+        assert!(error("[hybrid.body]\np_add_module = 2.0\n").contains("hybrid.body.p_add_module"));
+        assert!(error("[hybrid.cppn]\nmax_weight = 9.0\n").contains("hybrid.cppn.max_weight"));
+        assert!(error("[hybrid]\nneighbour_distance = 0\n").contains("hybrid.neighbour_distance"));
+        assert!(error("[hybrid]\nwings = 2\n").contains("wings"));
         let dna = MINIMAL.replace("\"tree\"", "\"dna\"");
         let e = format!("{:#}", Config::parse(&dna).unwrap_err());
         assert!(e.contains("dna") && e.contains("tree"), "{e}");

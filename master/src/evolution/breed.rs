@@ -2,12 +2,11 @@
 //! derived from (seed, purpose, generation, position) so that offspring never depend on evaluation order.
 
 use super::selection::{Fitness, select_parents};
-use crate::config::{Config, Encoding};
-use anyhow::{Context, bail};
+use crate::config::Config;
+use anyhow::Context;
 use rand::RngExt;
 use robot::rng::{Purpose, stream};
-use robot::tree::TreeGenome;
-use robot::{DecodeSettings, Genotype, InnovationRegistry, LSystemGenome, LSystemParams};
+use robot::{DecodeSettings, Encoding, Genotype};
 
 /// A child and the positions of its parents in the previous generation.
 #[derive(Debug, Clone)]
@@ -18,40 +17,32 @@ pub struct Offspring {
     pub parents: (usize, usize),
 }
 
-/// Makes the individuals of a run from its config and seed.
+/// Makes the individuals of a run from its config and seed; what is particular to the encoding is the
+/// [`Encoding`]'s.
 ///
-/// The L-system encoding keeps one innovation registry per run: children of a generation are bred in
-/// position order ([`Breeder::breed`]), and the registry's state is saved with every generation
+/// An encoding may keep run-wide state (the innovation registry of a CPPN): children of a generation are
+/// bred in position order ([`Breeder::breed`]), and the state is saved with every generation
 /// ([`Breeder::encoding_state`]) and restored on resume ([`Breeder::restore`]).
 pub struct Breeder {
     seed: u64,
-    encoding: Encoding,
     tournament_size: usize,
-    tree: robot::TreeParams,
-    lsystem: LSystemParams,
-    registry: InnovationRegistry,
+    encoding: Box<dyn Encoding>,
 }
 
 impl Breeder {
-    /// A breeder for one run, with a fresh innovation registry.
+    /// A breeder for one run, with fresh run-wide state.
     pub fn new(config: &Config, seed: u64) -> Breeder {
         Breeder {
             seed,
-            encoding: config.encoding,
             tournament_size: config.tournament_size as usize,
-            tree: config.tree.clone(),
-            lsystem: config.lsystem.clone(),
-            registry: InnovationRegistry::new(),
+            encoding: config.encoding.build(&config.encoding_params()),
         }
     }
 
     /// The random individual at `position` of generation 0.
     pub fn genesis(&self, position: u32) -> Genotype {
         let mut rng = stream(self.seed, Purpose::Genesis, 0, position.into());
-        match self.encoding {
-            Encoding::Tree => Genotype::Tree(TreeGenome::random(&self.tree, &mut rng)),
-            Encoding::LSystem => Genotype::LSystem(LSystemGenome::random(&self.lsystem, &mut rng)),
-        }
+        self.encoding.random(&mut rng)
     }
 
     /// The `size` children of `generation` (> 0), bred from the previous generation in position order.
@@ -61,8 +52,7 @@ impl Breeder {
         size: u32,
         parents: &[(Genotype, Fitness)],
     ) -> anyhow::Result<Vec<Offspring>> {
-        // The same structural CPPN change gets the same numbers within this generation only.
-        self.registry.begin_generation();
+        self.encoding.begin_generation();
         (0..size)
             .map(|p| self.offspring(generation, p, parents))
             .collect()
@@ -81,62 +71,37 @@ impl Breeder {
         let (a, b) = select_parents(&mut select, &fitness, self.tournament_size);
         let mut cross = stream(self.seed, Purpose::Crossover, g, p);
         let mut mutate = stream(self.seed, Purpose::Mutation, g, p);
-        let genotype = match (&parents[a].0, &parents[b].0) {
-            (Genotype::Tree(x), Genotype::Tree(y)) => Genotype::Tree(
-                x.crossover(y, &self.tree, &mut cross)
-                    .mutate(&self.tree, &mut mutate),
-            ),
-            (Genotype::LSystem(x), Genotype::LSystem(y)) => {
-                Genotype::LSystem(x.crossover(fitness[a], y, fitness[b], &mut cross).mutate(
-                    &self.lsystem,
-                    &mut self.registry,
-                    &mut mutate,
-                ))
-            }
-            (x, y) => bail!(
-                "parents {a} and {b} of generation {generation} have encodings {} and {}: a run has one encoding",
-                x.encoding(),
-                y.encoding()
-            ),
-        };
+        let genotype = self
+            .encoding
+            .breed(
+                (&parents[a].0, fitness[a]),
+                (&parents[b].0, fitness[b]),
+                &mut cross,
+                &mut mutate,
+            )
+            .with_context(|| format!("parents {a} and {b} of generation {generation}"))?;
         Ok(Offspring {
             genotype,
             parents: (a, b),
         })
     }
 
-    /// What the encoding needs to continue exactly, saved with each generation once it is bred: the
-    /// innovation registry (JSON) for the L-system encoding, nothing for the tree encoding.
+    /// What the encoding needs to continue exactly, saved with each generation once it is bred (the
+    /// innovation registry as JSON for the encodings with a CPPN, nothing for the tree encoding).
     pub fn encoding_state(&self) -> Option<String> {
-        match self.encoding {
-            Encoding::Tree => None,
-            Encoding::LSystem => Some(self.registry.to_json()),
-        }
+        self.encoding.encoding_state()
     }
 
     /// Restores the state saved with the generation a resumed run continues from.
     pub fn restore(&mut self, state: Option<&str>) -> anyhow::Result<()> {
-        match (self.encoding, state) {
-            (Encoding::Tree, _) => Ok(()),
-            (Encoding::LSystem, Some(s)) => {
-                self.registry = InnovationRegistry::from_json(s)
-                    .context("the stored innovation registry cannot be restored")?;
-                Ok(())
-            }
-            (Encoding::LSystem, None) => {
-                bail!(
-                    "the last stored generation has no innovation registry: the database is damaged"
-                )
-            }
-        }
+        self.encoding
+            .restore(state)
+            .context("the database's last stored generation cannot be continued")
     }
 
     /// The decode settings sent to workers with every evaluation.
     pub fn decode_settings(&self) -> DecodeSettings {
-        match self.encoding {
-            Encoding::Tree => DecodeSettings::default().with_max_modules(self.tree.max_modules),
-            Encoding::LSystem => self.lsystem.decode_settings(),
-        }
+        self.encoding.decode_settings()
     }
 
     /// The seed sent with the evaluation of the individual at `position` of `generation`.
@@ -225,6 +190,37 @@ mod golden {
 
     #[test]
     fn the_lsystem_encoding_breeds_what_it_always_bred() {
-        assert_eq!(bred_hash(&config("lsystem"), 11), 16_360_846_028_947_399_882);
+        assert_eq!(
+            bred_hash(&config("lsystem"), 11),
+            16_360_846_028_947_399_882
+        );
+    }
+
+    #[test]
+    fn the_hybrid_encoding_breeds_what_it_first_bred() {
+        assert_eq!(bred_hash(&config("hybrid"), 11), 11_372_150_993_677_139_406);
+    }
+
+    #[test]
+    fn a_resumed_hybrid_breeder_breeds_as_the_uninterrupted_one() {
+        let c = config("hybrid");
+        let mut first = Breeder::new(&c, 5);
+        let parents: Vec<(Genotype, Fitness)> = (0..12)
+            .map(|p| (first.genesis(p), Some(f64::from(p))))
+            .collect();
+        let a = first.breed(1, 12, &parents).unwrap();
+        let mut resumed = Breeder::new(&c, 5);
+        resumed.restore(first.encoding_state().as_deref()).unwrap();
+        let next: Vec<(Genotype, Fitness)> =
+            a.into_iter().map(|o| (o.genotype, Some(1.0))).collect();
+        let x = first.breed(2, 12, &next).unwrap();
+        let y = resumed.breed(2, 12, &next).unwrap();
+        let json = |v: &[Offspring]| v.iter().map(|o| o.genotype.to_json()).collect::<Vec<_>>();
+        assert_eq!(json(&x), json(&y));
+        assert!(resumed.restore(None).is_err());
+        let tree = (Breeder::new(&config("tree"), 5).genesis(0), Some(0.0));
+        let mixed = vec![parents[0].clone(), tree.clone(), tree];
+        let e = format!("{:#}", first.breed(3, 3, &mixed).unwrap_err());
+        assert!(e.contains("tree") && e.contains("hybrid"), "{e}");
     }
 }
