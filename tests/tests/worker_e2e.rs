@@ -479,10 +479,7 @@ async fn info_and_health_respond() {
     let cores = std::thread::available_parallelism().unwrap().get() as u32;
     assert_eq!(info.cores, cores);
     assert_eq!(info.arch, std::env::consts::ARCH);
-    assert_eq!(
-        info.encodings,
-        vec!["tree".to_string(), "lsystem".to_string()]
-    );
+    assert_eq!(info.encodings, ["tree", "lsystem", "hybrid"]);
     let mode = if sim::DETERMINISM.starts_with("enhanced") {
         v1::DeterminismMode::CrossPlatform
     } else {

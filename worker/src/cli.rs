@@ -11,7 +11,7 @@ use std::path::PathBuf;
     name = "worker",
     version,
     args_conflicts_with_subcommands = true,
-    after_help = "Examples:\n  worker --listen 0.0.0.0:50051\n  worker serve --listen 127.0.0.1:0 --concurrency 2\n  worker eval --body bodies/spider.json --seed 7 --json\n\nLogs go to stderr; set RUST_LOG (e.g. RUST_LOG=worker=debug) for one line per evaluation."
+    after_help = "Examples:\n  worker --listen 0.0.0.0:50051\n  worker serve --listen 127.0.0.1:0 --concurrency 2\n  worker eval --body bodies/spider.json --seed 7 --json\n  worker eval --genome best.json --config experiments/quick-lsystem.toml\n\nLogs go to stderr; set RUST_LOG (e.g. RUST_LOG=worker=debug) for one line per evaluation."
 )]
 pub struct Cli {
     /// What to do.
@@ -58,9 +58,15 @@ pub struct EvalArgs {
     #[arg(long, value_name = "FILE")]
     pub body: Option<PathBuf>,
     /// A genome file as the master stores it (`genotype_json`): a tree genome (the body format with an
-    /// "oscillator" on every joint) or an L-system genome (`grammar` and `cppn`).
+    /// "oscillator" on every joint), an L-system genome (`grammar` and `cppn`) or a hybrid genome (`body`
+    /// and `cppn`).
     #[arg(long, value_name = "FILE")]
     pub genome: Option<PathBuf>,
+    /// An experiment config: decode with its settings (module limit, and for CPPN brains
+    /// neighbour_distance and weight_scale) instead of the defaults; a --genome must be of its encoding.
+    /// Only the encoding and the encodings' sections are read.
+    #[arg(long, value_name = "FILE")]
+    pub config: Option<PathBuf>,
     /// Seed of the individual (reported; the simulation itself is deterministic).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -76,9 +82,9 @@ pub struct EvalArgs {
     /// Pose samples per second (default 5).
     #[arg(long, value_name = "HZ")]
     pub sample_rate: Option<f64>,
-    /// Most modules the body may have.
-    #[arg(long, default_value_t = robot::body::MAX_MODULES)]
-    pub max_modules: usize,
+    /// Most modules the body may have (default: the --config experiment's, else 50).
+    #[arg(long, value_name = "N")]
+    pub max_modules: Option<usize>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,

@@ -4,9 +4,10 @@ use crate::cli::EvalArgs;
 use crate::evaluate;
 use anyhow::{Context, Result};
 use robot::brain::reference_gait;
+use robot::encoding::ExperimentEncoding;
 use robot::{Body, DecodeSettings, Genotype, TreeGenome};
 use sim::{Evaluation, Settings};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Exit status of a simulation that blew up (a result, but not traits).
@@ -14,10 +15,20 @@ const FAILED: u8 = 2;
 
 /// Runs the evaluation and prints it; a failed simulation exits with status 2.
 pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
-    let (path, genome) = load(args)?;
+    let decode = decode_settings(args)?;
+    let (path, genome) = load(args, &decode)?;
     let settings = settings(args)?;
+    if let (Some((config, experiment)), Some(_)) = (&decode.experiment, &args.genome) {
+        anyhow::ensure!(
+            genome.encoding() == *experiment,
+            "{} is a {} genome, but {} is a {experiment} experiment",
+            path.display(),
+            genome.encoding(),
+            config.display()
+        );
+    }
     let phenotype = genome
-        .decode(&DecodeSettings::default().with_max_modules(args.max_modules))
+        .decode(&decode.settings)
         .with_context(|| format!("{} does not decode into a robot", path.display()))?;
     let (result, wall) = evaluate::run(&phenotype, &settings);
     let name = path.display().to_string();
@@ -35,8 +46,41 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     })
 }
 
+/// How the genome is decoded, and the experiment config (and its encoding) the settings came from.
+struct Decode {
+    settings: DecodeSettings,
+    experiment: Option<(PathBuf, robot::EncodingKind)>,
+}
+
+/// The experiment's decode settings with `--config`, else the defaults; `--max-modules` overrides either.
+fn decode_settings(args: &EvalArgs) -> Result<Decode> {
+    let (settings, experiment) = match &args.config {
+        None => (DecodeSettings::default(), None),
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read config {}", path.display()))?;
+            let e: ExperimentEncoding = toml::from_str(&text)
+                .map_err(|e| anyhow::anyhow!("{e}"))
+                .with_context(|| format!("in config {}", path.display()))?;
+            e.params
+                .validate()
+                .with_context(|| format!("in config {}", path.display()))?;
+            let settings = e.encoding.build(&e.params).decode_settings();
+            (settings, Some((path.clone(), e.encoding)))
+        }
+    };
+    let settings = match args.max_modules {
+        Some(n) => settings.with_max_modules(n),
+        None => settings,
+    };
+    Ok(Decode {
+        settings,
+        experiment,
+    })
+}
+
 /// The genome to evaluate and the file it came from.
-fn load(args: &EvalArgs) -> Result<(&Path, Genotype)> {
+fn load<'a>(args: &'a EvalArgs, decode: &Decode) -> Result<(&'a Path, Genotype)> {
     let read = |p: &Path| {
         std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))
     };
@@ -44,7 +88,7 @@ fn load(args: &EvalArgs) -> Result<(&Path, Genotype)> {
         (Some(p), _) => {
             let tree = robot::body::from_json(&read(p)?)
                 .with_context(|| format!("{} is not a valid body file", p.display()))?;
-            let joints = Body::build_with_limit(&tree, args.max_modules)
+            let joints = Body::build_with_limit(&tree, decode.settings.max_modules)
                 .with_context(|| format!("{} is not a valid body", p.display()))?
                 .joint_count();
             let genome = TreeGenome::from_body(&tree, &reference_gait(joints))

@@ -6,8 +6,8 @@ use proto::v1;
 use proto::v1::worker_server::Worker;
 use tonic::{Request, Response, Status};
 
-/// Encodings this worker can decode.
-pub const ENCODINGS: &[&str] = &["tree", "lsystem"];
+/// Encodings this worker can decode: every encoding `robot` defines.
+pub const ENCODINGS: [robot::EncodingKind; 3] = robot::EncodingKind::ALL;
 
 /// The worker: a gate of simulation slots and what Info reports.
 #[derive(Debug, Clone)]
@@ -93,7 +93,7 @@ impl Worker for WorkerService {
             concurrency: u32::try_from(self.gate.capacity()).unwrap_or(u32::MAX),
             determinism: determinism() as i32,
             arch: std::env::consts::ARCH.to_string(),
-            encodings: ENCODINGS.iter().map(|s| s.to_string()).collect(),
+            encodings: ENCODINGS.iter().map(|k| k.name().to_string()).collect(),
         }))
     }
 }
@@ -123,10 +123,7 @@ mod tests {
         assert_eq!(info.version, env!("CARGO_PKG_VERSION"));
         assert_eq!((info.cores, info.concurrency), (8, 3));
         assert_eq!(info.arch, std::env::consts::ARCH);
-        assert_eq!(
-            info.encodings,
-            vec!["tree".to_string(), "lsystem".to_string()]
-        );
+        assert_eq!(info.encodings, ["tree", "lsystem", "hybrid"]);
         assert_ne!(info.determinism, v1::DeterminismMode::Unspecified as i32);
     }
 

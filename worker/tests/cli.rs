@@ -183,3 +183,108 @@ fn eval_errors_name_the_problem() {
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stderr).contains("\"not an address\""));
 }
+
+/// The first random genome of `make` whose robot has at least two joints, so that the CPG is exercised.
+fn with_joints(
+    make: impl Fn(&mut robot::rng::StreamRng) -> robot::Genotype,
+    settings: &robot::DecodeSettings,
+) -> (robot::Genotype, robot::Phenotype) {
+    use robot::rng::{Purpose, stream};
+    (0..100)
+        .map(|seed| {
+            let g = make(&mut stream(seed, Purpose::Genesis, 0, 0));
+            let p = g.decode(settings).unwrap();
+            (g, p)
+        })
+        .find(|(_, p)| p.body.joint_count() > 1)
+        .expect("some random genome has joints")
+}
+
+fn eval_traits(args: &[&str]) -> sim::Traits {
+    let out = worker(args);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    serde_json::from_value(v["traits"].clone()).unwrap()
+}
+
+#[test]
+fn eval_with_a_config_decodes_with_the_experiments_settings() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = scratch(
+        &dir,
+        "x.toml",
+        "name = \"x\"\nencoding = \"hybrid\"\nseed = 1\ndatabase = \"x.sqlite\"\n\
+         [hybrid]\nneighbour_distance = 4\nweight_scale = 1.5\n[hybrid.body]\nmax_modules = 30\n",
+    );
+    let settings = robot::DecodeSettings {
+        max_modules: 30,
+        neighbour_distance: 4,
+        weight_scale: 1.5,
+    };
+    let params = robot::HybridParams::default();
+    let (genotype, phenotype) = with_joints(
+        |rng| robot::Genotype::Hybrid(robot::HybridGenome::random(&params, rng)),
+        &settings,
+    );
+    let path = scratch(&dir, "hybrid.json", &genotype.to_json());
+    let (genome, config) = (path.to_str().unwrap(), config.to_str().unwrap());
+    let sim = sim::Settings {
+        duration: 2.0,
+        ..sim::Settings::default()
+    };
+    let expected = sim::evaluate(&phenotype, &sim).unwrap().traits;
+    let args = ["eval", "--genome", genome, "--json", "--duration", "2"];
+    let with_config = [&args[..], &["--config", config]].concat();
+    assert_eq!(eval_traits(&with_config), expected);
+    // Without the config, the defaults weight the CPG differently.
+    assert_ne!(eval_traits(&args), expected);
+
+    // A genome of another encoding than the experiment's is refused.
+    let tree = scratch(
+        &dir,
+        "tree.json",
+        &TreeGenome::from_body(
+            &robot::body::from_json(r#"{"module":"core"}"#).unwrap(),
+            &[],
+        )
+        .unwrap()
+        .to_json(),
+    );
+    let out = worker(&[
+        "eval",
+        "--genome",
+        tree.to_str().unwrap(),
+        "--config",
+        config,
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("is a tree genome") && err.contains("hybrid experiment"),
+        "{err}"
+    );
+    // A bad value in the config is named.
+    let bad = scratch(
+        &dir,
+        "bad.toml",
+        "encoding = \"hybrid\"\n[hybrid]\nweight_scale = -1.0\n",
+    );
+    let out = worker(&[
+        "eval",
+        "--genome",
+        genome,
+        "--config",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("hybrid.weight_scale"),
+        "{}",
+        text(&out.stderr)
+    );
+    let help = text(&worker(&["eval", "--help"]).stdout);
+    assert!(
+        help.contains("--config") && help.contains("weight_scale"),
+        "{help}"
+    );
+}
