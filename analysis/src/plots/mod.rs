@@ -15,6 +15,7 @@ pub use scatter::Scatter;
 use crate::error::{AnalysisError, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use robot::EncodingKind;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -85,17 +86,16 @@ pub(crate) fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
-/// The colour of an encoding: fixed for the two encodings of the paper, so that a report over one of them and
-/// a report over both agree; others follow in order of their position among those present.
+/// The colour of an encoding: fixed for heredity's encodings (by their place in [`EncodingKind::ALL`]), so
+/// that a report over one of them and a report over several agree; others follow in order of their position
+/// among those present.
 pub fn encoding_colour(encoding: &str, present: &[String]) -> RGBColor {
-    match encoding {
-        "tree" => colour(0),
-        "lsystem" => colour(1),
-        other => {
-            let others = present
-                .iter()
-                .filter(|e| !matches!(e.as_str(), "tree" | "lsystem"));
-            colour(2 + others.take_while(|e| e.as_str() != other).count())
+    let known = |name: &str| EncodingKind::ALL.iter().position(|k| k.name() == name);
+    match known(encoding) {
+        Some(i) => colour(i),
+        None => {
+            let others = present.iter().filter(|e| known(e).is_none());
+            colour(EncodingKind::ALL.len() + others.take_while(|e| e.as_str() != encoding).count())
         }
     }
 }
@@ -192,7 +192,8 @@ mod tests {
             encoding_colour("tree", &all),
             encoding_colour("lsystem", &all)
         );
-        assert_eq!(encoding_colour("cppn", &all), colour(2));
-        assert_eq!(encoding_colour("x", &all), colour(3));
+        assert_eq!(encoding_colour("hybrid", &all), colour(2));
+        assert_eq!(encoding_colour("cppn", &all), colour(3));
+        assert_eq!(encoding_colour("x", &all), colour(4));
     }
 }
