@@ -1,0 +1,311 @@
+//! The hybrid encoding end to end: genotypes through a real worker process give the in-process traits bit
+//! for bit (with non-default decode settings, so those travel too), a bad hybrid genome gets
+//! INVALID_ARGUMENT naming the problem, and a run on two local workers is the same database whatever the
+//! worker count and after a kill -9 plus resume, innovation registry included.
+
+mod support;
+
+use proto::convert::{self, EvaluateJob, Outcome};
+use proto::v1;
+use robot::rng::{Purpose, stream};
+use robot::{DecodeSettings, Genotype, HybridGenome, HybridParams};
+use sqlx::Row;
+use sqlx::sqlite::{SqliteConnectOptions, SqlitePoolOptions};
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::time::Duration;
+use support::{Proc, master, spawn_master, start_worker, wait_until};
+
+const POPULATION: i64 = 8;
+const GENERATIONS: i64 = 5;
+
+/// A hybrid experiment with CPPN structural mutations frequent enough that every generation hands out new
+/// innovation numbers (so a registry not restored on resume would show).
+fn config(dir: &Path) -> PathBuf {
+    let path = dir.join("hybrid.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "name = \"e2e-hybrid\"\nencoding = \"hybrid\"\nseed = 13\npopulation_size = {POPULATION}\n\
+             generations = {GENERATIONS}\ndatabase = \"{}\"\n[hybrid]\nneighbour_distance = 3\n\
+             [hybrid.cppn]\np_add_node = 0.3\np_add_link = 0.5\np_perturb_weights = 0.2\n\
+             [sim]\nduration = 2.0\n",
+            dir.join("default.sqlite").display()
+        ),
+    )
+    .unwrap();
+    path
+}
+
+fn block_on<F: std::future::Future>(f: F) -> F::Output {
+    tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .unwrap()
+        .block_on(f)
+}
+
+async fn open(db: &Path) -> sqlx::SqlitePool {
+    let options = SqliteConnectOptions::from_str(&format!("sqlite://{}", db.display()))
+        .unwrap()
+        .read_only(true);
+    SqlitePoolOptions::new()
+        .max_connections(1)
+        .connect_with(options)
+        .await
+        .unwrap()
+}
+
+/// Everything the determinism contract covers, per individual in id order; floats as bits.
+fn contents(db: &Path) -> Vec<String> {
+    block_on(async {
+        let pool = open(db).await;
+        let rows = sqlx::query(
+            "SELECT id, generation, position, parent1_id, parent2_id, genotype, genotype_json, eval_seed,
+                    status, fitness, speed, balance, size, joints, proportion, coverage, limbs
+             FROM individuals ORDER BY id",
+        )
+        .fetch_all(&pool)
+        .await
+        .unwrap();
+        rows.iter()
+            .map(|r| {
+                let f = |c: &str| r.get::<Option<f64>, _>(c).map(f64::to_bits);
+                let i = |c: &str| r.get::<Option<i64>, _>(c);
+                format!(
+                    "{:?} {:?} {:?} {:?} {:?} {:?} {} {:?} {} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+                    i("id"), i("generation"), i("position"), i("parent1_id"), i("parent2_id"),
+                    r.get::<Vec<u8>, _>("genotype"), r.get::<String, _>("genotype_json"), i("eval_seed"),
+                    r.get::<String, _>("status"), f("fitness"), f("speed"), f("balance"), i("size"),
+                    i("joints"), f("proportion"), f("coverage"), f("limbs")
+                )
+            })
+            .collect()
+    })
+}
+
+fn encoding_states(db: &Path) -> Vec<(i64, Option<String>)> {
+    block_on(async {
+        let pool = open(db).await;
+        sqlx::query_as(
+            "SELECT generation, encoding_state FROM generations ORDER BY experiment_id, generation",
+        )
+        .fetch_all(&pool)
+        .await
+        .unwrap()
+    })
+}
+
+fn scalar(db: &Path, sql: &'static str) -> i64 {
+    block_on(async {
+        let pool = open(db).await;
+        sqlx::query_scalar::<_, i64>(sql)
+            .fetch_one(&pool)
+            .await
+            .unwrap_or(0)
+    })
+}
+
+fn evaluated(db: &Path) -> i64 {
+    scalar(
+        db,
+        "SELECT COUNT(*) FROM individuals WHERE status != 'pending'",
+    )
+}
+
+fn run_master(args: &[String]) {
+    let out = master(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        out.status.success(),
+        "master {args:?} failed:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn run_args(cfg: &Path, db: &Path, workers: &[&Proc]) -> Vec<String> {
+    let mut args: Vec<String> = ["run", "--config", cfg.to_str().unwrap(), "--db"]
+        .map(String::from)
+        .into();
+    args.push(db.to_str().unwrap().to_string());
+    for w in workers {
+        args.extend(["--worker".to_string(), w.url()]);
+    }
+    args
+}
+
+#[test]
+fn a_hybrid_run_is_the_same_on_two_workers_and_after_a_kill_and_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config(dir.path());
+    let a = start_worker("127.0.0.1:0", 1);
+    let b = start_worker("127.0.0.1:0", 1);
+
+    let one = dir.path().join("one.sqlite");
+    run_master(&run_args(&cfg, &one, &[&a]));
+    let reference = contents(&one);
+    assert_eq!(reference.len() as i64, POPULATION * GENERATIONS);
+    let ok = scalar(&one, "SELECT COUNT(*) FROM individuals WHERE status = 'ok'");
+    assert!(
+        ok > POPULATION * GENERATIONS / 2,
+        "most robots evaluate, got {ok}"
+    );
+    let encoding: String = block_on(async {
+        sqlx::query_scalar("SELECT encoding FROM experiments")
+            .fetch_one(&open(&one).await)
+            .await
+            .unwrap()
+    });
+    assert_eq!(encoding, "hybrid");
+    let states = encoding_states(&one);
+    let counters: Vec<String> = states
+        .iter()
+        .map(|(_, s)| {
+            let v: serde_json::Value = serde_json::from_str(
+                s.as_deref()
+                    .expect("a hybrid generation stores its registry"),
+            )
+            .unwrap();
+            v["next_innovation"].to_string()
+        })
+        .collect();
+    assert_eq!(counters.len() as i64, GENERATIONS);
+    assert_ne!(counters.first(), counters.last(), "{counters:?}");
+
+    let two = dir.path().join("two.sqlite");
+    run_master(&run_args(&cfg, &two, &[&a, &b]));
+    assert_eq!(contents(&two), reference, "1 worker vs 2 workers");
+
+    // Kill once generation 1 is evaluated, so that at least two generations are bred after the resume.
+    let resumed = dir.path().join("resumed.sqlite");
+    let log = resumed.with_extension("log");
+    let args = run_args(&cfg, &resumed, &[&a, &b]);
+    let mut m = spawn_master(&args.iter().map(String::as_str).collect::<Vec<_>>(), &log);
+    let reached = wait_until(Duration::from_secs(120), || {
+        resumed.exists() && evaluated(&resumed) >= 2 * POPULATION
+    });
+    assert!(
+        reached,
+        "the master never stored {} results",
+        2 * POPULATION
+    );
+    m.kill();
+    let bred = scalar(&resumed, "SELECT COUNT(*) FROM generations");
+    assert!(
+        bred < GENERATIONS,
+        "killed too late to test resume ({bred} generations bred)"
+    );
+    run_master(
+        &[
+            "resume",
+            "--db",
+            resumed.to_str().unwrap(),
+            "--worker",
+            &a.url(),
+            "--worker",
+            &b.url(),
+        ]
+        .map(String::from),
+    );
+    assert_eq!(
+        contents(&resumed),
+        reference,
+        "uninterrupted vs killed and resumed"
+    );
+    assert_eq!(encoding_states(&resumed), states);
+}
+
+/// The first random hybrid genomes whose robots have couplings, so that the CPPN-weighted CPG is exercised.
+fn genomes() -> Vec<HybridGenome> {
+    let p = HybridParams::default();
+    (0..200u64)
+        .map(|id| HybridGenome::random(&p, &mut stream(23, Purpose::Genesis, 0, id)))
+        .filter(|g| {
+            let phenotype = g.decode(&p.decode_settings()).unwrap();
+            matches!(&phenotype.brain, robot::Brain::Cpg(n) if !n.connections.is_empty())
+        })
+        .take(4)
+        .collect()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn hybrid_genotypes_evaluate_as_in_process_and_bad_ones_are_named() {
+    let w = heredity_tests::WorkerProcess::start(&["--concurrency", "1"]);
+    let mut c = proto::v1::worker_client::WorkerClient::connect(w.url())
+        .await
+        .unwrap();
+    let decode = DecodeSettings {
+        neighbour_distance: 4,
+        weight_scale: 1.5,
+        ..DecodeSettings::default()
+    };
+    let genomes = genomes();
+    assert_eq!(genomes.len(), 4);
+    for (i, g) in genomes.iter().enumerate() {
+        let job = EvaluateJob {
+            individual_id: i as u64,
+            seed: 700 + i as u64,
+            genotype: Genotype::Hybrid(g.clone()),
+            decode,
+            settings: sim::Settings {
+                duration: 3.0,
+                ..sim::Settings::default()
+            },
+        };
+        let expected = sim::evaluate(&job.genotype.decode(&job.decode).unwrap(), &job.settings);
+        let resp = c
+            .evaluate(convert::evaluate_request(&job))
+            .await
+            .unwrap()
+            .into_inner();
+        match (convert::outcome_from_proto(&resp).unwrap(), expected) {
+            (Outcome::Evaluated(got), Ok(want)) => {
+                assert_eq!(got.traits, want.traits, "genome {i}")
+            }
+            (Outcome::Failed(reason), Err(f)) => assert_eq!(reason, f.to_string()),
+            (got, want) => panic!("genome {i}: worker said {got:?}, in-process {want:?}"),
+        }
+    }
+    // Genes on a hybrid body, and a dangling CPPN link, are named.
+    let mut req = convert::evaluate_request(&EvaluateJob {
+        individual_id: 9,
+        seed: 9,
+        genotype: Genotype::Hybrid(genomes[0].clone()),
+        decode,
+        settings: sim::Settings::default(),
+    });
+    let good = req.clone();
+    let Some(v1::genotype::Encoding::Hybrid(h)) = &mut req.genotype.as_mut().unwrap().encoding
+    else {
+        panic!("a hybrid genotype");
+    };
+    let mut dangling = h.clone();
+    h.body.as_mut().unwrap().modules[0].oscillator = Some(v1::Oscillator {
+        period: 1.0,
+        phase: 0.0,
+        amplitude: 0.5,
+    });
+    let status = c.evaluate(req.clone()).await.unwrap_err();
+    assert_eq!(status.code(), tonic::Code::InvalidArgument);
+    assert!(
+        status.message().contains("oscillator"),
+        "{}",
+        status.message()
+    );
+    dangling.cppn.as_mut().unwrap().links.push(v1::CppnLink {
+        innovation: 90_000,
+        from: 2,
+        to: 6666,
+        weight: 0.5,
+    });
+    req.genotype.as_mut().unwrap().encoding = Some(v1::genotype::Encoding::Hybrid(dangling));
+    let status = c.evaluate(req).await.unwrap_err();
+    assert_eq!(status.code(), tonic::Code::InvalidArgument);
+    assert!(
+        status.message().contains("node 6666 does not exist"),
+        "{}",
+        status.message()
+    );
+    // The worker still serves the unbroken request.
+    let resp = c.evaluate(good).await.unwrap().into_inner();
+    assert!(convert::outcome_from_proto(&resp).is_ok());
+}
