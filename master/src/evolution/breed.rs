@@ -144,7 +144,7 @@ mod golden {
         let mut breeder = Breeder::new(config, seed);
         let fit = |g: &Genotype, p: usize| -> Fitness {
             let n = g.to_json().len();
-            (n % 7 != 3).then(|| (n % 101) as f64 + p as f64 * 0.001)
+            (n % 7 != 3).then_some((n % 101) as f64 + p as f64 * 0.001)
         };
         let mut parents: Vec<(Genotype, Fitness)> = (0..size)
             .map(|p| {
