@@ -110,3 +110,23 @@ fn domain_proto_conversion_lives_in_one_module() {
         }
     }
 }
+
+#[test]
+fn encoding_names_are_spelled_only_by_the_encodings() {
+    let names = robot::EncodingKind::ALL.map(|k| format!("\"{}\"", k.name()));
+    for krate in CRATES {
+        for file in sources(&root().join(krate).join("src")) {
+            if file.starts_with(root().join("robot/src/encoding")) {
+                continue;
+            }
+            let text = production_code(&file);
+            for name in &names {
+                assert!(
+                    !text.contains(name.as_str()),
+                    "{} spells the encoding name {name}",
+                    file.display()
+                );
+            }
+        }
+    }
+}

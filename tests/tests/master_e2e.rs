@@ -3,9 +3,10 @@
 
 mod support;
 
-use lineage::{ExperimentRow, GenerationRow, IndividualRow, Reader, Status};
+use lineage::{ExperimentRow, IndividualRow, Status};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
+use support::db::{contents, encoding_states, evaluated, individuals, read};
 use support::{Proc, master, spawn_master, start_worker, wait_until};
 
 const POPULATION: i64 = 8;
@@ -40,85 +41,6 @@ fn lsystem_config(dir: &Path, name: &str) -> PathBuf {
     )
     .unwrap();
     path
-}
-
-/// What a database holds, read through the lineage crate's snapshot API.
-struct Contents {
-    experiments: Vec<ExperimentRow>,
-    generations: Vec<GenerationRow>,
-    individuals: Vec<IndividualRow>,
-}
-
-fn block_on<F: std::future::Future>(f: F) -> F::Output {
-    tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .unwrap()
-        .block_on(f)
-}
-
-fn read(db: &Path) -> lineage::Result<Contents> {
-    block_on(async {
-        let reader = Reader::open(db).await?;
-        let mut snapshot = reader.snapshot().await?;
-        let contents = Contents {
-            experiments: snapshot.experiments().await?,
-            generations: snapshot.generations().await?,
-            individuals: snapshot.individuals().await?,
-        };
-        drop(snapshot);
-        reader.close().await;
-        Ok(contents)
-    })
-}
-
-fn individuals(db: &Path) -> Vec<IndividualRow> {
-    read(db).unwrap().individuals
-}
-
-/// The encoding state stored with each generation.
-fn encoding_states(db: &Path) -> Vec<(u32, Option<String>)> {
-    read(db)
-        .unwrap()
-        .generations
-        .into_iter()
-        .map(|g| (g.generation, g.encoding_state))
-        .collect()
-}
-
-/// Everything the determinism contract covers, per individual in id order, every trait of the schema
-/// included; floats as bits.
-fn contents(db: &Path) -> Vec<String> {
-    let bits = |v: Option<f64>| v.map(f64::to_bits);
-    individuals(db)
-        .iter()
-        .map(|r| {
-            format!(
-                "{} {} {} {} {:?} {:?} {} {} {:?} {:?} {:?}",
-                r.id,
-                r.experiment_id,
-                r.generation,
-                r.position,
-                r.parents,
-                r.genotype,
-                r.eval_seed,
-                r.status.name(),
-                r.failure,
-                bits(r.fitness),
-                r.traits.iter().map(|v| bits(*v)).collect::<Vec<_>>(),
-            )
-        })
-        .collect()
-}
-
-/// Individuals whose evaluation is stored (ok or failed); none while the database is not readable yet.
-fn evaluated(db: &Path) -> i64 {
-    read(db).map_or(0, |c| {
-        c.individuals
-            .iter()
-            .filter(|i| i.status != Status::Pending)
-            .count() as i64
-    })
 }
 
 /// Integrity of a finished run: full generations, parents from the previous generation, nothing pending.
@@ -568,5 +490,28 @@ fn several_runs_share_one_database_each_with_its_own_seed() {
     assert!(
         shared < POPULATION,
         "runs share {shared} of their first generation"
+    );
+}
+
+#[test]
+fn a_database_written_before_the_lineage_crate_is_continued_by_its_config() {
+    // The schema-1 fixture (analysis/tests/data/schema1) was written by the master at commit 026d36a.
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("../analysis/tests/data/schema1");
+    let dir = tempfile::tempdir().unwrap();
+    let db = dir.path().join("tree.sqlite");
+    std::fs::copy(fixture.join("tree.sqlite"), &db).unwrap();
+    let before = contents(&db);
+    let w = start_worker("127.0.0.1:0", 1);
+    let cfg = fixture.join("tree.toml");
+    // Its config still matches what it stored, so the master takes the database as its own: every run is
+    // complete, nothing is evaluated again, and the individuals are exactly what the old build wrote.
+    run_on(cfg.to_str().unwrap(), &db, &[&w]);
+    assert_eq!(contents(&db), before);
+    let c = read(&db).unwrap();
+    assert_eq!(c.experiments.len(), 2);
+    assert!(
+        c.experiments
+            .iter()
+            .all(|e| e.finished && e.fitness == "speed")
     );
 }

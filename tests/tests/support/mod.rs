@@ -1,6 +1,8 @@
 //! Real processes for end-to-end tests: the workspace's binaries, started on loopback, killed on drop.
 #![allow(dead_code)]
 
+pub mod db;
+
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
