@@ -82,6 +82,9 @@ fn is_speed(f: &sim::FitnessTrait) -> bool {
     *f == sim::FitnessTrait::speed()
 }
 
+/// The most runs one database (or one study arm) may hold.
+pub const MAX_RUNS: u32 = 10_000;
+
 mod defaults {
     pub fn population_size() -> u32 {
         100
@@ -148,8 +151,8 @@ impl Config {
                 self.population_size - 1
             );
         }
-        if self.runs < 1 {
-            bail!("runs = 0: need at least one run");
+        if !(1..=MAX_RUNS).contains(&self.runs) {
+            bail!("runs = {}: must be in [1, {MAX_RUNS}]", self.runs);
         }
         self.sim
             .validate()

@@ -6,3 +6,4 @@ pub mod dispatch;
 pub mod evolution;
 pub mod progress;
 pub mod run;
+pub mod study;

@@ -4,10 +4,11 @@ use anyhow::Context;
 use clap::{Args, Parser, Subcommand};
 use lineage::Store;
 use master::config::Config;
-use master::dispatch::{LocalWorkers, Policy, Pool};
+use master::dispatch::Workers;
+use master::progress::StudyProgress;
 use master::run;
+use master::study::{self, Scale, StudyConfig};
 use std::path::PathBuf;
-use std::time::Duration;
 
 /// Evolve modular robots and record their lineage.
 #[derive(Parser)]
@@ -41,6 +42,26 @@ enum Command {
         #[command(flatten)]
         workers: WorkerArgs,
     },
+    /// Run a study: every arm (experiment config) of a study file, R runs each, one database per arm in
+    /// the output folder, then the analysis report in OUT/report. Re-run it to finish a stopped study.
+    ///
+    /// Example: master study --config experiments/paper-study.toml --out study/ --scale small
+    Study {
+        /// Study file (TOML): a name, the runs per arm, and one [[arm]] per experiment config.
+        #[arg(long)]
+        config: PathBuf,
+        /// Output folder: ARM.sqlite per arm, and report/.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// How big: smoke (minutes, for CI), small (the first generation at the paper's scale), paper.
+        #[arg(long, value_enum, default_value = "paper")]
+        scale: Scale,
+        /// Run only the arms of these encodings (comma separated, e.g. tree,lsystem).
+        #[arg(long, value_delimiter = ',', value_name = "NAMES")]
+        encodings: Vec<String>,
+        #[command(flatten)]
+        workers: WorkerArgs,
+    },
     /// Internal: serve as a local worker process started by a master.
     #[command(hide = true)]
     LocalWorker {
@@ -50,7 +71,7 @@ enum Command {
     },
 }
 
-#[derive(Args)]
+#[derive(Args, Clone)]
 struct WorkerArgs {
     /// A remote worker, e.g. http://10.0.0.5:50051 (repeat for more); overrides the config's workers.
     #[arg(long = "worker", value_name = "URL")]
@@ -58,6 +79,18 @@ struct WorkerArgs {
     /// Local worker processes to start when no remote worker is given (default: one per core).
     #[arg(long)]
     local_workers: Option<u32>,
+}
+
+impl WorkerArgs {
+    /// The command line's workers override the config's.
+    fn apply(self, dispatch: &mut master::config::Dispatch) {
+        if !self.workers.is_empty() {
+            dispatch.workers = self.workers;
+        }
+        if let Some(n) = self.local_workers {
+            dispatch.local_workers = n;
+        }
+    }
 }
 
 fn main() -> anyhow::Result<()> {
@@ -109,53 +142,64 @@ fn main() -> anyhow::Result<()> {
                 cfg.runs = cfg.runs.max(runs);
                 execute(cfg, text, workers).await
             }
+            Command::Study {
+                config,
+                out,
+                scale,
+                encodings,
+                workers,
+            } => study(&config, &out, scale, &encodings, workers).await,
             Command::LocalWorker { .. } => unreachable!("handled before the runtime starts"),
         }
     })
 }
 
+/// Checks every arm and database, connects workers, runs what is missing, then writes the report.
+async fn study(
+    path: &std::path::Path,
+    out: &std::path::Path,
+    scale: Scale,
+    encodings: &[String],
+    args: WorkerArgs,
+) -> anyhow::Result<()> {
+    let plan = StudyConfig::load(path)?;
+    let mut arms = plan.arms(path, scale, encodings, out)?;
+    for a in &mut arms {
+        args.clone().apply(&mut a.config.dispatch);
+        a.config.validate()?;
+    }
+    study::check_databases(&arms).await?;
+    let (total, done) = study::generations(&arms).await?;
+    tracing::info!(
+        study = %plan.name,
+        scale = scale.name(),
+        arms = arms.len(),
+        generations = total,
+        already_done = done,
+        out = %out.display(),
+        "starting study"
+    );
+    if done < total {
+        let mut workers = Workers::start(&arms[0].config.dispatch).await?;
+        let progress = StudyProgress::new(total, done);
+        study::run_arms(&arms, &mut workers.pool, &progress).await?;
+        progress.finish();
+        workers.stop().await;
+    }
+    let report = study::write_reports(&arms, out).await?;
+    tracing::info!(report = %report.display(), "study complete");
+    Ok(())
+}
+
 /// Checks the database, connects workers, then runs every run of the experiment.
-async fn execute(mut cfg: Config, text: String, workers: WorkerArgs) -> anyhow::Result<()> {
-    if !workers.workers.is_empty() {
-        cfg.dispatch.workers = workers.workers;
-    }
-    if let Some(n) = workers.local_workers {
-        cfg.dispatch.local_workers = n;
-    }
+async fn execute(mut cfg: Config, text: String, args: WorkerArgs) -> anyhow::Result<()> {
+    args.apply(&mut cfg.dispatch);
     cfg.validate()?;
     // Refuse a foreign database before starting anything or writing to it.
     run::check_compatible(&Store::existing_experiments(&cfg.database).await?, &cfg)
         .with_context(|| format!("cannot use {}", cfg.database.display()))?;
-    let policy = Policy {
-        deadline: Duration::from_secs_f64(cfg.dispatch.deadline),
-        max_attempts: cfg.dispatch.max_attempts,
-        connect_timeout: Duration::from_secs(5),
-    };
-    let mut local = None;
-    let urls = if cfg.dispatch.workers.is_empty() {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let n = match cfg.dispatch.local_workers {
-            0 => cores,
-            n => n as usize,
-        };
-        let exe = std::env::current_exe().context("cannot find the master executable")?;
-        let args = [
-            "local-worker",
-            "serve",
-            "--listen",
-            "127.0.0.1:0",
-            "--exit-with-parent",
-        ]
-        .map(String::from);
-        let started = LocalWorkers::start(n, exe, &args, 1).await?;
-        tracing::info!(workers = n, "started local workers");
-        let urls = started.urls().to_vec();
-        local = Some(started);
-        urls
-    } else {
-        cfg.dispatch.workers.clone()
-    };
-    let mut pool = Pool::connect(&urls, policy).await?;
+    let mut workers = Workers::start(&cfg.dispatch).await?;
+    let pool = &mut workers.pool;
     let store = Store::open(&cfg.database).await?;
     tracing::info!(
         experiment = %cfg.name,
@@ -166,12 +210,10 @@ async fn execute(mut cfg: Config, text: String, workers: WorkerArgs) -> anyhow::
         "starting"
     );
     for r in 0..cfg.runs {
-        run::run_one(&store, &mut pool, &cfg, &text, r).await?;
+        run::run_one(&store, pool, &cfg, &text, r, None).await?;
     }
     store.close().await?;
-    if let Some(l) = local {
-        l.stop().await;
-    }
+    workers.stop().await;
     tracing::info!(database = %cfg.database.display(), "experiment complete");
     Ok(())
 }

@@ -1,6 +1,7 @@
-//! Progress of a generation: a bar on a terminal (hidden otherwise), and the summary for the log line.
+//! Progress of a generation (and of a whole study): bars on a terminal (hidden otherwise), and the summary for
+//! the log line.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Best and median fitness of a generation so far.
 #[derive(Debug, Clone, Copy)]
@@ -35,10 +36,21 @@ pub fn median(values: &[f64]) -> Option<f64> {
 }
 
 impl GenerationProgress {
-    /// A bar for `pending` evaluations of generation `generation` of `generations` in run `run`.
-    pub fn new(run: u32, generation: u32, generations: u32, pending: usize) -> Self {
+    /// A bar for `pending` evaluations of generation `generation` of `generations` in run `run`, below the
+    /// study's bar when there is one.
+    pub fn new(
+        run: u32,
+        generation: u32,
+        generations: u32,
+        pending: usize,
+        study: Option<&StudyProgress>,
+    ) -> Self {
         // stderr draws only when it is a terminal, so logs and CI stay clean.
         let bar = ProgressBar::with_draw_target(Some(pending as u64), ProgressDrawTarget::stderr());
+        let bar = match study {
+            Some(s) => s.multi.add(bar),
+            None => bar,
+        };
         bar.set_style(
             ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} eta {eta} {msg}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar())
@@ -77,5 +89,45 @@ impl GenerationProgress {
     pub fn finish(self) -> Summary {
         self.bar.finish_and_clear();
         self.summary.get()
+    }
+}
+
+/// The bar of a whole study: generations evaluated out of all the study's generations, with its ETA.
+pub struct StudyProgress {
+    multi: MultiProgress,
+    bar: ProgressBar,
+}
+
+impl StudyProgress {
+    /// A bar over `total` generations of which `done` are already evaluated.
+    pub fn new(total: u64, done: u64) -> StudyProgress {
+        let multi = MultiProgress::with_draw_target(ProgressDrawTarget::stderr());
+        let bar = multi.add(ProgressBar::new(total));
+        bar.set_style(
+            ProgressStyle::with_template(
+                "study [{bar:30}] {pos}/{len} generations, {elapsed} so far, eta {eta} {msg}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        bar.set_position(done);
+        // The ETA counts only what this invocation evaluates.
+        bar.reset_eta();
+        StudyProgress { multi, bar }
+    }
+
+    /// One more generation evaluated.
+    pub fn generation_done(&self) {
+        self.bar.inc(1);
+    }
+
+    /// Seconds to the end of the study at the rate so far.
+    pub fn eta_seconds(&self) -> f64 {
+        self.bar.eta().as_secs_f64()
+    }
+
+    /// Clears the bars.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
     }
 }

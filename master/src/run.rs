@@ -6,7 +6,7 @@
 use crate::config::Config;
 use crate::dispatch::{Job, JobResult, NoAnswer, Pool};
 use crate::evolution::{Breeder, Fitness};
-use crate::progress::GenerationProgress;
+use crate::progress::{GenerationProgress, StudyProgress};
 use anyhow::{Context, bail};
 use lineage::{
     EvalRecord, ExperimentRow, Failure, FailureCode, NewExperiment, NewIndividual, Status, Store,
@@ -67,6 +67,7 @@ pub async fn run_one(
     config: &Config,
     config_text: &str,
     run: u32,
+    study: Option<&StudyProgress>,
 ) -> anyhow::Result<()> {
     let seed = run_seed(config.seed, run);
     let existing = store
@@ -147,6 +148,7 @@ pub async fn run_one(
             &breeder,
             (experiment_id, run, generation),
             &individuals,
+            study,
         )
         .await?;
         let next = generation + 1;
@@ -220,6 +222,7 @@ async fn evaluate_generation(
     breeder: &Breeder,
     (experiment_id, run, generation): (i64, u32, u32),
     individuals: &[StoredIndividual],
+    study: Option<&StudyProgress>,
 ) -> anyhow::Result<()> {
     let pending: Vec<&StoredIndividual> = individuals
         .iter()
@@ -233,6 +236,11 @@ async fn evaluate_generation(
     if pending.is_empty() {
         return Ok(());
     }
+    let done = || {
+        if let Some(s) = study {
+            s.generation_done();
+        }
+    };
     let started = Instant::now();
     let jobs = pending
         .iter()
@@ -249,7 +257,8 @@ async fn evaluate_generation(
             })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let progress = GenerationProgress::new(run, generation, config.generations, pending.len());
+    let progress =
+        GenerationProgress::new(run, generation, config.generations, pending.len(), study);
     let (tx, mut rx) = mpsc::unbounded_channel::<JobResult>();
     let alive = pool.alive_counter();
     let writer = async {
@@ -307,6 +316,7 @@ async fn evaluate_generation(
     store
         .add_master_seconds(experiment_id, generation, db_seconds)
         .await?;
+    done();
     tracing::info!(
         run,
         generation,

@@ -9,6 +9,10 @@ use crate::tree::{TreeError, TreeGenome};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+/// The largest `max_modules` an experiment or a request may ask for: twenty times the paper's 50, far beyond
+/// any experiment, but small enough that no request can make a worker lay out or simulate an absurd body.
+pub const MAX_DECODE_MODULES: usize = 1000;
+
 /// The largest neighbour distance accepted: beyond it every pair of joints of a 50-module body is coupled
 /// anyway.
 pub const MAX_NEIGHBOUR_DISTANCE: u32 = 100;

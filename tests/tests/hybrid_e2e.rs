@@ -133,6 +133,31 @@ fn a_hybrid_run_is_the_same_on_two_workers_and_after_a_kill_and_resume() {
         "uninterrupted vs killed and resumed"
     );
     assert_eq!(encoding_states(&resumed), states);
+
+    // The report puts the hybrid's first-generation heritability beside the tree's and the L-system's (from
+    // the committed schema-1 databases of the other two encodings).
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("../analysis/tests/data/schema1");
+    let dbs = [
+        one.clone(),
+        fixture.join("tree.sqlite"),
+        fixture.join("lsystem.sqlite"),
+    ];
+    let dataset = support::db::block_on(analysis::db::load_all(&dbs)).unwrap();
+    let report = dir.path().join("report");
+    let options = analysis::report::ReportOptions {
+        traits: Some(vec![analysis::Trait::SIZE, analysis::Trait::SPEED]),
+        ..analysis::report::ReportOptions::default()
+    };
+    analysis::report::write_report(&dataset, &report, &options).unwrap();
+    let first = std::fs::read_to_string(report.join("tables/first_generation.csv")).unwrap();
+    for encoding in ["tree", "lsystem", "hybrid"] {
+        let row = first
+            .lines()
+            .find(|l| l.starts_with(&format!("{encoding},size,")))
+            .unwrap_or_else(|| panic!("no {encoding} row:\n{first}"));
+        let h2 = row.split(',').nth(6).unwrap();
+        assert!(h2.parse::<f64>().is_ok_and(f64::is_finite), "{row}");
+    }
 }
 
 /// The first random hybrid genomes whose robots have couplings, so that the CPPN-weighted CPG is exercised.

@@ -7,4 +7,5 @@ pub mod breeder;
 pub mod first_generation;
 pub mod overall;
 pub mod pairs;
+pub mod sensitivity;
 pub mod series;

@@ -2,6 +2,8 @@
 
 mod local;
 mod pool;
+mod workers;
 
 pub use local::LocalWorkers;
 pub use pool::{Job, JobResult, NoAnswer, Policy, Pool};
+pub use workers::Workers;

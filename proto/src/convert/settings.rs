@@ -5,9 +5,7 @@ use crate::v1;
 use robot::DecodeSettings;
 use sim::Settings;
 
-/// The largest `max_modules` a request may ask for: twenty times the paper's 50, far beyond any
-/// experiment, but small enough that no request can make a worker lay out or simulate an absurd body.
-pub const MAX_DECODE_MODULES: usize = 1000;
+pub use robot::genotype::MAX_DECODE_MODULES;
 
 /// The most trajectory samples a response may carry: about 3.3 MB of poses, inside the 4 MiB message
 /// limit that gRPC clients apply by default.

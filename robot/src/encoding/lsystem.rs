@@ -2,8 +2,8 @@
 
 use super::{Encoding, EncodingError, EncodingKind, ParamsError, mismatch, restore_registry};
 use crate::cppn::{CppnParams, Fitness, InnovationRegistry, MAX_WEIGHT};
-use crate::genotype::{DecodeSettings, Genotype};
-use crate::lsystem::{LSystemGenome, LSystemParams};
+use crate::genotype::{DecodeSettings, Genotype, MAX_DECODE_MODULES};
+use crate::lsystem::{LSystemGenome, LSystemParams, MAX_RULE_LENGTH};
 use crate::rng::StreamRng;
 
 /// The L-system encoding's name.
@@ -81,20 +81,24 @@ pub fn validate(p: &LSystemParams) -> Result<(), ParamsError> {
             "a probability must be in [0, 1]",
         ));
     }
-    if !(1..=333).contains(&p.max_segments) {
+    // Three symbols per segment, plus the leading C of the C rule, must fit in a rule.
+    let max_segments = (MAX_RULE_LENGTH - 1) / 3;
+    if !(1..=max_segments).contains(&p.max_segments) {
         return Err(ParamsError::range(
             NAME,
             "max_segments",
             p.max_segments,
-            "must be in [1, 333] (a rule holds at most 1000 symbols)",
+            &format!(
+                "must be in [1, {max_segments}] (a rule holds at most {MAX_RULE_LENGTH} symbols)"
+            ),
         ));
     }
-    if p.max_modules > 1000 {
+    if !(1..=MAX_DECODE_MODULES).contains(&p.max_modules) {
         return Err(ParamsError::range(
             NAME,
             "max_modules",
             p.max_modules,
-            "must be in [1, 1000]",
+            &format!("must be in [1, {MAX_DECODE_MODULES}]"),
         ));
     }
     p.decode_settings()

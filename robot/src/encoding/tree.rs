@@ -2,7 +2,7 @@
 
 use super::{Encoding, EncodingError, EncodingKind, ParamsError, mismatch};
 use crate::cppn::Fitness;
-use crate::genotype::{DecodeSettings, Genotype};
+use crate::genotype::{DecodeSettings, Genotype, MAX_DECODE_MODULES};
 use crate::rng::StreamRng;
 use crate::tree::{TreeGenome, TreeParams};
 
@@ -70,8 +70,9 @@ pub fn validate(p: &TreeParams, section: &str) -> Result<(), ParamsError> {
             return range(name, &v, "a probability must be in [0, 1]");
         }
     }
-    if p.max_modules < 1 || p.max_modules > 1000 {
-        return range("max_modules", &p.max_modules, "must be in [1, 1000]");
+    if !(1..=MAX_DECODE_MODULES).contains(&p.max_modules) {
+        let expected = format!("must be in [1, {MAX_DECODE_MODULES}]");
+        return range("max_modules", &p.max_modules, &expected);
     }
     if p.min_modules > p.max_modules {
         return range(

@@ -1,0 +1,58 @@
+//! The workers of one master invocation: the configured remote ones, or local worker processes.
+
+use super::{LocalWorkers, Policy, Pool};
+use crate::config::Dispatch;
+use anyhow::Context;
+use std::time::Duration;
+
+/// A connected pool, with the local worker processes behind it when the master started them.
+pub struct Workers {
+    /// The pool jobs are dispatched to.
+    pub pool: Pool,
+    local: Option<LocalWorkers>,
+}
+
+impl Workers {
+    /// Connects to `dispatch.workers`, or starts `dispatch.local_workers` local worker processes (0 = one per
+    /// core) when none is given; the local ones run this executable's hidden `local-worker` command.
+    pub async fn start(dispatch: &Dispatch) -> anyhow::Result<Workers> {
+        let policy = Policy {
+            deadline: Duration::from_secs_f64(dispatch.deadline),
+            max_attempts: dispatch.max_attempts,
+            connect_timeout: Duration::from_secs(5),
+        };
+        let mut local = None;
+        let urls = if dispatch.workers.is_empty() {
+            let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let n = match dispatch.local_workers {
+                0 => cores,
+                n => n as usize,
+            };
+            let exe = std::env::current_exe().context("cannot find the master executable")?;
+            let args = [
+                "local-worker",
+                "serve",
+                "--listen",
+                "127.0.0.1:0",
+                "--exit-with-parent",
+            ]
+            .map(String::from);
+            let started = LocalWorkers::start(n, exe, &args, 1).await?;
+            tracing::info!(workers = n, "started local workers");
+            let urls = started.urls().to_vec();
+            local = Some(started);
+            urls
+        } else {
+            dispatch.workers.clone()
+        };
+        let pool = Pool::connect(&urls, policy).await?;
+        Ok(Workers { pool, local })
+    }
+
+    /// Stops the local worker processes, if any.
+    pub async fn stop(self) {
+        if let Some(l) = self.local {
+            l.stop().await;
+        }
+    }
+}
