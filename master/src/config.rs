@@ -231,6 +231,108 @@ mod tests {
         );
     }
 
+    #[test]
+    fn the_paper_profiles_are_the_defaults() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+        let (tree, _) = Config::load(&dir.join("paper-tree.toml")).unwrap();
+        assert_eq!(tree.tree, TreeParams::default());
+        assert_eq!(tree.sim, sim::Settings::default());
+        let (hybrid, _) = Config::load(&dir.join("paper-hybrid.toml")).unwrap();
+        assert_eq!(hybrid.encoding, EncodingKind::Hybrid);
+        assert_eq!(hybrid.hybrid, Some(HybridParams::default()));
+        assert_eq!(hybrid.sim, sim::Settings::default());
+        assert_eq!((hybrid.population_size, hybrid.generations), (100, 50));
+    }
+
+    #[test]
+    fn the_revolve_profiles_parse_with_the_original_codes_choices() {
+        use robot::cppn::{InitialWeights, WeightPerturbation};
+        use robot::{NeighbourRule, WeightMapping};
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+        let original_sim = |s: &sim::Settings| {
+            assert_eq!(s.servo_speed_limit, 1.0);
+            assert_eq!(
+                (s.duration, s.control_rate, s.sample_rate),
+                (30.0, 8.0, 5.0)
+            );
+        };
+        let (tree, _) = Config::load(&dir.join("paper-tree-revolve.toml")).unwrap();
+        assert_eq!(tree.encoding, EncodingKind::Tree);
+        assert!(tree.tree.allow_joint_on_joint);
+        assert_eq!(tree.tree.random_size_mean, 11.0);
+        assert!(tree.encoding_params().validate().is_ok());
+        let d = EncodingKind::Tree
+            .build(&tree.encoding_params())
+            .decode_settings();
+        assert!(d.allow_joint_on_joint);
+        original_sim(&tree.sim);
+
+        let (l, _) = Config::load(&dir.join("paper-lsystem-revolve.toml")).unwrap();
+        assert_eq!(l.encoding, EncodingKind::LSystem);
+        assert_eq!(l.lsystem.neighbour_rule, NeighbourRule::RevolvePlanar);
+        assert_eq!(l.lsystem.weight_mapping, WeightMapping::RevolveAffine);
+        assert_eq!(l.lsystem.cppn.initial_weights, InitialWeights::Zero);
+        assert_eq!(
+            l.lsystem.cppn.weight_perturbation,
+            WeightPerturbation::MultiNeat
+        );
+        assert_eq!(l.sim.cpg_output, sim::CpgOutput::FourTanhPositionMotor);
+        original_sim(&l.sim);
+        let d = EncodingKind::LSystem
+            .build(&l.encoding_params())
+            .decode_settings();
+        assert_eq!(
+            (d.neighbour_rule, d.weight_mapping),
+            (NeighbourRule::RevolvePlanar, WeightMapping::RevolveAffine)
+        );
+
+        let (h, _) = Config::load(&dir.join("paper-hybrid-revolve.toml")).unwrap();
+        let p = h.encoding_params().hybrid;
+        assert!(p.body.allow_joint_on_joint);
+        assert_eq!(p.neighbour_rule, NeighbourRule::Manhattan);
+        assert_eq!(p.weight_mapping, WeightMapping::RevolveAffine);
+        assert_eq!(p.cppn.initial_weights, InitialWeights::Zero);
+        assert_eq!(p.cppn.weight_perturbation, WeightPerturbation::MultiNeat);
+        assert_eq!(h.sim.cpg_output, sim::CpgOutput::FourTanhPositionMotor);
+        original_sim(&h.sim);
+        let d = EncodingKind::Hybrid
+            .build(&h.encoding_params())
+            .decode_settings();
+        assert!(d.allow_joint_on_joint);
+    }
+
+    #[test]
+    fn configs_without_the_new_keys_store_the_json_they_always_stored() {
+        // The stored config of a default tree and L-system run, as written before the fidelity settings.
+        let tree = serde_json::to_value(Config::parse(MINIMAL).unwrap()).unwrap();
+        let keys = |v: &serde_json::Value, section: &str| -> Vec<String> {
+            v[section].as_object().unwrap().keys().cloned().collect()
+        };
+        let tree_keys = keys(&tree, "tree");
+        assert!(!tree_keys.contains(&"allow_joint_on_joint".to_string()));
+        assert_eq!(tree_keys.len(), 13, "{tree_keys:?}");
+        assert_eq!(
+            keys(&tree, "sim"),
+            [
+                "control_rate",
+                "duration",
+                "record_trajectory",
+                "sample_rate",
+                "timestep"
+            ]
+        );
+        let l = Config::parse(&MINIMAL.replace("\"tree\"", "\"lsystem\"")).unwrap();
+        let l = serde_json::to_value(l).unwrap();
+        assert_eq!(keys(&l, "lsystem").len(), 6);
+        assert_eq!(l["lsystem"]["cppn"].as_object().unwrap().len(), 8);
+        // Setting a new key to its default stores the same JSON.
+        let explicit = Config::parse(&format!(
+            "{MINIMAL}[tree]\nallow_joint_on_joint = false\n[sim]\ncpg_output = \"clamp\"\nservo_speed_limit = 5.24\n[lsystem]\nneighbour_rule = \"manhattan\"\n[lsystem.cppn]\ninitial_weights = \"uniform\"\n"
+        ))
+        .unwrap();
+        assert_eq!(serde_json::to_value(explicit).unwrap(), tree);
+    }
+
     fn error(extra: &str) -> String {
         format!(
             "{:#}",
@@ -263,6 +365,10 @@ mod tests {
         assert!(error("[hybrid.cppn]\nmax_weight = 9.0\n").contains("hybrid.cppn.max_weight"));
         assert!(error("[hybrid]\nneighbour_distance = 0\n").contains("hybrid.neighbour_distance"));
         assert!(error("[hybrid]\nwings = 2\n").contains("wings"));
+        assert!(error("[sim]\nservo_speed_limit = 9.0\n").contains("servo_speed_limit"));
+        assert!(error("[sim]\ncpg_output = \"sine\"\n").contains("cpg_output"));
+        assert!(error("[lsystem]\nneighbour_rule = \"far\"\n").contains("neighbour_rule"));
+        assert!(error("[tree]\nallow_joint_on_joint = 1\n").contains("allow_joint_on_joint"));
         let dna = MINIMAL.replace("\"tree\"", "\"dna\"");
         let e = format!("{:#}", Config::parse(&dna).unwrap_err());
         assert!(e.contains("dna") && e.contains("tree"), "{e}");

@@ -189,6 +189,7 @@ fn decode_settings_travel_and_zeros_are_rejected() {
         max_modules: 40,
         neighbour_distance: 3,
         weight_scale: 1.25,
+        ..Default::default()
     };
     let job = EvaluateJob {
         individual_id: 4,

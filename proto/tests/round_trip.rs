@@ -76,6 +76,12 @@ fn settings_round_trip() {
             control_rate: 10_000.0,
             sample_rate: 0.1,
             record_trajectory: true,
+            cpg_output: sim::CpgOutput::FourTanhPositionMotor,
+            servo_speed_limit: 1.0,
+        },
+        Settings {
+            cpg_output: sim::CpgOutput::FourTanh,
+            ..Settings::default()
         },
     ];
     for s in settings {
@@ -89,12 +95,60 @@ fn settings_round_trip() {
             max_modules: n,
             neighbour_distance: d,
             weight_scale: w,
+            ..Default::default()
         };
         assert_eq!(
             decode_settings_from_proto(&wire(&decode_settings_to_proto(&s))).unwrap(),
             s
         );
     }
+    let revolve = robot::DecodeSettings {
+        allow_joint_on_joint: true,
+        neighbour_rule: robot::NeighbourRule::RevolvePlanar,
+        weight_mapping: robot::WeightMapping::RevolveAffine,
+        ..Default::default()
+    };
+    let empty = robot::DecodeSettings {
+        neighbour_rule: robot::NeighbourRule::EmptyCells,
+        ..Default::default()
+    };
+    for s in [revolve, empty] {
+        assert_eq!(
+            decode_settings_from_proto(&wire(&decode_settings_to_proto(&s))).unwrap(),
+            s
+        );
+    }
+}
+
+#[test]
+fn the_zero_values_of_new_setting_fields_are_todays_defaults() {
+    // What a master from before these fields sends: only the old fields set.
+    let old_decode = v1::DecodeSettings {
+        max_modules: 50,
+        neighbour_distance: 2,
+        weight_scale: 3.0,
+        ..Default::default()
+    };
+    assert_eq!(
+        decode_settings_from_proto(&old_decode).unwrap(),
+        robot::DecodeSettings::default()
+    );
+    let d = Settings::default();
+    let old_sim = v1::SimSettings {
+        duration: d.duration,
+        timestep: d.timestep,
+        control_rate: d.control_rate,
+        sample_rate: d.sample_rate,
+        record_trajectory: false,
+        ..Default::default()
+    };
+    assert_eq!(sim_settings_from_proto(&old_sim).unwrap(), d);
+    let bad = v1::DecodeSettings {
+        neighbour_rule: 9,
+        ..old_decode
+    };
+    let e = decode_settings_from_proto(&bad).unwrap_err().to_string();
+    assert!(e.contains("decode.neighbour_rule"), "{e}");
 }
 
 fn traits_strategy() -> impl Strategy<Value = Traits> {
@@ -184,6 +238,7 @@ fn jobs_round_trip() {
                 max_modules: 20 + i,
                 neighbour_distance: 1 + i as u32,
                 weight_scale: 0.5 + i as f64,
+                ..Default::default()
             },
             settings: Settings {
                 record_trajectory: i % 2 == 0,

@@ -15,17 +15,89 @@ pub const MAX_NEIGHBOUR_DISTANCE: u32 = 100;
 /// The largest weight scale accepted (rad/s); far above it the CPG cannot be integrated at any control rate.
 pub const MAX_WEIGHT_SCALE: f64 = 100.0;
 
-/// How a genotype becomes a phenotype. The tree encoding uses only `max_modules`; the L-system and hybrid
-/// encodings, whose CPG brains the CPPN weights, use all three.
+/// Which pairs of joints a CPG couples, with `neighbour_distance` = d (CPPN brains).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NeighbourRule {
+    /// 3-D Manhattan distance at most d (the later Revolve code's rule, 1 or 2 for d = 2).
+    #[default]
+    Manhattan,
+    /// At most d cells between them along a Manhattan path: 3-D Manhattan distance at most d + 1 (the
+    /// paper's words, "separated by no more than two empty cells", read literally).
+    EmptyCells,
+    /// |dx| + |dy| exactly d, z ignored (the Gazebo code the paper ran: distance-1 pairs are not coupled).
+    RevolvePlanar,
+}
+
+impl NeighbourRule {
+    /// Whether joints in cells `a` and `b` are coupled under this rule with distance `d`.
+    pub fn coupled(self, a: crate::grid::Cell, b: crate::grid::Cell, d: u32) -> bool {
+        let planar = (a.x - b.x).unsigned_abs() + (a.y - b.y).unsigned_abs();
+        let full = planar + (a.z - b.z).unsigned_abs();
+        match self {
+            NeighbourRule::Manhattan => full <= d,
+            NeighbourRule::EmptyCells => full <= d.saturating_add(1),
+            NeighbourRule::RevolvePlanar => planar == d,
+        }
+    }
+
+    fn is_default(&self) -> bool {
+        *self == NeighbourRule::default()
+    }
+}
+
+/// How the CPPN's output s (a tanh, in (-1, 1)) becomes a CPG weight (CPPN brains).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WeightMapping {
+    /// w = weight_scale * s, symmetric about 0.
+    #[default]
+    Scaled,
+    /// w = 2 s - 1, in (-3, 1): the original code's range mapping with bounds [-1, 1]; `weight_scale`
+    /// is not used.
+    RevolveAffine,
+}
+
+impl WeightMapping {
+    /// The CPG weight for CPPN output `s`.
+    pub fn weight(self, s: f64, scale: f64) -> f64 {
+        match self {
+            WeightMapping::Scaled => scale * s,
+            WeightMapping::RevolveAffine => 2.0 * s - 1.0,
+        }
+    }
+
+    fn is_default(&self) -> bool {
+        *self == WeightMapping::default()
+    }
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+/// How a genotype becomes a phenotype. The tree encoding uses `max_modules` and `allow_joint_on_joint`;
+/// the hybrid encoding uses every setting; the L-system encoding every one but `allow_joint_on_joint`
+/// (its development never puts a joint on a joint).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DecodeSettings {
     /// Most modules a body may have.
     pub max_modules: usize,
-    /// CPG couplings join joints at most this 3-D Manhattan distance apart (CPPN brains).
+    /// CPG couplings join joints at most this far apart, as `neighbour_rule` measures (CPPN brains).
     pub neighbour_distance: u32,
-    /// Maps the CPPN's output in [-1, 1] to a CPG weight in rad/s (CPPN brains).
+    /// Maps the CPPN's output in [-1, 1] to a CPG weight in rad/s (CPPN brains, `Scaled` mapping).
     pub weight_scale: f64,
+    /// Whether a tree body may have a joint on a joint (the original tree code allowed it; the paper
+    /// forbids it in both encodings). Off: such a genome is rejected.
+    #[serde(skip_serializing_if = "is_false")]
+    pub allow_joint_on_joint: bool,
+    /// Which joints a CPG couples.
+    #[serde(skip_serializing_if = "NeighbourRule::is_default")]
+    pub neighbour_rule: NeighbourRule,
+    /// How a CPPN output becomes a CPG weight.
+    #[serde(skip_serializing_if = "WeightMapping::is_default")]
+    pub weight_mapping: WeightMapping,
 }
 
 impl Default for DecodeSettings {
@@ -34,6 +106,9 @@ impl Default for DecodeSettings {
             max_modules: crate::body::MAX_MODULES,
             neighbour_distance: 2,
             weight_scale: 3.0,
+            allow_joint_on_joint: false,
+            neighbour_rule: NeighbourRule::Manhattan,
+            weight_mapping: WeightMapping::Scaled,
         }
     }
 }
@@ -124,7 +199,7 @@ impl Genotype {
     pub fn decode(&self, settings: &DecodeSettings) -> Result<Phenotype, DecodeError> {
         settings.validate()?;
         match self {
-            Genotype::Tree(g) => Ok(g.decode(settings.max_modules)?),
+            Genotype::Tree(g) => Ok(g.decode_with(settings)?),
             Genotype::LSystem(g) => Ok(g.decode(settings)?),
             Genotype::Hybrid(g) => Ok(g.decode(settings)?),
         }

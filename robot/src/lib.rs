@@ -19,7 +19,9 @@ pub use body::{Body, BodyError, BodyTree, ModuleKind, Node};
 pub use brain::{Brain, Phenotype};
 pub use cppn::{CppnError, CppnGenome, CppnParams, InnovationRegistry};
 pub use encoding::{Encoding, EncodingError, EncodingKind, EncodingParams, ParamsError};
-pub use genotype::{DecodeError, DecodeSettings, DecodeSettingsError, Genotype};
+pub use genotype::{
+    DecodeError, DecodeSettings, DecodeSettingsError, Genotype, NeighbourRule, WeightMapping,
+};
 pub use grid::{Cell, Frame, Rotation, Slot};
 pub use hybrid::{HybridError, HybridGenome, HybridParams};
 pub use lsystem::{Grammar, LSystemError, LSystemGenome, LSystemParams};

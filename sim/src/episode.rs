@@ -57,8 +57,11 @@ pub fn run(
         }
         for (i, &target) in targets.iter().enumerate() {
             let hinge = world.hinges[i];
-            let drive =
-                servo::drive_for(target * geometry::JOINT_RANGE, servo::angle(world, hinge));
+            let drive = servo::drive_limited(
+                target * geometry::JOINT_RANGE,
+                servo::angle(world, hinge),
+                settings.servo_speed_limit,
+            );
             servo::set_drive(world, hinge, drive);
         }
         world.physics.step();

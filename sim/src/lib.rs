@@ -15,7 +15,7 @@ mod world;
 
 pub use physics::{JointModel, Physics};
 pub use schema::{FitnessTrait, TRAITS, TraitDescriptor};
-pub use settings::{Settings, SettingsError};
+pub use settings::{CpgOutput, Settings, SettingsError};
 
 use controller::{BrainError, Controller};
 use robot::{Morphology, Phenotype};
@@ -163,7 +163,12 @@ pub fn evaluate_with(
     physics.validate()?;
     let body = &phenotype.body;
     let joints = body.joint_count();
-    let mut controller = Controller::new(&phenotype.brain, joints, 1.0 / settings.control_rate)?;
+    let mut controller = Controller::new(
+        &phenotype.brain,
+        joints,
+        1.0 / settings.control_rate,
+        settings.cpg_output,
+    )?;
     let mut world = world::build(body, settings.timestep, physics)
         .map_err(|e| SimFailure::InvalidBody { reason: e.0 })?;
 
@@ -226,7 +231,7 @@ mod tests {
         let core = world.core;
         world.physics.bodies[core].set_linvel(Vec3::new(f32::INFINITY, 0.0, 0.0), true);
         let brain = robot::Brain::Oscillators(reference_gait(1));
-        let mut controller = Controller::new(&brain, 1, 0.125).unwrap();
+        let mut controller = Controller::new(&brain, 1, 0.125, CpgOutput::Clamp).unwrap();
         let err = guarded_run(&mut world, &mut controller, &settings).unwrap_err();
         assert!(
             matches!(

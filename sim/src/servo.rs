@@ -42,13 +42,28 @@ pub(crate) enum Drive {
     Slew(f64),
 }
 
-/// What a servo at `angle` asks for to reach `target` (both rad).
+/// What a servo at `angle` asks for to reach `target` (both rad), at most the motor's no-load speed.
+#[cfg(test)]
 pub(crate) fn drive_for(target: f64, angle: f64) -> Drive {
+    drive_limited(target, angle, SPEED_LIMIT)
+}
+
+/// What a servo at `angle` asks for to reach `target` (both rad): the speed `GAIN * error`, saturated at
+/// `limit` (rad/s). A lower limit than [`SPEED_LIMIT`] narrows the proportional band to `limit / GAIN`
+/// and leaves the motor itself (gain, torque-speed line) unchanged, as the original code's clamp on its
+/// PID command did.
+pub(crate) fn drive_limited(target: f64, angle: f64, limit: f64) -> Drive {
     let error = target - angle;
-    if error.abs() <= PROPORTIONAL_BAND {
+    // At the motor's own limit, exactly the band's comparison, so that the default changes no bit.
+    let band = if limit == SPEED_LIMIT {
+        PROPORTIONAL_BAND
+    } else {
+        limit / GAIN
+    };
+    if error.abs() <= band {
         Drive::Hold(target)
     } else {
-        Drive::Slew(SPEED_LIMIT.copysign(error))
+        Drive::Slew(limit.copysign(error))
     }
 }
 
@@ -246,6 +261,38 @@ mod tests {
         assert_eq!(drive_for(1.0, 0.0), Drive::Slew(SPEED_LIMIT));
         assert_eq!(drive_for(-0.5, 0.2), Drive::Slew(-SPEED_LIMIT));
         assert_eq!(drive_for(0.3, 0.25), Drive::Hold(0.3));
+        // The default limit is the motor's: the band is PROPORTIONAL_BAND wide.
+        assert_eq!(drive_limited(0.1, 0.0, SPEED_LIMIT), Drive::Hold(0.1));
+        assert_eq!(
+            drive_limited(0.1001, 0.0, SPEED_LIMIT),
+            Drive::Slew(SPEED_LIMIT)
+        );
+        // A 1 rad/s limit (the original's PID clamp) saturates beyond 1 / GAIN = 0.019 rad.
+        assert_eq!(drive_limited(0.05, 0.0, 1.0), Drive::Slew(1.0));
+        assert_eq!(drive_limited(-0.05, 0.0, 1.0), Drive::Slew(-1.0));
+        assert_eq!(drive_limited(0.015, 0.0, 1.0), Drive::Hold(0.015));
+    }
+
+    #[test]
+    fn a_lower_speed_limit_slows_the_joint_to_it() {
+        let dt = 1.0 / 240.0;
+        let mut w = arm(90, dt);
+        let hinge = w.hinges[0];
+        let mut angles = Vec::new();
+        for _ in 0..(0.8 / dt) as usize {
+            let a = angle(&w, hinge);
+            set_drive(&mut w, hinge, drive_limited(0.6, a, 1.0));
+            w.physics.step();
+            angles.push(angle(&w, hinge));
+        }
+        let fastest = angles
+            .windows(2)
+            .map(|a| ((a[1] - a[0]) / dt).abs())
+            .fold(0.0, f64::max);
+        assert!(fastest <= 1.02, "{fastest} rad/s");
+        // 0.6 rad at 1 rad/s takes 0.6 s, not the 0.11 s of the motor's own limit.
+        let reached = angles.iter().position(|a| (a - 0.6).abs() < 0.012).unwrap();
+        assert!((0.55..0.75).contains(&(reached as f64 * dt)), "{reached}");
     }
 
     #[test]

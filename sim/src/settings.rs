@@ -17,6 +17,49 @@ pub struct Settings {
     pub sample_rate: f64,
     /// Whether to return the sampled trajectory.
     pub record_trajectory: bool,
+    /// How a CPG's y neuron becomes its joint's target.
+    // Left out of the stored config at its default, so that configs from before it was a setting still
+    // match their databases on resume; likewise `servo_speed_limit`.
+    #[serde(skip_serializing_if = "CpgOutput::is_default")]
+    pub cpg_output: CpgOutput,
+    /// Fastest speed a servo asks of its motor (rad/s), at most the motor's no-load speed
+    /// ([`crate::servo::SPEED_LIMIT`], the default); the original code's PID clamp made it 1 rad/s.
+    #[serde(skip_serializing_if = "is_motor_speed")]
+    pub servo_speed_limit: f64,
+}
+
+/// How a CPG's y neuron becomes its joint's target, a fraction of the range in [-1, 1].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CpgOutput {
+    /// clamp(y, -1, 1).
+    #[default]
+    Clamp,
+    /// clamp(4 tanh(y), -1, 1): the original code's output law (`signal_factor_all` 4 times a tanh) on
+    /// this code's symmetric target range.
+    FourTanh,
+    /// 2 clamp(4 tanh(y), 0, 1) - 1: the original code's output law through its Gazebo position motor,
+    /// which maps [0, 1] onto the joint's range, so that y <= 0 aims at -45 degrees.
+    FourTanhPositionMotor,
+}
+
+impl CpgOutput {
+    /// The target for y neuron value `y`.
+    pub fn target(self, y: f64) -> f64 {
+        match self {
+            CpgOutput::Clamp => y.clamp(-1.0, 1.0),
+            CpgOutput::FourTanh => (4.0 * y.tanh()).clamp(-1.0, 1.0),
+            CpgOutput::FourTanhPositionMotor => 2.0 * (4.0 * y.tanh()).clamp(0.0, 1.0) - 1.0,
+        }
+    }
+
+    fn is_default(&self) -> bool {
+        *self == CpgOutput::default()
+    }
+}
+
+fn is_motor_speed(v: &f64) -> bool {
+    *v == crate::servo::SPEED_LIMIT
 }
 
 impl Default for Settings {
@@ -28,6 +71,8 @@ impl Default for Settings {
             control_rate: 8.0,
             sample_rate: 5.0,
             record_trajectory: false,
+            cpg_output: CpgOutput::Clamp,
+            servo_speed_limit: crate::servo::SPEED_LIMIT,
         }
     }
 }
@@ -84,6 +129,12 @@ impl Settings {
             self.sample_rate,
             self.sample_rate > 0.0 && self.sample_rate <= 1.0 / self.timestep,
             "0 < sample_rate <= 1 / timestep",
+        )?;
+        check(
+            "servo_speed_limit",
+            self.servo_speed_limit,
+            self.servo_speed_limit > 0.0 && self.servo_speed_limit <= crate::servo::SPEED_LIMIT,
+            "0 < servo_speed_limit <= 5.24 rad/s (the motor's no-load speed)",
         )?;
         Ok(())
     }

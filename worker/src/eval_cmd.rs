@@ -113,6 +113,7 @@ fn settings(args: &EvalArgs) -> Result<Settings> {
         control_rate: args.control_rate.unwrap_or(d.control_rate),
         sample_rate: args.sample_rate.unwrap_or(d.sample_rate),
         record_trajectory: args.trajectory,
+        ..d
     };
     s.validate().context("invalid simulation settings")?;
     Ok(s)

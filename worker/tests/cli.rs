@@ -220,6 +220,7 @@ fn eval_with_a_config_decodes_with_the_experiments_settings() {
         max_modules: 30,
         neighbour_distance: 4,
         weight_scale: 1.5,
+        ..Default::default()
     };
     let params = robot::HybridParams::default();
     let (genotype, phenotype) = with_joints(

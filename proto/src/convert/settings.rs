@@ -2,8 +2,8 @@
 
 use super::ConvertError;
 use crate::v1;
-use robot::DecodeSettings;
-use sim::Settings;
+use robot::{DecodeSettings, NeighbourRule, WeightMapping};
+use sim::{CpgOutput, Settings};
 
 /// The largest `max_modules` a request may ask for: twenty times the paper's 50, far beyond any
 /// experiment, but small enough that no request can make a worker lay out or simulate an absurd body.
@@ -21,17 +21,41 @@ pub fn sim_settings_to_proto(settings: &Settings) -> v1::SimSettings {
         control_rate: settings.control_rate,
         sample_rate: settings.sample_rate,
         record_trajectory: settings.record_trajectory,
+        cpg_output: match settings.cpg_output {
+            CpgOutput::Clamp => v1::CpgOutput::Clamp,
+            CpgOutput::FourTanh => v1::CpgOutput::FourTanh,
+            CpgOutput::FourTanhPositionMotor => v1::CpgOutput::FourTanhPositionMotor,
+        } as i32,
+        servo_speed_limit: settings.servo_speed_limit,
     }
 }
 
 /// Simulation settings from a message, checked with [`Settings::validate`]; zeros are rejected.
 pub fn sim_settings_from_proto(settings: &v1::SimSettings) -> Result<Settings, ConvertError> {
+    let cpg_output = match v1::CpgOutput::try_from(settings.cpg_output) {
+        Ok(v1::CpgOutput::Clamp) => CpgOutput::Clamp,
+        Ok(v1::CpgOutput::FourTanh) => CpgOutput::FourTanh,
+        Ok(v1::CpgOutput::FourTanhPositionMotor) => CpgOutput::FourTanhPositionMotor,
+        Err(_) => {
+            return Err(ConvertError::UnknownEnum {
+                field: "settings.cpg_output",
+                value: settings.cpg_output,
+            });
+        }
+    };
     let s = Settings {
         duration: settings.duration,
         timestep: settings.timestep,
         control_rate: settings.control_rate,
         sample_rate: settings.sample_rate,
         record_trajectory: settings.record_trajectory,
+        cpg_output,
+        // Zero is what an older master sends: the motor's own limit, as before the setting existed.
+        servo_speed_limit: if settings.servo_speed_limit == 0.0 {
+            sim::servo::SPEED_LIMIT
+        } else {
+            settings.servo_speed_limit
+        },
     };
     s.validate()?;
     // A recorded trajectory travels back in the response: bound it so that the answer can be delivered.
@@ -53,6 +77,16 @@ pub fn decode_settings_to_proto(settings: &DecodeSettings) -> v1::DecodeSettings
         max_modules: u32::try_from(settings.max_modules).unwrap_or(u32::MAX),
         neighbour_distance: settings.neighbour_distance,
         weight_scale: settings.weight_scale,
+        allow_joint_on_joint: settings.allow_joint_on_joint,
+        neighbour_rule: match settings.neighbour_rule {
+            NeighbourRule::Manhattan => v1::NeighbourRule::Manhattan,
+            NeighbourRule::EmptyCells => v1::NeighbourRule::EmptyCells,
+            NeighbourRule::RevolvePlanar => v1::NeighbourRule::RevolvePlanar,
+        } as i32,
+        weight_mapping: match settings.weight_mapping {
+            WeightMapping::Scaled => v1::WeightMapping::Scaled,
+            WeightMapping::RevolveAffine => v1::WeightMapping::RevolveAffine,
+        } as i32,
     }
 }
 
@@ -71,10 +105,34 @@ pub fn decode_settings_from_proto(
             });
         }
     };
+    let neighbour_rule = match v1::NeighbourRule::try_from(settings.neighbour_rule) {
+        Ok(v1::NeighbourRule::Manhattan) => NeighbourRule::Manhattan,
+        Ok(v1::NeighbourRule::EmptyCells) => NeighbourRule::EmptyCells,
+        Ok(v1::NeighbourRule::RevolvePlanar) => NeighbourRule::RevolvePlanar,
+        Err(_) => {
+            return Err(ConvertError::UnknownEnum {
+                field: "decode.neighbour_rule",
+                value: settings.neighbour_rule,
+            });
+        }
+    };
+    let weight_mapping = match v1::WeightMapping::try_from(settings.weight_mapping) {
+        Ok(v1::WeightMapping::Scaled) => WeightMapping::Scaled,
+        Ok(v1::WeightMapping::RevolveAffine) => WeightMapping::RevolveAffine,
+        Err(_) => {
+            return Err(ConvertError::UnknownEnum {
+                field: "decode.weight_mapping",
+                value: settings.weight_mapping,
+            });
+        }
+    };
     let s = DecodeSettings {
         max_modules,
         neighbour_distance: settings.neighbour_distance,
         weight_scale: settings.weight_scale,
+        allow_joint_on_joint: settings.allow_joint_on_joint,
+        neighbour_rule,
+        weight_mapping,
     };
     s.validate()?;
     Ok(s)

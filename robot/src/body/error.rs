@@ -58,6 +58,14 @@ pub enum BodyError {
         /// Where the extra core sits.
         path: String,
     },
+    /// A joint attached to a joint, which the paper forbids in both encodings (unless a setting allows it).
+    #[error(
+        "joint at {path} hangs on a joint: a joint may not carry a joint (decode.allow_joint_on_joint is off)"
+    )]
+    JointOnJoint {
+        /// Where the child joint sits.
+        path: String,
+    },
     /// Two modules in one cell.
     #[error("modules at {first} and {second} both occupy cell {cell}")]
     Collision {

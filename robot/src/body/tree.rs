@@ -181,6 +181,26 @@ impl<P> Node<P> {
         out
     }
 
+    /// The path of the first joint (depth-first pre-order) whose parent is a joint, if any.
+    pub fn joint_on_joint(&self) -> Option<Vec<Slot>> {
+        let mut stack = vec![(self, Vec::new())];
+        while let Some((n, p)) = stack.pop() {
+            for (s, c) in n.children().collect::<Vec<_>>().into_iter().rev() {
+                let mut cp = p.clone();
+                cp.push(s);
+                stack.push((c, cp));
+            }
+            if n.kind == ModuleKind::Joint
+                && let Some((s, _)) = n.children().find(|(_, c)| c.kind == ModuleKind::Joint)
+            {
+                let mut cp = p;
+                cp.push(s);
+                return Some(cp);
+            }
+        }
+        None
+    }
+
     /// The bare body of this tree, dropping payloads.
     pub fn shape(&self) -> BodyTree {
         self.map(&mut |_| ())

@@ -46,7 +46,50 @@ pub struct CppnParams {
     pub max_weight: f64,
     /// Initial and new link weights are drawn from U(-initial_weight, initial_weight).
     pub initial_weight: f64,
+    /// The weights of generation 0's CPPNs.
+    // Left out of the stored config at its default, so that configs from before it was a setting still
+    // match their databases on resume; likewise `weight_perturbation`.
+    #[serde(skip_serializing_if = "crate::lsystem::is_default")]
+    pub initial_weights: InitialWeights,
+    /// How the perturb-weights operator changes the weights.
+    #[serde(skip_serializing_if = "crate::lsystem::is_default")]
+    pub weight_perturbation: WeightPerturbation,
 }
+
+/// The weights of generation 0's CPPNs.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InitialWeights {
+    /// Each from U(-initial_weight, initial_weight).
+    #[default]
+    Uniform,
+    /// All zero, drawing nothing (the original code's MultiNEAT seed genome): every gen-0 CPPN outputs 0.
+    Zero,
+}
+
+/// How the perturb-weights operator changes the weights.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WeightPerturbation {
+    /// N(0, weight_sigma) added to every weight.
+    #[default]
+    Gaussian,
+    /// The original code's MultiNEAT (`Mutate_LinkWeights` with its parameters): with probability
+    /// [`MULTINEAT_SEVERE_PROB`] nothing changes (that MultiNEAT's severe branch never stores its
+    /// weight); otherwise each weight is replaced, with probability [`MULTINEAT_REPLACEMENT_RATE`], by
+    /// U(-[`MULTINEAT_REPLACEMENT_POWER`], ..), or else gets U(-[`MULTINEAT_MAX_POWER`], ..) added.
+    /// `weight_sigma` is not used.
+    MultiNeat,
+}
+
+/// MultiNEAT's `MutateWeightsSevereProb` (its default, left in place by the original code).
+pub const MULTINEAT_SEVERE_PROB: f64 = 0.25;
+/// MultiNEAT's `WeightReplacementRate` (its default).
+pub const MULTINEAT_REPLACEMENT_RATE: f64 = 0.2;
+/// The original code's `WeightReplacementMaxPower`.
+pub const MULTINEAT_REPLACEMENT_POWER: f64 = 1.0;
+/// The original code's `WeightMutationMaxPower`.
+pub const MULTINEAT_MAX_POWER: f64 = 0.2;
 
 impl Default for CppnParams {
     fn default() -> Self {
@@ -59,6 +102,8 @@ impl Default for CppnParams {
             weight_sigma: 0.5,
             max_weight: MAX_WEIGHT,
             initial_weight: 1.0,
+            initial_weights: InitialWeights::Uniform,
+            weight_perturbation: WeightPerturbation::Gaussian,
         }
     }
 }
@@ -81,9 +126,12 @@ impl CppnGenome {
 
     /// The initial genome of generation 0: every input and the bias linked straight to the output, input
     /// `i` (bias: 8) with innovation number `i` and a weight from U(-initial_weight, initial_weight),
-    /// drawn in that order.
+    /// drawn in that order (all zero, drawing nothing, with [`InitialWeights::Zero`]).
     pub fn random(params: &CppnParams, rng: &mut impl Rng) -> CppnGenome {
-        let init = params.initial_weight.clamp(0.0, MAX_WEIGHT);
+        let init = match params.initial_weights {
+            InitialWeights::Uniform => params.initial_weight.clamp(0.0, MAX_WEIGHT),
+            InitialWeights::Zero => 0.0,
+        };
         let links = (0..=BIAS)
             .map(|i| Link {
                 innovation: i,

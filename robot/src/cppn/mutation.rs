@@ -2,7 +2,10 @@
 
 use super::genes::{Activation, BIAS, HiddenNode, Link, OUTPUT, is_source_only};
 use super::innovation::InnovationRegistry;
-use super::{CppnGenome, CppnParams};
+use super::{
+    CppnGenome, CppnParams, MULTINEAT_MAX_POWER, MULTINEAT_REPLACEMENT_POWER,
+    MULTINEAT_REPLACEMENT_RATE, MULTINEAT_SEVERE_PROB, WeightPerturbation,
+};
 use crate::rng::standard_normal;
 use crate::tree::choose::weighted;
 use rand::{Rng, RngExt};
@@ -65,17 +68,7 @@ pub fn mutate(
                 true
             }
         }
-        CppnMutation::PerturbWeights => {
-            let bound = params.max_weight.clamp(0.0, super::genes::MAX_WEIGHT);
-            for l in &mut links {
-                let w = l.weight + params.weight_sigma * standard_normal(rng);
-                // A NaN from a broken sigma keeps the old weight.
-                if w.is_finite() {
-                    l.weight = w.clamp(-bound, bound);
-                }
-            }
-            !links.is_empty()
-        }
+        CppnMutation::PerturbWeights => perturb_weights(&mut links, params, rng),
         CppnMutation::ChangeActivation => {
             if hidden.is_empty() {
                 false
@@ -98,6 +91,37 @@ pub fn mutate(
         Ok(child) => (child, Some(op), true),
         Err(_) => (genome.clone(), Some(op), false),
     }
+}
+
+/// The perturb-weights operator, as `params.weight_perturbation` has it; false when nothing could change.
+fn perturb_weights(links: &mut [Link], params: &CppnParams, rng: &mut impl Rng) -> bool {
+    let bound = params.max_weight.clamp(0.0, super::genes::MAX_WEIGHT);
+    match params.weight_perturbation {
+        WeightPerturbation::Gaussian => {
+            for l in links.iter_mut() {
+                let w = l.weight + params.weight_sigma * standard_normal(rng);
+                // A NaN from a broken sigma keeps the old weight.
+                if w.is_finite() {
+                    l.weight = w.clamp(-bound, bound);
+                }
+            }
+        }
+        WeightPerturbation::MultiNeat => {
+            // The severe branch of that MultiNEAT computes new weights but never stores them.
+            if rng.random::<f64>() < MULTINEAT_SEVERE_PROB {
+                return false;
+            }
+            for l in links.iter_mut() {
+                let w = if rng.random::<f64>() < MULTINEAT_REPLACEMENT_RATE {
+                    rng.random_range(-MULTINEAT_REPLACEMENT_POWER..=MULTINEAT_REPLACEMENT_POWER)
+                } else {
+                    l.weight + rng.random_range(-MULTINEAT_MAX_POWER..=MULTINEAT_MAX_POWER)
+                };
+                l.weight = w.clamp(-bound, bound);
+            }
+        }
+    }
+    !links.is_empty()
 }
 
 /// Splits a uniform link a -> b with weight w into a -> n (weight 1) and n -> b (weight w), n a new

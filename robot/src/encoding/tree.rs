@@ -48,7 +48,10 @@ impl Encoding for TreeEncoding {
     }
 
     fn decode_settings(&self) -> DecodeSettings {
-        DecodeSettings::default().with_max_modules(self.params.max_modules)
+        DecodeSettings {
+            allow_joint_on_joint: self.params.allow_joint_on_joint,
+            ..DecodeSettings::default().with_max_modules(self.params.max_modules)
+        }
     }
 }
 

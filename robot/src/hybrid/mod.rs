@@ -13,10 +13,10 @@ mod json;
 use crate::body::{Body, BodyError, BodyTree, ModuleKind};
 use crate::brain::{Brain, Oscillator, Phenotype};
 use crate::cppn::{CppnError, CppnGenome, CppnParams, Fitness, InnovationRegistry};
-use crate::genotype::DecodeSettings;
-use crate::lsystem::cpg_network;
+use crate::genotype::{DecodeSettings, NeighbourRule, WeightMapping};
+use crate::lsystem::{cpg_network_with, is_default};
 use crate::rng::StreamRng;
-use crate::tree::{Gene, TreeGenome, TreeParams};
+use crate::tree::{Gene, TreeGenome, TreeParams, check_no_joint_on_joint};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -34,6 +34,12 @@ pub struct HybridParams {
     pub neighbour_distance: u32,
     /// Maps the CPPN's output in [-1, 1] to a CPG weight in rad/s.
     pub weight_scale: f64,
+    /// Which joints the CPG couples (with `neighbour_distance`).
+    #[serde(skip_serializing_if = "is_default")]
+    pub neighbour_rule: NeighbourRule,
+    /// How the CPPN's output becomes a CPG weight.
+    #[serde(skip_serializing_if = "is_default")]
+    pub weight_mapping: WeightMapping,
 }
 
 impl Default for HybridParams {
@@ -44,6 +50,8 @@ impl Default for HybridParams {
             cppn: CppnParams::default(),
             neighbour_distance: d.neighbour_distance,
             weight_scale: d.weight_scale,
+            neighbour_rule: d.neighbour_rule,
+            weight_mapping: d.weight_mapping,
         }
     }
 }
@@ -55,6 +63,9 @@ impl HybridParams {
             max_modules: self.body.max_modules,
             neighbour_distance: self.neighbour_distance,
             weight_scale: self.weight_scale,
+            allow_joint_on_joint: self.body.allow_joint_on_joint,
+            neighbour_rule: self.neighbour_rule,
+            weight_mapping: self.weight_mapping,
         }
     }
 }
@@ -145,12 +156,10 @@ impl HybridGenome {
     /// The robot: the body and the CPG brain the CPPN weights.
     pub fn decode(&self, settings: &DecodeSettings) -> Result<Phenotype, HybridError> {
         let body = Body::build_with_limit(&self.body, settings.max_modules)?;
-        let net = cpg_network(
-            &body,
-            &self.cppn.compile(),
-            settings.neighbour_distance,
-            settings.weight_scale,
-        );
+        if !settings.allow_joint_on_joint {
+            check_no_joint_on_joint(&self.body)?;
+        }
+        let net = cpg_network_with(&body, &self.cppn.compile(), settings);
         Ok(Phenotype {
             body,
             brain: Brain::Cpg(net),

@@ -16,7 +16,7 @@ mod json;
 mod mutation;
 mod random;
 
-pub use brain::{cpg_network, joint_cells, neighbours};
+pub use brain::{cpg_network, cpg_network_with, joint_cells, neighbours, neighbours_by};
 pub use develop::{
     Dropped, MAX_SENTENCE_LENGTH, REWRITE_PASSES, Reading, develop, read, rewrite, rotation,
 };
@@ -28,7 +28,7 @@ pub use mutation::GrammarMutation;
 use crate::body::{Body, Node};
 use crate::brain::{Brain, Phenotype};
 use crate::cppn::{CppnGenome, CppnParams, Fitness, InnovationRegistry};
-use crate::genotype::DecodeSettings;
+use crate::genotype::{DecodeSettings, NeighbourRule, WeightMapping};
 use crate::rng::StreamRng;
 use serde::{Deserialize, Serialize};
 
@@ -46,8 +46,21 @@ pub struct LSystemParams {
     pub neighbour_distance: u32,
     /// Maps the CPPN's output in [-1, 1] to a CPG weight in rad/s.
     pub weight_scale: f64,
+    /// Which joints the CPG couples (with `neighbour_distance`).
+    // Left out of the stored config at its default, so that configs from before it was a setting still
+    // match their databases on resume; likewise `weight_mapping`.
+    #[serde(skip_serializing_if = "is_default")]
+    pub neighbour_rule: NeighbourRule,
+    /// How the CPPN's output becomes a CPG weight.
+    #[serde(skip_serializing_if = "is_default")]
+    pub weight_mapping: WeightMapping,
     /// Variation parameters of the CPPN.
     pub cppn: CppnParams,
+}
+
+/// Whether a setting has its default value (for `skip_serializing_if`).
+pub(crate) fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 impl Default for LSystemParams {
@@ -59,6 +72,8 @@ impl Default for LSystemParams {
             max_modules: d.max_modules,
             neighbour_distance: d.neighbour_distance,
             weight_scale: d.weight_scale,
+            neighbour_rule: d.neighbour_rule,
+            weight_mapping: d.weight_mapping,
             cppn: CppnParams::default(),
         }
     }
@@ -71,6 +86,10 @@ impl LSystemParams {
             max_modules: self.max_modules,
             neighbour_distance: self.neighbour_distance,
             weight_scale: self.weight_scale,
+            // Development never puts a joint on a joint: nothing to allow.
+            allow_joint_on_joint: false,
+            neighbour_rule: self.neighbour_rule,
+            weight_mapping: self.weight_mapping,
         }
     }
 }
@@ -130,13 +149,7 @@ impl LSystemGenome {
     pub fn decode(&self, settings: &DecodeSettings) -> Result<Phenotype, LSystemError> {
         let tree = self.develop(settings.max_modules);
         let body = Body::build_with_limit(&tree, settings.max_modules)?;
-        let cppn = self.cppn.compile();
-        let net = cpg_network(
-            &body,
-            &cppn,
-            settings.neighbour_distance,
-            settings.weight_scale,
-        );
+        let net = cpg_network_with(&body, &self.cppn.compile(), settings);
         Ok(Phenotype {
             body,
             brain: Brain::Cpg(net),

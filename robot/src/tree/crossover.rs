@@ -2,6 +2,7 @@
 
 use super::choose::pick;
 use super::layout::Layout;
+use super::mutation::allowed_under;
 use super::{Gene, TreeParams};
 use crate::body::Node;
 use crate::grid::Slot;
@@ -31,7 +32,8 @@ pub fn crossover(
 
 /// Each attempt draws a slot uniformly among every slot of `a` (occupied or free) and a subtree
 /// uniformly among the non-core modules of `b`. It is accepted if the child's size stays within
-/// [min(min_modules, size of a), max_modules] and the copy fits in `a` once the slot's old content is
+/// [min_modules, max_modules] (as the original code had it, even when `a` is smaller), the copy puts no
+/// joint on a joint (unless `allow_joint_on_joint`), and it fits in `a` once the slot's old content is
 /// gone.
 pub fn graft(
     a: &Node<Gene>,
@@ -46,19 +48,18 @@ pub fn graft(
     }
     let slots = la.all_slots();
     let size_a = la.size();
-    let lowest = params.min_modules.min(size_a);
     for _ in 0..params.crossover_tries {
         let at = pick(rng, &slots)?;
         let src = rng.random_range(1..lb.size());
         let old = la.child(at);
         let size = size_a - old.map_or(0, |c| la.subtree_size(c)) + lb.subtree_size(src);
-        if size < lowest || size > params.max_modules {
+        if size < params.min_modules || size > params.max_modules {
             continue;
         }
         let removed: Vec<_> = old.map(|c| la.subtree(c)).into_iter().collect();
         let source_path = lb.module(src).path.clone();
         let sub = b.at(&source_path)?;
-        if !la.fits(&[(at, sub)], &removed) {
+        if !allowed_under(&la, at.parent, sub.kind, params) || !la.fits(&[(at, sub)], &removed) {
             continue;
         }
         let mut child = a.clone();
@@ -118,7 +119,7 @@ mod tests {
             assert_eq!(restored, a);
             let size = g.child.size();
             assert!(size <= params.max_modules);
-            assert!(size >= params.min_modules.min(a.size()));
+            assert!(size >= params.min_modules);
             Body::build_with_limit(&g.child, params.max_modules).unwrap();
         }
         assert!(grafts > 250, "{grafts}");
@@ -154,8 +155,8 @@ mod tests {
         assert!(big.size() < 50);
         for id in 0..20 {
             let child = crossover(&big, &random(4 + id, 10.0), &window, &mut rng);
-            // Below the minimum already, the first parent may not shrink.
-            assert!(child.size() >= big.size());
+            // Only a child of exactly 50 modules would do: else the copy of the first parent.
+            assert!(child.size() == 50 || child == big, "{}", child.size());
         }
     }
 }

@@ -3,18 +3,36 @@
 use super::error::TreeError;
 use super::genes::check;
 use super::{Gene, TreeGenome};
-use crate::body::{Body, BodyTree, ModuleKind, Node, path_name};
+use crate::body::{Body, BodyError, BodyTree, ModuleKind, Node, path_name};
 use crate::brain::{Brain, Oscillator, Phenotype};
 
 /// The body of `genome` with at most `max_modules` modules, and one open-loop oscillator per joint in
-/// body order. Genes must sit on joints only, and each must be finite and in range.
-pub fn decode(genome: &TreeGenome, max_modules: usize) -> Result<Phenotype, TreeError> {
+/// body order. Genes must sit on joints only, and each must be finite and in range; a joint on a joint
+/// is an error unless `allow_joint_on_joint`.
+pub fn decode(
+    genome: &TreeGenome,
+    max_modules: usize,
+    allow_joint_on_joint: bool,
+) -> Result<Phenotype, TreeError> {
     let body = Body::build_with_limit(&genome.root, max_modules)?;
+    if !allow_joint_on_joint {
+        check_no_joint_on_joint(&genome.root)?;
+    }
     let oscillators = joint_genes(&genome.root, &body)?;
     Ok(Phenotype {
         body,
         brain: Brain::Oscillators(oscillators),
     })
+}
+
+/// A [`BodyError::JointOnJoint`] naming the first joint that hangs on a joint.
+pub fn check_no_joint_on_joint<P>(root: &Node<P>) -> Result<(), BodyError> {
+    match root.joint_on_joint() {
+        Some(path) => Err(BodyError::JointOnJoint {
+            path: path_name(&path),
+        }),
+        None => Ok(()),
+    }
 }
 
 /// The genes of every joint, in body order; `body` is `root` placed, whose module order is the same
@@ -87,7 +105,7 @@ mod tests {
     fn genes_follow_body_joint_order() {
         let gait = reference_gait(6);
         let g = from_body(&gecko(), &gait).unwrap();
-        let p = decode(&g, 50).unwrap();
+        let p = decode(&g, 50, false).unwrap();
         assert_eq!(p.body.joint_count(), 6);
         assert_eq!(p.brain, Brain::Oscillators(gait.clone()));
         // The k-th joint of the body carries the k-th oscillator.
@@ -112,13 +130,13 @@ mod tests {
     #[test]
     fn misplaced_or_bad_genes_are_typed_errors_naming_the_module() {
         let good = from_body(&gecko(), &reference_gait(6)).unwrap();
-        let body = decode(&good, 50).unwrap().body;
+        let body = decode(&good, 50, false).unwrap().body;
         let path = body.modules()[body.joint_indices().next().unwrap()]
             .path
             .clone();
         let mut missing = good.clone();
         missing.root.at_mut(&path).unwrap().payload = None;
-        let err = decode(&missing, 50).unwrap_err();
+        let err = decode(&missing, 50, false).unwrap_err();
         assert_eq!(
             err,
             TreeError::MissingOscillator {
@@ -129,7 +147,7 @@ mod tests {
         let mut on_core = good.clone();
         on_core.root.payload = Some(reference_gait(1)[0]);
         assert!(matches!(
-            decode(&on_core, 50),
+            decode(&on_core, 50, false),
             Err(TreeError::UnexpectedOscillator {
                 kind: ModuleKind::Core,
                 ..
@@ -140,7 +158,7 @@ mod tests {
         if let Some(o) = out_of_range.root.at_mut(&path).unwrap().payload.as_mut() {
             o.amplitude = f64::INFINITY;
         }
-        let err = decode(&out_of_range, 50).unwrap_err();
+        let err = decode(&out_of_range, 50, false).unwrap_err();
         assert!(matches!(
             err,
             TreeError::BadGene {
@@ -151,7 +169,7 @@ mod tests {
         assert!(err.to_string().contains(&path_name(&path)), "{err}");
 
         assert!(matches!(
-            decode(&good, 12),
+            decode(&good, 12, false),
             Err(TreeError::Body(crate::BodyError::TooManyModules {
                 count: 13,
                 max: 12

@@ -15,6 +15,7 @@ mod layout;
 mod mutation;
 mod random;
 
+pub(crate) use decode::check_no_joint_on_joint;
 pub use error::TreeError;
 pub use genes::{PERIOD_MAX, PERIOD_MIN};
 pub use mutation::STRUCTURAL_TRIES;
@@ -64,6 +65,12 @@ pub struct TreeParams {
     pub oscillator_sigma: f64,
     /// Attempts crossover makes before returning a copy of the first parent.
     pub crossover_tries: u32,
+    /// Whether a joint may carry a joint: off (the paper's rule for both encodings) keeps every operator
+    /// from making one and decoding rejects one; on is the original tree code's behaviour.
+    // Left out of the stored config when off, so that configs from before it was a setting still match
+    // their databases on resume.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub allow_joint_on_joint: bool,
 }
 
 impl Default for TreeParams {
@@ -82,6 +89,7 @@ impl Default for TreeParams {
             p_perturb_joint: 0.5,
             oscillator_sigma: 0.3,
             crossover_tries: 100,
+            allow_joint_on_joint: false,
         }
     }
 }
@@ -113,9 +121,15 @@ impl TreeGenome {
         }
     }
 
-    /// The robot this genotype grows into: the placed body and one oscillator per joint in body order.
+    /// The robot this genotype grows into under the paper's rule (no joint on a joint): the placed body
+    /// and one oscillator per joint in body order.
     pub fn decode(&self, max_modules: usize) -> Result<Phenotype, TreeError> {
-        decode::decode(self, max_modules)
+        decode::decode(self, max_modules, false)
+    }
+
+    /// The robot this genotype grows into with `settings` (`max_modules`, `allow_joint_on_joint`).
+    pub fn decode_with(&self, settings: &crate::DecodeSettings) -> Result<Phenotype, TreeError> {
+        decode::decode(self, settings.max_modules, settings.allow_joint_on_joint)
     }
 
     /// A plain body whose joints, in body order, carry `oscillators` (e.g. [`crate::brain::reference_gait`]).

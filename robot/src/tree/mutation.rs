@@ -57,7 +57,8 @@ pub fn delete_subtree(
 }
 
 /// Adds one module in a free slot chosen uniformly among those whose cell is empty: a brick or a joint
-/// (weighted as in random growth, without "none"), a uniform rotation, random genes for a joint.
+/// (weighted as in random growth, without "none"; a brick only on a joint unless
+/// `allow_joint_on_joint`), a uniform rotation, random genes for a joint.
 /// Returns the new module's path; `None` at `max_modules` or when no slot is free.
 pub fn add_module(
     root: &mut Node<Gene>,
@@ -69,7 +70,10 @@ pub fn add_module(
         return None;
     }
     let at = pick(rng, &layout.free_slots())?;
-    let [_, brick, joint] = params.slot_weights;
+    let [_, brick, mut joint] = params.slot_weights;
+    if !allowed_under(&layout, at.parent, ModuleKind::Joint, params) {
+        joint = 0.0;
+    }
     let kind = match weighted(rng, &[0.0, brick, joint])? {
         1 => ModuleKind::Brick,
         _ => ModuleKind::Joint,
@@ -104,7 +108,7 @@ pub fn duplicate_subtree(
         let at = pick(rng, &free)?;
         let source_path = &layout.module(src).path;
         let sub = root.at(source_path)?;
-        if layout.fits(&[(at, sub)], &[]) {
+        if allowed_under(&layout, at.parent, sub.kind, params) && layout.fits(&[(at, sub)], &[]) {
             let copy = sub.clone();
             let mut target = layout.module(at.parent).path.clone();
             root.at_mut(&target)?.set_child(at.slot, copy);
@@ -140,7 +144,10 @@ pub fn swap_subtrees(
         let (aa, ab) = (layout.attachment_of(a)?, layout.attachment_of(b)?);
         let (pa, pb) = (&layout.module(a).path, &layout.module(b).path);
         let (sa, sb) = (root.at(pa)?, root.at(pb)?);
-        if !layout.fits(&[(ab, sa), (aa, sb)], &[ra, layout.subtree(b)]) {
+        if !allowed_under(&layout, ab.parent, sa.kind, params)
+            || !allowed_under(&layout, aa.parent, sb.kind, params)
+            || !layout.fits(&[(ab, sa), (aa, sb)], &[ra, layout.subtree(b)])
+        {
             continue;
         }
         // Work on a copy so that the tree is never left half-swapped.
@@ -155,6 +162,19 @@ pub fn swap_subtrees(
         return Some((pa.clone(), pb.clone()));
     }
     None
+}
+
+/// Whether a module of `kind` may hang on module `parent` of `layout`: anything but a joint on a joint,
+/// unless `allow_joint_on_joint`.
+pub(crate) fn allowed_under(
+    layout: &Layout,
+    parent: usize,
+    kind: ModuleKind,
+    params: &TreeParams,
+) -> bool {
+    params.allow_joint_on_joint
+        || kind != ModuleKind::Joint
+        || layout.module(parent).kind != ModuleKind::Joint
 }
 
 /// Gives each joint, with probability `p_perturb_joint`, N(0, `oscillator_sigma`) on each of its genes

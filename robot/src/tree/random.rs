@@ -25,8 +25,10 @@ pub fn target_size(params: &TreeParams, rng: &mut impl Rng) -> usize {
 ///
 /// Modules are visited in the order they were added; each of a module's slots, in canonical order, draws
 /// none/brick/joint with `params.slot_weights`, then a uniform rotation, then (joints) oscillator genes.
-/// A slot whose cell is already filled is skipped without drawing. A slot that drew "none" stays empty
-/// for this individual. Growth stops as soon as the target size is reached or no slot is left.
+/// A slot whose cell is already filled is skipped without drawing. A joint's slot draws from none/brick
+/// only (the weights without the joint's) unless `params.allow_joint_on_joint`. A slot that drew "none"
+/// stays empty for this individual. Growth stops as soon as the target size is reached or no slot is
+/// left.
 pub fn random_tree(params: &TreeParams, rng: &mut impl Rng) -> Node<Gene> {
     let target = target_size(params, rng);
     let mut root: Node<Gene> = Node::new(ModuleKind::Core, Default::default(), None);
@@ -43,7 +45,13 @@ pub fn random_tree(params: &TreeParams, rng: &mut impl Rng) -> Node<Gene> {
             if occupied.contains(&child_cell) {
                 continue;
             }
-            let child_kind = match weighted(rng, &params.slot_weights) {
+            let weights = if kind == ModuleKind::Joint && !params.allow_joint_on_joint {
+                let [none, brick, _] = params.slot_weights;
+                [none, brick, 0.0]
+            } else {
+                params.slot_weights
+            };
+            let child_kind = match weighted(rng, &weights) {
                 Some(1) => ModuleKind::Brick,
                 Some(2) => ModuleKind::Joint,
                 _ => continue,
@@ -82,12 +90,13 @@ mod tests {
 
     #[test]
     fn the_target_size_is_reached_when_slots_allow() {
-        // Joints only: four straight arms that can never collide.
+        // Joints only, allowed on joints: four straight arms that can never collide.
+        let joints = TreeParams {
+            allow_joint_on_joint: true,
+            ..params(13.0, 0.0, [0.0, 0.0, 1.0])
+        };
         for id in 0..50 {
-            let t = random_tree(
-                &params(13.0, 0.0, [0.0, 0.0, 1.0]),
-                &mut stream(1, Purpose::Genesis, 0, id),
-            );
+            let t = random_tree(&joints, &mut stream(1, Purpose::Genesis, 0, id));
             assert_eq!(t.size(), 13);
             let body = Body::build(&t).unwrap();
             assert_eq!(body.joint_count(), 12);
@@ -115,6 +124,32 @@ mod tests {
             assert_eq!(t.children().count(), 4);
             assert!(t.children().all(|(_, c)| c.is_leaf()));
         }
+    }
+
+    #[test]
+    fn joints_only_on_joints_when_allowed() {
+        // Joints only, not allowed on joints: the core's four joints, nothing after them.
+        for id in 0..20 {
+            let t = random_tree(
+                &params(13.0, 0.0, [0.0, 0.0, 1.0]),
+                &mut stream(7, Purpose::Genesis, 0, id),
+            );
+            assert_eq!(t.size(), 5);
+            assert_eq!(t.joint_on_joint(), None);
+        }
+        let mut chains = 0;
+        for id in 0..200 {
+            let p = params(20.0, 0.0, [0.1, 0.4, 0.5]);
+            let t = random_tree(&p, &mut stream(8, Purpose::Genesis, 0, id));
+            assert_eq!(t.joint_on_joint(), None);
+            let allowed = TreeParams {
+                allow_joint_on_joint: true,
+                ..p
+            };
+            let t = random_tree(&allowed, &mut stream(8, Purpose::Genesis, 0, id));
+            chains += usize::from(t.joint_on_joint().is_some());
+        }
+        assert!(chains > 50, "{chains}");
     }
 
     #[test]

@@ -2,9 +2,10 @@
 //!
 //! dx_i/dt = w_i y_i + sum_j w_ij x_j, dy_i/dt = -w_i x_i, with w_ij = -w_ji; x starts at +0.707 and y at
 //! -0.707. The network is integrated with one classical Runge-Kutta step per control tick, and each joint
-//! aims at clamp(y_i, -1, 1) of its range.
+//! aims at a fraction of its range set by y_i ([`CpgOutput`]; clamp(y_i, -1, 1) by default).
 
 use super::BrainError;
+use crate::CpgOutput;
 use robot::brain::CpgNetwork;
 
 /// Initial x of every oscillator.
@@ -25,6 +26,8 @@ pub struct Cpg {
     h: f64,
     /// Runge-Kutta stages and scratch state.
     scratch: [Vec<f64>; 5],
+    /// How y becomes a target.
+    output: CpgOutput,
 }
 
 impl Cpg {
@@ -57,7 +60,13 @@ impl Cpg {
             scratch: std::array::from_fn(|_| vec![0.0; 2 * n]),
             state,
             h,
+            output: CpgOutput::Clamp,
         })
+    }
+
+    /// The same network with targets mapped from y by `output`.
+    pub fn with_output(self, output: CpgOutput) -> Cpg {
+        Cpg { output, ..self }
     }
 
     /// The x neurons.
@@ -71,10 +80,10 @@ impl Cpg {
         &self.state[self.w.len()..]
     }
 
-    /// Each joint's target: its y neuron, clamped to [-1, 1].
+    /// Each joint's target in [-1, 1], from its y neuron.
     pub fn targets(&self, out: &mut [f64]) {
         for (o, y) in out.iter_mut().zip(self.y()) {
-            *o = y.clamp(-1.0, 1.0);
+            *o = self.output.target(*y);
         }
     }
 
@@ -238,5 +247,35 @@ mod tests {
         let mut out = [0.0];
         c.targets(&mut out);
         assert_eq!(out, [-1.0]);
+    }
+
+    #[test]
+    fn each_output_law_maps_y_as_it_says() {
+        let target = |output: CpgOutput, y: f64| {
+            let mut c = Cpg::new(&net(vec![1.0], vec![]), 0.1)
+                .unwrap()
+                .with_output(output);
+            c.state[1] = y;
+            let mut out = [0.0];
+            c.targets(&mut out);
+            out[0]
+        };
+        for y in [-3.0, -0.5, -0.1, 0.0, 0.05, 0.2, 0.9, 3.0] {
+            assert_eq!(target(CpgOutput::Clamp, y), y.clamp(-1.0, 1.0));
+            let four = 4.0 * f64::tanh(y);
+            assert_eq!(target(CpgOutput::FourTanh, y), four.clamp(-1.0, 1.0));
+            assert_eq!(
+                target(CpgOutput::FourTanhPositionMotor, y),
+                2.0 * four.clamp(0.0, 1.0) - 1.0
+            );
+        }
+        // 4 tanh saturates the range from |y| = atanh(1/4) = 0.255 on: nearly bang-bang.
+        assert_eq!(target(CpgOutput::FourTanh, 0.26), 1.0);
+        assert!(target(CpgOutput::FourTanh, 0.25) < 1.0);
+        assert_eq!(target(CpgOutput::FourTanh, -0.26), -1.0);
+        // Through the position motor, every y <= 0 aims at the lower end of the range.
+        assert_eq!(target(CpgOutput::FourTanhPositionMotor, -0.01), -1.0);
+        assert_eq!(target(CpgOutput::FourTanhPositionMotor, 0.0), -1.0);
+        assert!((target(CpgOutput::FourTanhPositionMotor, 0.1275) - 0.0).abs() < 0.01);
     }
 }

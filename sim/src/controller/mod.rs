@@ -9,6 +9,7 @@ mod oscillator;
 pub use cpg::Cpg;
 pub use oscillator::Oscillators;
 
+use crate::CpgOutput;
 use robot::Brain;
 
 /// Why a brain cannot drive a body.
@@ -35,8 +36,14 @@ pub enum Controller {
 }
 
 impl Controller {
-    /// The controller of `brain` for a body with `joints` joints, updated every `period` seconds.
-    pub fn new(brain: &Brain, joints: usize, period: f64) -> Result<Controller, BrainError> {
+    /// The controller of `brain` for a body with `joints` joints, updated every `period` seconds; a CPG's
+    /// targets follow `output`.
+    pub fn new(
+        brain: &Brain,
+        joints: usize,
+        period: f64,
+        output: CpgOutput,
+    ) -> Result<Controller, BrainError> {
         if brain.joint_count() != joints {
             return Err(BrainError::Mismatch {
                 brain: brain.joint_count(),
@@ -45,7 +52,7 @@ impl Controller {
         }
         match brain {
             Brain::Oscillators(o) => Ok(Controller::Oscillators(Oscillators::new(o)?)),
-            Brain::Cpg(n) => Ok(Controller::Cpg(Cpg::new(n, period)?)),
+            Brain::Cpg(n) => Ok(Controller::Cpg(Cpg::new(n, period)?.with_output(output))),
         }
     }
 
