@@ -38,7 +38,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(CASES))]
 
     #[test]
-    fn random_crossed_and_mutated_genomes_are_valid_robots(seed: u64, generations in 1u64..6) {
+    fn random_crossed_and_mutated_genomes_are_valid_robots(seed: u64, generations in 1u64..12) {
         let p = HybridParams::default();
         let settings = p.decode_settings();
         let mut registry = InnovationRegistry::new();
@@ -59,6 +59,8 @@ proptest! {
                 .collect();
             for g in &pop {
                 assert_valid(g, &settings)?;
+                // The paper's rule holds for the hybrid's body, as for the tree encoding's.
+                prop_assert_eq!(g.body.joint_on_joint(), None);
             }
         }
     }

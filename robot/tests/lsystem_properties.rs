@@ -247,6 +247,8 @@ proptest! {
                 assert_valid_cppn(&child.cppn)?;
                 ledger.record(&child.cppn, &registry)?;
                 assert_valid_body(&child.grammar, settings.max_modules)?;
+                // The L-system's development never puts a joint on a joint (no setting changes that).
+                prop_assert_eq!(child.develop(settings.max_modules).joint_on_joint(), None);
                 let p = child.decode(&settings).map_err(fail)?;
                 let Brain::Cpg(net) = &p.brain else {
                     return Err(fail("an L-system robot has a CPG brain"));

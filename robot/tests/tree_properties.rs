@@ -169,3 +169,109 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    // Each case breeds eight lineages for ten generations; the single-operator properties above carry the
+    // thousands of seeds.
+    #![proptest_config(ProptestConfig::with_cases(CASES / 8))]
+
+    #[test]
+    fn no_joint_ever_carries_a_joint_unless_allowed_and_children_keep_the_size_window(
+        seed: u64,
+        preset in 0u8..3,
+        allow: bool,
+    ) {
+        let p = TreeParams { allow_joint_on_joint: allow, ..params(preset) };
+        let n = 8u64;
+        let mut pop: Vec<TreeGenome> = (0..n)
+            .map(|id| TreeGenome::random(&p, &mut rng(seed, Purpose::Genesis, 0, id)))
+            .collect();
+        for g in &pop {
+            prop_assert!(allow || g.root.joint_on_joint().is_none(), "{}", g.to_json());
+        }
+        for generation in 1..=10 {
+            let mut next = Vec::new();
+            for id in 0..n {
+                let (a, b) = (&pop[id as usize], &pop[((id + 3) % n) as usize]);
+                let crossed = a.crossover(b, &p, &mut rng(seed, Purpose::Crossover, generation, id));
+                // Within [min_modules, max_modules], or the original's fallback: a copy of the first parent.
+                let size = crossed.root.size();
+                prop_assert!(
+                    (p.min_modules..=p.max_modules).contains(&size) || &crossed == a,
+                    "crossover child of {size} modules"
+                );
+                let child = crossed.mutate(&p, &mut rng(seed, Purpose::Mutation, generation, id));
+                let size = child.root.size();
+                prop_assert!(size <= p.max_modules);
+                prop_assert!(size >= crossed.root.size().min(p.min_modules));
+                if !allow {
+                    prop_assert_eq!(child.root.joint_on_joint(), None, "{}", child.to_json());
+                    assert_valid(&child, 1, p.max_modules)?;
+                }
+                let settings = robot::DecodeSettings {
+                    allow_joint_on_joint: true,
+                    ..robot::DecodeSettings::default()
+                };
+                child.decode_with(&settings).map_err(|e| TestCaseError::fail(e.to_string()))?;
+                next.push(child);
+            }
+            pop = next;
+        }
+    }
+}
+
+#[test]
+fn allowing_a_joint_on_a_joint_lets_variation_make_chains() {
+    // The setting does something: with it, chains of joints turn up in random growth and in evolution.
+    let p = TreeParams {
+        allow_joint_on_joint: true,
+        ..params(2)
+    };
+    let mut chains = 0;
+    for seed in 0..40 {
+        let mut g = TreeGenome::random(&p, &mut rng(seed, Purpose::Genesis, 0, 0));
+        for k in 0..5 {
+            g = g.mutate(&p, &mut rng(seed, Purpose::Mutation, k, 0));
+        }
+        chains += usize::from(g.root.joint_on_joint().is_some());
+    }
+    assert!(chains > 10, "{chains}");
+}
+
+#[test]
+fn a_joint_on_a_joint_is_refused_by_default_and_accepted_when_allowed() {
+    let text = r#"{"module":"core","children":{"left":{"module":"brick","rotation":0,"children":{
+        "front":{"module":"joint","rotation":90,"oscillator":{"period":1.0,"phase":0.0,"amplitude":0.5},
+        "children":{"front":{"module":"joint","rotation":0,
+            "oscillator":{"period":2.0,"phase":0.5,"amplitude":1.0}}}}}}}}"#;
+    let genotype = robot::Genotype::from_json(text).unwrap();
+    let e = genotype
+        .decode(&robot::DecodeSettings::default())
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "joint at core.left.front.front hangs on a joint: a joint may not carry a joint \
+         (decode.allow_joint_on_joint is off)"
+    );
+    let allowed = robot::DecodeSettings {
+        allow_joint_on_joint: true,
+        ..robot::DecodeSettings::default()
+    };
+    let p = genotype.decode(&allowed).unwrap();
+    assert_eq!(p.body.joint_count(), 2);
+    // The hybrid encoding's body follows the same rule.
+    let body = body::from_json(
+        r#"{"module":"core","children":{"front":{"module":"joint","rotation":0,
+        "children":{"front":{"module":"joint","rotation":90}}}}}"#,
+    )
+    .unwrap();
+    let params = robot::HybridParams::default();
+    let hybrid = robot::HybridGenome {
+        body,
+        cppn: robot::CppnGenome::random(&params.cppn, &mut rng(1, Purpose::Genesis, 0, 0)),
+    };
+    let e = hybrid.decode(&params.decode_settings()).unwrap_err();
+    assert!(e.to_string().contains("core.front.front"), "{e}");
+    assert!(e.to_string().contains("hangs on a joint"), "{e}");
+    assert!(hybrid.decode(&allowed).is_ok());
+}
