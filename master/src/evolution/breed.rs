@@ -185,7 +185,10 @@ mod golden {
 
     #[test]
     fn the_tree_encoding_breeds_what_it_always_bred() {
-        assert_eq!(bred_hash(&config("tree"), 11), 1_957_586_902_465_105_727);
+        // Changed by the fidelity fixes only (no joint on a joint; crossover children within
+        // [min_modules, max_modules]): with joints allowed on joints and the old window
+        // [min(min_modules, size of the first parent), max_modules], the hash was 1_957_586_902_465_105_727.
+        assert_eq!(bred_hash(&config("tree"), 11), 14_109_854_583_294_363_751);
     }
 
     #[test]
@@ -198,7 +201,34 @@ mod golden {
 
     #[test]
     fn the_hybrid_encoding_breeds_what_it_first_bred() {
-        assert_eq!(bred_hash(&config("hybrid"), 11), 11_372_150_993_677_139_406);
+        // Changed by the fidelity fixes only, as for the tree encoding (before: 11_372_150_993_677_139_406).
+        assert_eq!(bred_hash(&config("hybrid"), 11), 15_430_518_314_779_117_494);
+    }
+
+    /// A revolve profile (the original code's choices) with the golden test's population.
+    fn revolve(name: &str) -> Config {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../experiments");
+        let (mut c, _) = Config::load(&dir.join(name)).unwrap();
+        c.population_size = 12;
+        c
+    }
+
+    #[test]
+    fn the_revolve_profiles_breed_what_they_first_bred() {
+        let hashes = [
+            "paper-tree-revolve.toml",
+            "paper-lsystem-revolve.toml",
+            "paper-hybrid-revolve.toml",
+        ]
+        .map(|name| bred_hash(&revolve(name), 11));
+        assert_eq!(
+            hashes,
+            [
+                1_328_526_717_910_759_947,
+                7_824_696_604_962_787_613,
+                742_674_840_633_663_425
+            ]
+        );
     }
 
     #[test]
