@@ -165,4 +165,33 @@ mod tests {
             "{err}"
         );
     }
+
+    #[test]
+    fn a_joint_on_a_joint_is_refused_unless_the_request_allows_it() {
+        let chain = robot::body::from_json(
+            r#"{"module":"core","children":{"front":{"module":"joint","rotation":0,
+            "children":{"front":{"module":"joint","rotation":90}}}}}"#,
+        )
+        .unwrap();
+        let genome = TreeGenome::from_body(&chain, &reference_gait(2)).unwrap();
+        let job = |allow| EvaluateJob {
+            individual_id: 3,
+            seed: 1,
+            genotype: Genotype::Tree(genome.clone()),
+            decode: robot::DecodeSettings {
+                allow_joint_on_joint: allow,
+                ..robot::DecodeSettings::default()
+            },
+            settings: short(),
+        };
+        let err = evaluate(&convert::evaluate_request(&job(false))).unwrap_err();
+        assert!(matches!(err, Rejection::Decode(_)), "{err:?}");
+        assert!(
+            err.to_string()
+                .contains("joint at core.front.front hangs on a joint"),
+            "{err}"
+        );
+        let resp = evaluate(&convert::evaluate_request(&job(true))).unwrap();
+        assert_eq!(resp.status, v1::EvaluationStatus::Ok as i32);
+    }
 }

@@ -276,6 +276,8 @@ mod tests {
         // Through the position motor, every y <= 0 aims at the lower end of the range.
         assert_eq!(target(CpgOutput::FourTanhPositionMotor, -0.01), -1.0);
         assert_eq!(target(CpgOutput::FourTanhPositionMotor, 0.0), -1.0);
-        assert!((target(CpgOutput::FourTanhPositionMotor, 0.1275) - 0.0).abs() < 0.01);
+        // Mid-range where 4 tanh(y) = 1/2.
+        let mid = target(CpgOutput::FourTanhPositionMotor, 0.125f64.atanh());
+        assert!(mid.abs() < 1e-12, "{mid}");
     }
 }
