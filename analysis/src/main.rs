@@ -160,8 +160,17 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                 },
                 ..ReportOptions::default()
             };
-            let summary = write_report(&dataset, &out, &options)
-                .with_context(|| format!("cannot write the report into {}", out.display()))?;
+            let summary = match write_report(&dataset, &out, &options) {
+                // Nothing to analyse is about the databases, not about where the report goes.
+                Err(e @ analysis::AnalysisError::NoData(_)) => {
+                    let dbs: Vec<String> = dbs.iter().map(|d| d.display().to_string()).collect();
+                    return Err(anyhow::Error::new(e)
+                        .context(format!("nothing to report in {}", dbs.join(", "))));
+                }
+                r => {
+                    r.with_context(|| format!("cannot write the report into {}", out.display()))?
+                }
+            };
             for n in &summary.notes {
                 eprintln!("note: {n}");
             }

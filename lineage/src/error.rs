@@ -11,6 +11,12 @@ pub enum Error {
         /// The path given.
         path: PathBuf,
     },
+    /// The path is a directory, not a database file.
+    #[error("{}: is a directory, not a database file", path.display())]
+    Directory {
+        /// The path given.
+        path: PathBuf,
+    },
     /// The file is not an SQLite database at all.
     #[error("{}: not an SQLite database ({reason})", path.display())]
     NotSqlite {

@@ -128,6 +128,11 @@ pub struct ExportTable {
 impl Reader {
     /// Opens `path` read-only and checks that heredity wrote it with a schema this build knows.
     pub async fn open(path: &Path) -> Result<Reader> {
+        if path.is_dir() {
+            return Err(Error::Directory {
+                path: path.to_path_buf(),
+            });
+        }
         if !path.is_file() {
             return Err(Error::Missing {
                 path: path.to_path_buf(),

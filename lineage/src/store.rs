@@ -48,6 +48,11 @@ impl Store {
     /// An existing file is identified read-only first: a file that is not a heredity database (or one of a
     /// newer schema) is refused before a single byte of it changes.
     pub async fn open(path: &Path) -> Result<Store> {
+        if path.is_dir() {
+            return Err(Error::Directory {
+                path: path.to_path_buf(),
+            });
+        }
         if path.exists() {
             identify_file(path).await?;
         } else if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -83,6 +88,11 @@ impl Store {
     /// The experiment runs already in the file at `path`, read without writing or creating anything: none when
     /// there is no file or an empty one, an error when it is not a heredity database.
     pub async fn existing_experiments(path: &Path) -> Result<Vec<ExperimentRow>> {
+        if path.is_dir() {
+            return Err(Error::Directory {
+                path: path.to_path_buf(),
+            });
+        }
         if !path.exists() {
             return Ok(Vec::new());
         }

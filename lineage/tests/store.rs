@@ -291,3 +291,15 @@ async fn a_schema1_database_is_read_then_migrated_with_failure_codes() {
         "migration keeps every other value"
     );
 }
+
+#[tokio::test]
+async fn a_directory_is_named_as_one() {
+    let dir = tempfile::tempdir().unwrap();
+    for e in [
+        Store::open(dir.path()).await.err().unwrap(),
+        Reader::open(dir.path()).await.err().unwrap(),
+        Store::existing_experiments(dir.path()).await.err().unwrap(),
+    ] {
+        assert!(e.to_string().contains("is a directory"), "{e}");
+    }
+}

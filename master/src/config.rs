@@ -84,6 +84,14 @@ fn is_speed(f: &sim::FitnessTrait) -> bool {
 
 /// The most runs one database (or one study arm) may hold.
 pub const MAX_RUNS: u32 = 10_000;
+/// The largest population: a thousand times the paper's, and a generation still fits in memory.
+pub const MAX_POPULATION: u32 = 100_000;
+/// The most generations a run may have.
+pub const MAX_GENERATIONS: u32 = 100_000;
+/// The longest deadline of one evaluation attempt (s): a day.
+pub const MAX_DEADLINE: f64 = 86_400.0;
+/// The most attempts per evaluation.
+pub const MAX_ATTEMPTS: u32 = 100;
 
 mod defaults {
     pub fn population_size() -> u32 {
@@ -141,8 +149,17 @@ impl Config {
                 self.population_size
             );
         }
-        if self.generations < 1 {
-            bail!("generations = 0: need at least generation 0");
+        if self.population_size > MAX_POPULATION {
+            bail!(
+                "population_size = {}: must be at most {MAX_POPULATION}",
+                self.population_size
+            );
+        }
+        if !(1..=MAX_GENERATIONS).contains(&self.generations) {
+            bail!(
+                "generations = {}: must be in [1, {MAX_GENERATIONS}] (generation 0 included)",
+                self.generations
+            );
         }
         if self.tournament_size < 1 || self.tournament_size > self.population_size - 1 {
             bail!(
@@ -156,17 +173,20 @@ impl Config {
         }
         self.sim
             .validate()
-            .map_err(|e| anyhow::anyhow!("sim.{e}"))?;
+            .map_err(|e| anyhow::anyhow!("sim.{} = {}: {}", e.name, e.value, e.expected))?;
         self.encoding_params().validate()?;
         let d = &self.dispatch;
-        if !(d.deadline.is_finite() && d.deadline > 0.0) {
+        if !(d.deadline > 0.0 && d.deadline <= MAX_DEADLINE) {
             bail!(
-                "dispatch.deadline = {}: must be a positive number of seconds",
+                "dispatch.deadline = {}: must be a number of seconds in (0, {MAX_DEADLINE}]",
                 d.deadline
             );
         }
-        if d.max_attempts < 1 {
-            bail!("dispatch.max_attempts = 0: need at least one attempt");
+        if !(1..=MAX_ATTEMPTS).contains(&d.max_attempts) {
+            bail!(
+                "dispatch.max_attempts = {}: must be in [1, {MAX_ATTEMPTS}]",
+                d.max_attempts
+            );
         }
         for w in &d.workers {
             if !(w.starts_with("http://") || w.starts_with("https://")) {
@@ -348,6 +368,16 @@ mod tests {
         assert!(error("colour = 1\n").contains("colour"));
         assert!(error("population_size = \"many\"\n").contains("population_size"));
         assert!(error("population_size = 0\n").contains("population_size"));
+        assert!(error("population_size = 20000000\n").contains("at most 100000"));
+        assert!(error("generations = 4294967295\n").contains("generations"));
+        assert!(error("runs = 20000\n").contains("runs = 20000"));
+        assert!(error("[dispatch]\ndeadline = 1e300\n").contains("dispatch.deadline"));
+        assert!(error("[dispatch]\ndeadline = nan\n").contains("dispatch.deadline"));
+        assert!(error("[dispatch]\nmax_attempts = 1000\n").contains("dispatch.max_attempts"));
+        assert_eq!(
+            error("[sim]\nduration = nan\n"),
+            "sim.duration = NaN: 0 < duration <= 600 s"
+        );
         assert!(error("population_size = 4\ntournament_size = 5\n").contains("tournament_size"));
         assert!(
             error("[sim]\nduration = 0.0\n").contains("sim.")

@@ -348,8 +348,26 @@ mod tests {
     }
 
     #[test]
+    fn the_sensitivity_study_runs_every_encoding_under_both_profiles() {
+        let path = experiments().join("paper-sensitivity.toml");
+        let study = StudyConfig::load(&path).unwrap();
+        let arms = study
+            .arms(&path, Scale::Small, &[], Path::new("o"))
+            .unwrap();
+        assert_eq!(profiles(&arms), ["default", "revolve"]);
+        for p in ["default", "revolve"] {
+            let kinds: Vec<_> = arms
+                .iter()
+                .filter(|a| a.profile == p)
+                .map(|a| a.config.encoding)
+                .collect();
+            assert_eq!(kinds, robot::EncodingKind::ALL, "{p}");
+        }
+    }
+
+    #[test]
     fn the_stored_text_resumes_as_the_same_experiment() {
-        let path = experiments().join("paper-study.toml");
+        let path = experiments().join("paper-sensitivity.toml");
         let study = StudyConfig::load(&path).unwrap();
         for a in study
             .arms(&path, Scale::Smoke, &[], Path::new("o"))

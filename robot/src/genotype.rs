@@ -198,7 +198,31 @@ pub enum Genotype {
     Hybrid(HybridGenome),
 }
 
+/// Grid cells within 3-D Manhattan distance `d` of a cell, itself included: the most joints one joint can be
+/// coupled to under the neighbour rule (the octahedral numbers).
+fn cells_within(d: u64) -> u64 {
+    (2 * d + 1) * (2 * d * d + 2 * d + 3) / 3
+}
+
 impl Genotype {
+    /// An upper bound on the work of decoding this genotype with `settings`, in CPPN evaluations of one node
+    /// or link: for a CPPN brain, every joint (at most `max_modules`) queries the CPPN once for itself and
+    /// once per coupled joint (at most the cells within the neighbour distance, and at most `max_modules`),
+    /// each query touching every node and link; a body without a CPPN costs one unit per module. Servers
+    /// bound it before decoding (`worker/src/limits.rs`).
+    pub fn decode_work(&self, settings: &DecodeSettings) -> u64 {
+        let modules = settings.max_modules as u64;
+        let cppn = match self {
+            Genotype::Tree(_) => return modules,
+            Genotype::LSystem(g) => &g.cppn,
+            Genotype::Hybrid(g) => &g.cppn,
+        };
+        // Inputs and the output count as nodes too.
+        let size = (cppn.hidden().len() + cppn.links().len() + 9) as u64;
+        let couplings = cells_within(u64::from(settings.neighbour_distance)).min(modules);
+        modules.saturating_mul(couplings + 1).saturating_mul(size)
+    }
+
     /// The robot this genotype grows into, with the experiment's decode settings (checked first).
     pub fn decode(&self, settings: &DecodeSettings) -> Result<Phenotype, DecodeError> {
         settings.validate()?;
@@ -247,6 +271,15 @@ impl Genotype {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn neighbourhoods_are_octahedral_numbers() {
+        assert_eq!(
+            [0, 1, 2, 3].map(cells_within),
+            [1, 7, 25, 63],
+            "a cell, then 6 faces, then 25 within two steps"
+        );
+    }
 
     #[test]
     fn a_file_that_is_not_json_is_no_encodings_error() {

@@ -28,6 +28,7 @@ pub fn run(
     world: &mut World,
     controller: &mut Controller,
     settings: &Settings,
+    stop: &dyn Fn() -> bool,
 ) -> Result<Run, SimFailure> {
     let dt = settings.timestep;
     // Validated settings bound duration / dt by 600 / 1e-4, so this fits easily.
@@ -42,6 +43,9 @@ pub fn run(
     let (mut next_sample, mut next_tick) = (0u64, 0u64);
     for step in 0..steps {
         let t = step as f64 * dt;
+        if stop() {
+            return Err(SimFailure::Stopped { t });
+        }
         while due(next_sample, settings.sample_rate, t) {
             let pose = measure::core_pose(world, t);
             balance.add(&pose);

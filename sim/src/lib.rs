@@ -137,6 +137,12 @@ pub enum SimFailure {
     /// A setting outside its sane range.
     #[error(transparent)]
     InvalidSettings(#[from] SettingsError),
+    /// The caller asked the run to stop (its requester went away, or the worker is shutting down).
+    #[error("stopped at t = {t:.3} s on request")]
+    Stopped {
+        /// Simulated time when it stopped.
+        t: f64,
+    },
 }
 
 impl From<BrainError> for SimFailure {
@@ -153,11 +159,31 @@ pub fn evaluate(phenotype: &Phenotype, settings: &Settings) -> Result<Evaluation
     evaluate_with(phenotype, settings, &Physics::default())
 }
 
+/// [`evaluate`] that checks `stop` between physics steps and ends with [`SimFailure::Stopped`] once it
+/// returns true, so that a server can drop work nobody waits for any more. The result of a run that is not
+/// stopped is bit-identical to [`evaluate`]'s.
+pub fn evaluate_until(
+    phenotype: &Phenotype,
+    settings: &Settings,
+    stop: &dyn Fn() -> bool,
+) -> Result<Evaluation, SimFailure> {
+    evaluate_inner(phenotype, settings, &Physics::default(), stop)
+}
+
 /// [`evaluate`] with other engine parameters than the build's defaults: for the fidelity and speed studies.
 pub fn evaluate_with(
     phenotype: &Phenotype,
     settings: &Settings,
     physics: &Physics,
+) -> Result<Evaluation, SimFailure> {
+    evaluate_inner(phenotype, settings, physics, &|| false)
+}
+
+fn evaluate_inner(
+    phenotype: &Phenotype,
+    settings: &Settings,
+    physics: &Physics,
+    stop: &dyn Fn() -> bool,
 ) -> Result<Evaluation, SimFailure> {
     settings.validate()?;
     physics.validate()?;
@@ -172,7 +198,7 @@ pub fn evaluate_with(
     let mut world = world::build(body, settings.timestep, physics)
         .map_err(|e| SimFailure::InvalidBody { reason: e.0 })?;
 
-    let run = guarded_run(&mut world, &mut controller, settings)?;
+    let run = guarded_run(&mut world, &mut controller, settings, stop)?;
     let dx = run.last.position[0] - run.first.position[0];
     let dy = run.last.position[1] - run.first.position[1];
     Ok(Evaluation {
@@ -193,9 +219,10 @@ fn guarded_run(
     world: &mut world::World,
     controller: &mut Controller,
     settings: &Settings,
+    stop: &dyn Fn() -> bool,
 ) -> Result<episode::Run, SimFailure> {
     match std::panic::catch_unwind(AssertUnwindSafe(|| {
-        episode::run(world, controller, settings)
+        episode::run(world, controller, settings, stop)
     })) {
         Ok(run) => run,
         Err(panic) => Err(SimFailure::Engine {
@@ -232,7 +259,7 @@ mod tests {
         world.physics.bodies[core].set_linvel(Vec3::new(f32::INFINITY, 0.0, 0.0), true);
         let brain = robot::Brain::Oscillators(reference_gait(1));
         let mut controller = Controller::new(&brain, 1, 0.125, CpgOutput::Clamp).unwrap();
-        let err = guarded_run(&mut world, &mut controller, &settings).unwrap_err();
+        let err = guarded_run(&mut world, &mut controller, &settings, &|| false).unwrap_err();
         assert!(
             matches!(
                 err,

@@ -2,7 +2,7 @@
 
 use robot::brain::{Brain, CpgConnection, CpgNetwork, Oscillator, Phenotype, reference_gait};
 use robot::{Body, Morphology};
-use sim::{Evaluation, Physics, Settings, SimFailure, evaluate, evaluate_with};
+use sim::{Evaluation, Physics, Settings, SimFailure, evaluate, evaluate_until, evaluate_with};
 
 fn body(json: &str) -> Body {
     Body::build(&robot::body::from_json(json).unwrap()).unwrap()
@@ -41,6 +41,25 @@ fn bits(e: &Evaluation) -> Vec<u64> {
 fn displacement(e: &Evaluation) -> f64 {
     let (a, b) = (e.trajectory.first().unwrap(), e.trajectory.last().unwrap());
     (b.position[0] - a.position[0]).hypot(b.position[1] - a.position[1])
+}
+
+#[test]
+fn a_run_stops_between_steps_when_asked_and_is_unchanged_when_not() {
+    let spider = with_gait(reference_body("spider"));
+    let s = settings(2.0);
+    let never = evaluate_until(&spider, &s, &|| false).unwrap();
+    assert_eq!(bits(&never), bits(&evaluate(&spider, &s).unwrap()));
+    let calls = std::cell::Cell::new(0u32);
+    let stop_at_100 = || {
+        calls.set(calls.get() + 1);
+        calls.get() > 100
+    };
+    match evaluate_until(&spider, &s, &stop_at_100) {
+        Err(SimFailure::Stopped { t }) => {
+            assert!((t - 100.0 * s.timestep).abs() < 1e-9, "stopped at {t}")
+        }
+        other => panic!("expected a stop, got {other:?}"),
+    }
 }
 
 #[test]

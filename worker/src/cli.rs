@@ -48,6 +48,22 @@ pub struct ServeArgs {
     /// so its workers never outlive it, even after a kill -9.
     #[arg(long)]
     pub exit_with_parent: bool,
+    /// Seconds in-flight evaluations get to finish after SIGTERM (or ctrl-c, or a closed stdin); then they
+    /// are abandoned (their callers get UNAVAILABLE and retry elsewhere) and the process exits.
+    #[arg(long, env = "WORKER_GRACE_SECONDS", default_value_t = 10.0, value_parser = grace_seconds)]
+    pub grace_seconds: f64,
+}
+
+/// A grace period: a finite number of seconds in [0, 3600].
+fn grace_seconds(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .parse()
+        .map_err(|e| format!("{s:?} is not a number: {e}"))?;
+    if (0.0..=3600.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{v} is not a number of seconds in [0, 3600]"))
+    }
 }
 
 /// Options of `worker eval`.

@@ -1,6 +1,7 @@
 //! One evaluation, from request to response: check and decode (cheap, may reject), then simulate
 //! (expensive, on a blocking thread). Pure apart from measuring its own wall time.
 
+use crate::limits::{MAX_DECODE_WORK, MAX_SIM_WORK};
 use proto::convert::{self, ConvertError, EvaluateJob};
 use proto::v1;
 use robot::{DecodeError, Phenotype};
@@ -16,6 +17,65 @@ pub enum Rejection {
     /// The genotype is well-formed but does not decode into a robot.
     #[error("genotype does not decode: {0}")]
     Decode(#[from] DecodeError),
+    /// The request asks for more work than one evaluation may take.
+    #[error("the request asks for {asked} {what}, more than the {limit} one evaluation may take")]
+    TooMuchWork {
+        /// What is counted.
+        what: &'static str,
+        /// What the request asks for.
+        asked: u64,
+        /// The bound.
+        limit: u64,
+    },
+}
+
+/// A request whose message is valid and whose cost is within bounds, not decoded yet.
+#[derive(Debug, Clone)]
+pub struct Checked {
+    job: EvaluateJob,
+}
+
+impl Checked {
+    /// The individual, echoed in the response.
+    pub fn individual_id(&self) -> u64 {
+        self.job.individual_id
+    }
+}
+
+/// Converts a request and bounds its cost, without decoding: cheap (linear in the message, which the
+/// message size limit bounds), so it runs before a simulation slot is taken.
+pub fn check(req: &v1::EvaluateRequest) -> Result<Checked, Rejection> {
+    let job: EvaluateJob = convert::job_from_proto(req)?;
+    let decode = job.genotype.decode_work(&job.decode);
+    if decode > MAX_DECODE_WORK {
+        return Err(Rejection::TooMuchWork {
+            what: "units of decode work (modules x CPG couplings x CPPN size)",
+            asked: decode,
+            limit: MAX_DECODE_WORK,
+        });
+    }
+    let steps = (job.settings.duration / job.settings.timestep).ceil() as u64;
+    let sim = steps.saturating_mul(job.decode.max_modules as u64);
+    if sim > MAX_SIM_WORK {
+        return Err(Rejection::TooMuchWork {
+            what: "simulated steps x modules (duration / timestep x max_modules)",
+            asked: sim,
+            limit: MAX_SIM_WORK,
+        });
+    }
+    Ok(Checked { job })
+}
+
+/// Decodes a checked request: the expensive part before simulating, so it runs on a blocking thread.
+pub fn decode(c: Checked) -> Result<Prepared, Rejection> {
+    let job = c.job;
+    let phenotype = job.genotype.decode(&job.decode)?;
+    Ok(Prepared {
+        individual_id: job.individual_id,
+        seed: job.seed,
+        phenotype,
+        settings: job.settings,
+    })
 }
 
 /// A checked, decoded request, ready to simulate.
@@ -32,15 +92,9 @@ pub struct Prepared {
 }
 
 /// Checks and decodes a request.
+#[cfg(test)]
 pub fn prepare(req: &v1::EvaluateRequest) -> Result<Prepared, Rejection> {
-    let job: EvaluateJob = convert::job_from_proto(req)?;
-    let phenotype = job.genotype.decode(&job.decode)?;
-    Ok(Prepared {
-        individual_id: job.individual_id,
-        seed: job.seed,
-        phenotype,
-        settings: job.settings,
-    })
+    decode(check(req)?)
 }
 
 /// Simulates a robot and measures how long it took (s).
@@ -50,9 +104,20 @@ pub fn run(phenotype: &Phenotype, settings: &Settings) -> (Result<Evaluation, Si
     (result, start.elapsed().as_secs_f64())
 }
 
-/// Simulates a prepared request; a blown-up simulation is a FAILED response, not an error.
-pub fn simulate(p: &Prepared) -> v1::EvaluateResponse {
-    let (result, wall) = run(&p.phenotype, &p.settings);
+/// Simulates a prepared request; a blown-up simulation is a FAILED response, not an error. `stop` is checked
+/// between physics steps: once it says so the run ends, and the caller gets `None`.
+pub fn simulate(p: &Prepared, stop: &dyn Fn() -> bool) -> Option<v1::EvaluateResponse> {
+    let start = Instant::now();
+    let result = sim::evaluate_until(&p.phenotype, &p.settings, stop);
+    let wall = start.elapsed().as_secs_f64();
+    if let Err(SimFailure::Stopped { t }) = result {
+        tracing::info!(
+            id = p.individual_id,
+            t,
+            "evaluation stopped: nobody waits for it"
+        );
+        return None;
+    }
     match &result {
         Ok(e) => tracing::debug!(
             id = p.individual_id,
@@ -71,13 +136,13 @@ pub fn simulate(p: &Prepared) -> v1::EvaluateResponse {
             "simulation failed: {f}"
         ),
     }
-    convert::evaluate_response(p.individual_id, &result, wall)
+    Some(convert::evaluate_response(p.individual_id, &result, wall))
 }
 
 /// The whole evaluation of one request, in the calling thread.
 #[cfg(test)]
 pub fn evaluate(req: &v1::EvaluateRequest) -> Result<v1::EvaluateResponse, Rejection> {
-    Ok(simulate(&prepare(req)?))
+    Ok(simulate(&prepare(req)?, &|| false).expect("never stopped"))
 }
 
 #[cfg(test)]

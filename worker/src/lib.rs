@@ -9,6 +9,8 @@ mod limits;
 mod serve;
 mod service;
 
+pub use limits::{MAX_DECODE_WORK, MAX_SIM_WORK};
+
 use anyhow::{Context, Result};
 use clap::Parser;
 use cli::{Cli, Command};

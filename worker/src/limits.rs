@@ -8,6 +8,15 @@ use tonic::codegen::{BoxFuture, Context, Poll, Service, http};
 use tonic::server::NamedService;
 use tonic::{Code, Status};
 
+/// The most decode work one request may ask for, in the units of `robot::Genotype::decode_work` (CPPN node
+/// and link evaluations): some hundred times what a paper-setup genome needs, and a few tens of
+/// milliseconds of CPU (docs/performance.md, "Bounds on one request").
+pub const MAX_DECODE_WORK: u64 = 100_000_000;
+
+/// The most simulated steps times modules one request may ask for: 50 modules for 100 s at 1/4000 s, a
+/// hundred times the paper's evaluation, about two minutes of CPU.
+pub const MAX_SIM_WORK: u64 = 20_000_000;
+
 /// Default request size limit: the protocol's own.
 pub const DEFAULT_MAX_MESSAGE_BYTES: usize = proto::MAX_MESSAGE_BYTES;
 
@@ -125,6 +134,10 @@ fn rewrite_unreadable(resp: http::Response<Body>) -> http::Response<Body> {
         Code::Internal if message.starts_with("failed to decode Protobuf message") => {
             format!("request is not a valid heredity.v1 message: {message}")
         }
+        // A unary call whose body holds no message at all.
+        Code::Internal if message == "Missing request message." => {
+            "request has no message: a unary call carries exactly one".to_string()
+        }
         _ => return resp,
     };
     tracing::warn!("rejected an unreadable request: {rewritten}");
@@ -183,6 +196,9 @@ mod tests {
             s.message()
                 .starts_with("request is not a valid heredity.v1 message: failed to decode")
         );
+        let s = rewritten(Status::internal("Missing request message."));
+        assert_eq!(s.code(), Code::InvalidArgument);
+        assert!(s.message().starts_with("request has no message"), "{s:?}");
         assert_eq!(
             rewritten(Status::out_of_range("something else")).code(),
             Code::OutOfRange

@@ -11,7 +11,8 @@ use tonic::transport::Server;
 use tonic::transport::server::TcpIncoming;
 use tonic_health::server::HealthReporter;
 
-/// Serves until SIGTERM or ctrl-c, then lets in-flight evaluations finish before returning.
+/// Serves until SIGTERM or ctrl-c, then lets in-flight evaluations finish within the grace period (and
+/// abandons those still running after it) before returning.
 pub async fn serve(args: &ServeArgs) -> Result<()> {
     let cores = service::cores();
     let concurrency = args.concurrency.map_or(cores, |n| n.get());
@@ -26,8 +27,23 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
 
     let (reporter, health) = tonic_health::server::health_reporter();
     reporter.set_serving::<WorkerServer<WorkerService>>().await;
-    let worker = WorkerServer::new(WorkerService::new(concurrency, cores))
-        .max_decoding_message_size(args.max_message_bytes);
+    let service = WorkerService::new(concurrency, cores);
+    let abandon = service.abandon_switch();
+    let worker = WorkerServer::new(service).max_decoding_message_size(args.max_message_bytes);
+    let grace = std::time::Duration::from_secs_f64(args.grace_seconds);
+    let exit_with_parent = args.exit_with_parent;
+    let stopping = async move {
+        shutdown(reporter, exit_with_parent).await;
+        tracing::info!(
+            grace_s = grace.as_secs_f64(),
+            "stopping: in-flight evaluations may finish within the grace period"
+        );
+        tokio::spawn(async move {
+            tokio::time::sleep(grace).await;
+            tracing::warn!("grace period over: abandoning the evaluations still running");
+            abandon.store(true, std::sync::atomic::Ordering::Relaxed);
+        });
+    };
 
     // Tests and the master read this line to learn the port when listening on port 0.
     println!("listening on {local}");
@@ -47,7 +63,7 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
     Server::builder()
         .add_service(health)
         .add_service(BadRequestsAreInvalid::new(worker))
-        .serve_with_incoming_shutdown(incoming, shutdown(reporter, args.exit_with_parent))
+        .serve_with_incoming_shutdown(incoming, stopping)
         .await
         .context("server failed")?;
     tracing::info!("stopped");

@@ -4,16 +4,30 @@ use crate::evaluate::{self, Rejection};
 use crate::limits::Gate;
 use proto::v1;
 use proto::v1::worker_server::Worker;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use tonic::{Request, Response, Status};
 
 /// Encodings this worker can decode: every encoding `robot` defines.
 pub const ENCODINGS: [robot::EncodingKind; 3] = robot::EncodingKind::ALL;
 
-/// The worker: a gate of simulation slots and what Info reports.
+/// The worker: a gate of simulation slots, what Info reports, and the switch that abandons every running
+/// evaluation when a shutdown's grace period is over.
 #[derive(Debug, Clone)]
 pub struct WorkerService {
     gate: Gate,
     cores: usize,
+    abandon: Arc<AtomicBool>,
+}
+
+/// Set when the evaluation's request future is dropped: the caller is gone (its deadline passed or it
+/// hung up), so nobody waits for the result.
+struct CallerGone(Arc<AtomicBool>);
+
+impl Drop for CallerGone {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
 }
 
 impl WorkerService {
@@ -22,7 +36,13 @@ impl WorkerService {
         WorkerService {
             gate: Gate::new(concurrency),
             cores,
+            abandon: Arc::new(AtomicBool::new(false)),
         }
+    }
+
+    /// The switch that stops every running evaluation at its next physics step.
+    pub fn abandon_switch(&self) -> Arc<AtomicBool> {
+        self.abandon.clone()
     }
 
     /// The simulation slots.
@@ -57,28 +77,41 @@ impl Worker for WorkerService {
         request: Request<v1::EvaluateRequest>,
     ) -> Result<Response<v1::EvaluateResponse>, Status> {
         let req = request.into_inner();
-        // Checking and decoding cost microseconds: do it first, so a bad request is reported as such even
-        // when the worker is full.
-        let prepared = evaluate::prepare(&req).map_err(|e| invalid(&e, req.individual_id))?;
+        // Converting and bounding the request is linear in the message: do it first, so that a bad
+        // request is reported as such even when the worker is full. Decoding can cost far more, so it
+        // waits for a slot and runs on the blocking pool, beside the simulation.
+        let checked = evaluate::check(&req).map_err(|e| invalid(&e, req.individual_id))?;
         let permit = self.gate.try_enter().map_err(|busy| {
             tracing::debug!(id = req.individual_id, "refused: {busy}");
             Status::resource_exhausted(busy.to_string())
         })?;
-        let resp = tokio::task::spawn_blocking(move || {
-            // Held until the simulation ends, even if the caller has gone away meanwhile.
+        let id = checked.individual_id();
+        let gone = Arc::new(AtomicBool::new(false));
+        let _gone_on_drop = CallerGone(gone.clone());
+        let abandon = self.abandon.clone();
+        let outcome = tokio::task::spawn_blocking(move || {
+            // Held until the work ends; the work ends soon after its caller has gone.
             let _permit = permit;
-            tracing::trace!(
-                id = prepared.individual_id,
-                seed = prepared.seed,
-                "simulating"
-            );
-            evaluate::simulate(&prepared)
+            let prepared = evaluate::decode(checked)?;
+            tracing::trace!(id, seed = prepared.seed, "simulating");
+            let stop = || gone.load(Ordering::Relaxed) || abandon.load(Ordering::Relaxed);
+            Ok(evaluate::simulate(&prepared, &stop))
         })
         .await
         .map_err(|e| {
-            tracing::warn!(id = req.individual_id, "simulation task died: {e}");
+            tracing::warn!(id, "simulation task died: {e}");
             Status::internal(format!("simulation task died: {e}"))
         })?;
+        let resp = match outcome {
+            Ok(Some(resp)) => resp,
+            // Stopped: the caller is gone (nobody reads this) or the worker is shutting down.
+            Ok(None) => {
+                return Err(Status::unavailable(
+                    "the worker is shutting down: evaluation abandoned, send it to another worker",
+                ));
+            }
+            Err(e) => return Err(invalid(&e, id)),
+        };
         Ok(Response::new(resp))
     }
 
