@@ -44,11 +44,23 @@ fn a_missing_config_or_database_is_named() {
 
 #[test]
 fn shipped_configs_parse() {
+    use master::study::Scale;
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../experiments");
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
         let text = std::fs::read_to_string(&path).unwrap();
-        if let Err(e) = master::config::Config::parse(&text) {
+        // Study files list experiment configs as arms; every arm must load at every scale.
+        let parsed = if text.contains("[[arm]]") {
+            master::study::StudyConfig::load(&path).and_then(|study| {
+                for scale in [Scale::Smoke, Scale::Small, Scale::Paper] {
+                    study.arms(&path, scale, &[], std::path::Path::new("out"))?;
+                }
+                Ok(())
+            })
+        } else {
+            master::config::Config::parse(&text).map(|_| ())
+        };
+        if let Err(e) = parsed {
             panic!("{}: {e:#}", path.display());
         }
     }
