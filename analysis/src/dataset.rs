@@ -190,4 +190,13 @@ impl Dataset {
     pub fn fitness_is_speed(&self) -> bool {
         self.runs.iter().all(|r| r.fitness == Trait::SPEED.name())
     }
+
+    /// The unit of the fitness: that of the trait every run selected on (none when runs differ).
+    pub fn fitness_unit(&self) -> Option<&'static str> {
+        let first = self.runs.first()?;
+        if self.runs.iter().any(|r| r.fitness != first.fitness) {
+            return None;
+        }
+        first.fitness.parse::<Trait>().ok()?.unit()
+    }
 }

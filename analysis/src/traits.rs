@@ -87,12 +87,10 @@ impl Trait {
         }
     }
 
-    /// The unit of the value, if it has one (the paper's fitness, speed, is in cm/s).
+    /// The unit of the value, if it has one; the fitness's depends on the trait a run selected on
+    /// ([`Dataset::fitness_unit`](crate::Dataset::fitness_unit)).
     pub fn unit(self) -> Option<&'static str> {
-        match self.descriptor() {
-            Some(d) => d.unit,
-            None => Trait::SPEED.unit(),
-        }
+        self.descriptor().and_then(|d| d.unit)
     }
 
     /// Position in [`Trait::ALL`].

@@ -25,6 +25,11 @@ async fn schema1_databases_give_the_tables_their_build_wrote() {
     // The runs table names each database as it was given, relative, as the old report was made.
     std::env::set_current_dir(dir.path()).unwrap();
     let dataset = db::load_all(&names).await.unwrap();
+    assert_eq!(
+        dataset.fitness_unit(),
+        Some("cm/s"),
+        "their runs selected on speed"
+    );
     let out = dir.path().join("report");
     write_report(&dataset, &out, &ReportOptions::default()).unwrap();
     let expected_dir = fixture().join("tables");

@@ -128,6 +128,16 @@ pub struct ExportTable {
 impl Reader {
     /// Opens `path` read-only and checks that heredity wrote it with a schema this build knows.
     pub async fn open(path: &Path) -> Result<Reader> {
+        Reader::open_if_heredity(path)
+            .await?
+            .ok_or_else(|| Error::NotHeredity {
+                path: path.to_path_buf(),
+                reason: "it has no meta table".into(),
+            })
+    }
+
+    /// [`Reader::open`], but `None` for an SQLite file without any table (an empty file counts).
+    pub(crate) async fn open_if_heredity(path: &Path) -> Result<Option<Reader>> {
         if path.is_dir() {
             return Err(Error::Directory {
                 path: path.to_path_buf(),
@@ -146,18 +156,17 @@ impl Reader {
         let schema = match identify(path, &mut conn).await? {
             Identity::Heredity { schema } => schema,
             Identity::Empty => {
-                return Err(Error::NotHeredity {
-                    path: path.to_path_buf(),
-                    reason: "it has no meta table".into(),
-                });
+                drop(conn);
+                pool.close().await;
+                return Ok(None);
             }
         };
         drop(conn);
-        Ok(Reader {
+        Ok(Some(Reader {
             path: path.to_path_buf(),
             pool,
             schema,
-        })
+        }))
     }
 
     /// The file it reads.

@@ -3,7 +3,7 @@
 //! Offspring are written (in one transaction per generation) before they are dispatched, so a crash never loses
 //! a genotype; results are written in batches, each batch one transaction.
 
-use crate::identify::{Identity, identify_file};
+use crate::identify::identify_file;
 use crate::read::experiment_rows;
 use crate::rows::{EvalRecord, ExperimentRow, NewExperiment, NewIndividual, StoredIndividual};
 use crate::{Error, Result, Status};
@@ -88,18 +88,12 @@ impl Store {
     /// The experiment runs already in the file at `path`, read without writing or creating anything: none when
     /// there is no file or an empty one, an error when it is not a heredity database.
     pub async fn existing_experiments(path: &Path) -> Result<Vec<ExperimentRow>> {
-        if path.is_dir() {
-            return Err(Error::Directory {
-                path: path.to_path_buf(),
-            });
-        }
         if !path.exists() {
             return Ok(Vec::new());
         }
-        match identify_file(path).await? {
-            Identity::Empty => Ok(Vec::new()),
-            Identity::Heredity { .. } => {
-                let reader = crate::Reader::open(path).await?;
+        match crate::Reader::open_if_heredity(path).await? {
+            None => Ok(Vec::new()),
+            Some(reader) => {
                 let experiments = reader.snapshot().await?.experiments().await;
                 reader.close().await;
                 experiments

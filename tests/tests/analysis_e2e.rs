@@ -48,6 +48,11 @@ fn the_report_reads_what_the_master_wrote_with_its_fitness() {
     );
     assert_eq!(run.complete_generations(), 3);
     assert!(!dataset.fitness_is_speed());
+    assert_eq!(
+        dataset.fitness_unit(),
+        None,
+        "balance has no unit, so fitness has none"
+    );
     let evaluated: Vec<_> = run
         .generations
         .iter()

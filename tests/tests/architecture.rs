@@ -41,10 +41,11 @@ const CRATES: [&str; 8] = [
     "robot", "sim", "proto", "lineage", "worker", "master", "analysis", "tests",
 ];
 
-/// A source file without its `#[cfg(test)]` module (unit tests may spell anything).
+/// A source file without its unit-test module (`#[cfg(test)] mod ...`, which may spell anything and by
+/// convention ends the file); other `#[cfg(test)]` items are kept.
 fn production_code(p: &Path) -> String {
     let text = std::fs::read_to_string(p).unwrap();
-    match text.find("#[cfg(test)]") {
+    match text.find("#[cfg(test)]\nmod ") {
         Some(k) => text[..k].to_string(),
         None => text,
     }

@@ -22,6 +22,19 @@ fn config(dir: &Path, extra: &str) -> PathBuf {
     path
 }
 
+/// `master run --config CFG --local-workers 1 --db DB`.
+fn run_local(cfg: &Path, db: &Path) -> Output {
+    master(&[
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--local-workers",
+        "1",
+        "--db",
+        db.to_str().unwrap(),
+    ])
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -60,15 +73,7 @@ fn a_database_path_is_a_file_name_never_an_sqlite_url() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = config(dir.path(), "");
     let odd = dir.path().join("db.sqlite?mode=memory");
-    let o = master(&[
-        "run",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--local-workers",
-        "1",
-        "--db",
-        odd.to_str().unwrap(),
-    ]);
+    let o = run_local(&cfg, &odd);
     assert!(o.status.success(), "{}", stderr(&o));
     let c = support::db::read(&odd).expect("the run is in the file of that very name");
     assert_eq!(c.individuals.len(), 8);
@@ -81,15 +86,7 @@ fn a_database_path_is_a_file_name_never_an_sqlite_url() {
     );
     let before = snapshot(other.path());
     let escaped = other.path().join("db%41.sqlite");
-    let o = master(&[
-        "run",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--local-workers",
-        "1",
-        "--db",
-        escaped.to_str().unwrap(),
-    ]);
+    let o = run_local(&cfg, &escaped);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(escaped.is_file());
     let after: Vec<_> = snapshot(other.path())
@@ -130,15 +127,7 @@ fn foreign_empty_and_broken_files_are_refused_unchanged_by_master_and_analysis()
         ("notes.sqlite", "not an SQLite database"),
     ] {
         let db = files.path().join(name);
-        let o = master(&[
-            "run",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--local-workers",
-            "1",
-            "--db",
-            db.to_str().unwrap(),
-        ]);
+        let o = run_local(&cfg, &db);
         assert!(!o.status.success(), "master took {name}");
         assert!(stderr(&o).contains(says), "{name}: {}", stderr(&o));
         let o = analysis(&[

@@ -524,6 +524,7 @@ fn fitness_histogram(
     encodings: &[String],
     colour_of: &dyn Fn(&str) -> plotters::style::RGBColor,
 ) -> Histogram {
+    let unit = dataset.fitness_unit();
     let panels = encodings
         .iter()
         .map(|e| {
@@ -540,8 +541,9 @@ fn fitness_histogram(
             let median = crate::stats::summary::median(&values).map_or_else(|| "—".into(), number);
             HistogramPanel {
                 title: format!(
-                    "{e}: n = {}, median {median} cm/s, {failed} without a fitness",
-                    values.len()
+                    "{e}: n = {}, median {median}{}, {failed} without a fitness",
+                    values.len(),
+                    unit.map_or_else(String::new, |u| format!(" {u}"))
                 ),
                 values,
                 colour: colour_of(e),
@@ -549,7 +551,10 @@ fn fitness_histogram(
         })
         .collect();
     Histogram {
-        x_label: Trait::FITNESS.label(),
+        x_label: match unit {
+            Some(u) => format!("fitness ({u})"),
+            None => Trait::FITNESS.label(),
+        },
         panels,
     }
 }

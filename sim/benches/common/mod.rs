@@ -205,6 +205,9 @@ pub fn fixture(file: &str, encoding: &str) -> Vec<(String, Phenotype)> {
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let settings = robot::DecodeSettings {
         max_modules: FIXTURE_MAX_MODULES,
+        // The fixture was evolved before the tree encoding forbade a joint on a joint; its bodies are a
+        // record of what selection found, so they are read as they were made.
+        allow_joint_on_joint: true,
         ..robot::DecodeSettings::default()
     };
     text.lines()
