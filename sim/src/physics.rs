@@ -27,6 +27,9 @@ pub struct Physics {
     pub solver_iterations: usize,
     /// rapier's `num_internal_pgs_iterations`: Gauss-Seidel sweeps over the constraints in each substep.
     pub pgs_iterations: usize,
+    /// rapier's `num_internal_stabilization_iterations`: sweeps per substep without bias or contact
+    /// softness (rigid constraints), after the positions are integrated. 0 leaves every sweep soft.
+    pub stabilization_iterations: usize,
     /// rapier's `friction_in_bias_pass`: whether friction also acts while penetrations are pushed out.
     pub friction_in_bias_pass: bool,
     /// rapier's `length_unit` (m): scales its slop and contact-recycling distances.
@@ -64,6 +67,7 @@ impl Default for Physics {
             joints: JointModel::Multibody,
             solver_iterations: 4,
             pgs_iterations: 2,
+            stabilization_iterations: 1,
             friction_in_bias_pass: false,
             length_unit: 0.1,
             prediction_distance: 0.002,
@@ -95,6 +99,13 @@ impl Physics {
         };
         count("physics.solver_iterations", self.solver_iterations)?;
         count("physics.pgs_iterations", self.pgs_iterations)?;
+        if self.stabilization_iterations > 64 {
+            return Err(SettingsError {
+                name: "physics.stabilization_iterations",
+                value: self.stabilization_iterations as f64,
+                expected: "0 to 64",
+            });
+        }
         if !(self.soft_ccd.is_finite() && self.soft_ccd >= 0.0) {
             return Err(SettingsError {
                 name: "physics.soft_ccd",

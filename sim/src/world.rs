@@ -62,6 +62,7 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
     // cheaper soft CCD (per body, `Physics::soft_ccd`) keeps falling parts from sinking in.
     p.max_ccd_substeps = 0;
     p.num_internal_pgs_iterations = physics.pgs_iterations;
+    p.num_internal_stabilization_iterations = physics.stabilization_iterations;
     p.friction_in_bias_pass = physics.friction_in_bias_pass;
     p.normalized_prediction_distance = (physics.prediction_distance / physics.length_unit) as Real;
     p.contact_recycling = physics.contact_recycling;

@@ -276,6 +276,15 @@ fn bad_genes_and_settings_are_errors_not_numbers() {
             "{bad:?}: {err}"
         );
     }
+    let too_many = Physics {
+        stabilization_iterations: 65,
+        ..Physics::default()
+    };
+    let err = evaluate_with(&gecko, &Settings::default(), &too_many).unwrap_err();
+    assert!(
+        matches!(&err, SimFailure::InvalidSettings(e) if e.name == "physics.stabilization_iterations"),
+        "{err}"
+    );
     let zero = Physics {
         solver_iterations: 0,
         ..Physics::default()

@@ -34,7 +34,7 @@ pub fn random_individual(seed: u64, id: u64, params: &TreeParams) -> Phenotype {
 
 /// The engine options in one line, for a bench's header.
 pub fn describe(physics: &Physics) -> String {
-    format!(
+    let text = format!(
         "{:?} joints, {} solver iterations x {} PGS, friction in bias pass {}, length unit {}, prediction {} m, \
          soft CCD {} m, armature {} kg m^2, motor damping {} N m s/rad, contact recycling {}, ground stiffness {} Hz, mass matrix every substep {}",
         physics.joints,
@@ -49,7 +49,14 @@ pub fn describe(physics: &Physics) -> String {
         physics.contact_recycling,
         physics.ground_stiffness_hz,
         physics.mass_matrix_every_substep,
-    )
+    );
+    // Only a non-default count is named, so that reference speeds cached before the option existed
+    // keep their keys.
+    if physics.stabilization_iterations == 1 {
+        text
+    } else {
+        format!("{text}, rigid sweeps {}", physics.stabilization_iterations)
+    }
 }
 
 /// Command-line options of a bench: `--key value` pairs after `cargo bench ... --`.
@@ -76,7 +83,7 @@ impl Options {
         )
     }
 
-    /// Engine options: `--joints impulse|multibody`, `--iters N`, `--pgs N`, `--friction-in-bias true|false`,
+    /// Engine options: `--joints impulse|multibody`, `--iters N`, `--pgs N`, `--rigid-sweeps N`, `--friction-in-bias true|false`,
     /// `--length-unit L`, `--prediction M`, `--soft-ccd M`, `--armature I`, `--self-collisions true|false`, `--sleep true|false`.
     pub fn physics(&self) -> Physics {
         let d = Physics::default();
@@ -90,6 +97,9 @@ impl Options {
             joints,
             solver_iterations: self.get("iters").unwrap_or(d.solver_iterations),
             pgs_iterations: self.get("pgs").unwrap_or(d.pgs_iterations),
+            stabilization_iterations: self
+                .get("rigid-sweeps")
+                .unwrap_or(d.stabilization_iterations),
             friction_in_bias_pass: self
                 .get("friction-in-bias")
                 .unwrap_or(d.friction_in_bias_pass),
