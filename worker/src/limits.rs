@@ -71,10 +71,11 @@ impl Gate {
 }
 
 /// Wraps a tonic service so that a request the server cannot even read gets `INVALID_ARGUMENT` with a
-/// message that says why: over the size limit (tonic says `OUT_OF_RANGE`) or not a protobuf message of
-/// the right type (tonic says `INTERNAL`, as the gRPC status-code guide suggests for parse errors). Both
-/// are the caller's mistake and retrying cannot help, which `INVALID_ARGUMENT` tells a client;
-/// `INTERNAL` would read as a worker fault worth retrying elsewhere.
+/// message that says why: over the size limit (tonic says `OUT_OF_RANGE`), not a protobuf message of the
+/// right type, no message at all, or a broken gRPC frame (tonic says `INTERNAL`, as the gRPC status-code
+/// and compression guides suggest for parse and framing errors). All are the caller's mistake and retrying
+/// cannot help, which `INVALID_ARGUMENT` tells a client; `INTERNAL` would read as a worker fault worth
+/// retrying elsewhere.
 #[derive(Debug, Clone)]
 pub struct BadRequestsAreInvalid<S> {
     inner: S,
@@ -96,7 +97,8 @@ where
 
 impl<S> Service<http::Request<Body>> for BadRequestsAreInvalid<S>
 where
-    S: Service<http::Request<Body>, Response = http::Response<Body>, Error = Infallible>,
+    S: Service<http::Request<Body>, Response = http::Response<Body>, Error = Infallible>
+        + NamedService,
     S::Future: Send + 'static,
 {
     type Response = http::Response<Body>;
@@ -108,18 +110,45 @@ where
     }
 
     fn call(&mut self, req: http::Request<Body>) -> Self::Future {
+        let path = req.uri().path().to_string();
         let fut = self.inner.call(req);
         Box::pin(async move {
             let resp = fut.await?;
-            Ok(rewrite_unreadable(resp))
+            Ok(name_unknown_method(
+                rewrite_unreadable(resp, package(S::NAME)),
+                &path,
+            ))
         })
     }
 }
 
+/// tonic answers a method the service does not have with `UNIMPLEMENTED` and no message: say which.
+fn name_unknown_method(resp: http::Response<Body>, path: &str) -> http::Response<Body> {
+    match Status::from_header_map(resp.headers()) {
+        Some(s) if s.code() == Code::Unimplemented && s.message().is_empty() => {
+            let mut out = Status::unimplemented(format!("no method {path} on this server"))
+                .into_http::<Body>();
+            out.headers_mut().insert(
+                http::header::CONTENT_TYPE,
+                http::HeaderValue::from_static("application/grpc"),
+            );
+            out
+        }
+        _ => resp,
+    }
+}
+
+/// The protobuf package of a gRPC service name: `heredity.v1` of `heredity.v1.Worker`.
+fn package(service: &str) -> &str {
+    service.rsplit_once('.').map_or(service, |(p, _)| p)
+}
+
 /// tonic rejects an unreadable request before the handler runs, with a trailers-only response whose
 /// headers carry the status: `OUT_OF_RANGE` "Error, decoded message length too large: found N bytes, the
-/// limit is: M bytes", or `INTERNAL` "failed to decode Protobuf message: ...".
-fn rewrite_unreadable(resp: http::Response<Body>) -> http::Response<Body> {
+/// limit is: M bytes", or `INTERNAL` "failed to decode Protobuf message: ...", "Missing request message.",
+/// "protocol error: ..." (a frame's compression flag) or "Unexpected EOF decoding stream." (a body that ends
+/// inside a frame). `package` names the messages the service expects.
+fn rewrite_unreadable(resp: http::Response<Body>, package: &str) -> http::Response<Body> {
     let Some(status) = Status::from_header_map(resp.headers()) else {
         return resp;
     };
@@ -132,11 +161,18 @@ fn rewrite_unreadable(resp: http::Response<Body>) -> http::Response<Body> {
             format!("request message over the size limit of this worker: {detail}")
         }
         Code::Internal if message.starts_with("failed to decode Protobuf message") => {
-            format!("request is not a valid heredity.v1 message: {message}")
+            format!("request is not a valid {package} message: {message}")
         }
         // A unary call whose body holds no message at all.
         Code::Internal if message == "Missing request message." => {
             "request has no message: a unary call carries exactly one".to_string()
+        }
+        // A frame whose compression flag is set without a grpc-encoding, or is no flag at all.
+        Code::Internal if message.starts_with("protocol error: received message with") => {
+            format!("request is not a well-formed gRPC message frame: {message}")
+        }
+        Code::Internal if message == "Unexpected EOF decoding stream." => {
+            "request is not a well-formed gRPC message frame: the body ends inside a frame".to_string()
         }
         _ => return resp,
     };
@@ -175,7 +211,10 @@ mod tests {
     }
 
     fn rewritten(status: Status) -> Status {
-        Status::from_header_map(rewrite_unreadable(status.into_http::<Body>()).headers()).unwrap()
+        Status::from_header_map(
+            rewrite_unreadable(status.into_http::<Body>(), "heredity.v1").headers(),
+        )
+        .unwrap()
     }
 
     #[test]
@@ -211,7 +250,21 @@ mod tests {
             rewritten(Status::resource_exhausted("busy")).code(),
             Code::ResourceExhausted
         );
+        for framing in [
+            "protocol error: received message with compressed-flag but no grpc-encoding was specified",
+            "protocol error: received message with invalid compression flag: 7 (valid flags are 0 and 1), while sending request",
+            "Unexpected EOF decoding stream.",
+        ] {
+            let s = rewritten(Status::internal(framing));
+            assert_eq!(s.code(), Code::InvalidArgument, "{framing}");
+            assert!(s.message().contains("gRPC message frame"), "{s:?}");
+        }
+        assert_eq!(package("grpc.health.v1.Health"), "grpc.health.v1");
+        let unknown = name_unknown_method(Status::unimplemented("").into_http(), "/a.B/C");
+        let s = Status::from_header_map(unknown.headers()).unwrap();
+        assert_eq!(s.code(), Code::Unimplemented);
+        assert_eq!(s.message(), "no method /a.B/C on this server");
         let ok = http::Response::new(Body::default());
-        assert!(Status::from_header_map(rewrite_unreadable(ok).headers()).is_none());
+        assert!(Status::from_header_map(rewrite_unreadable(ok, "heredity.v1").headers()).is_none());
     }
 }

@@ -61,7 +61,7 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
     );
 
     Server::builder()
-        .add_service(health)
+        .add_service(BadRequestsAreInvalid::new(health))
         .add_service(BadRequestsAreInvalid::new(worker))
         .serve_with_incoming_shutdown(incoming, stopping)
         .await
