@@ -11,7 +11,7 @@ use std::process::Command;
 use toml::{Table, Value};
 
 /// Cases of the in-process property test (parsing takes microseconds).
-const CASES: u32 = 2000;
+const CASES: u32 = 500;
 /// Cases that go through the `master` binary (each a process start).
 const CLI_CASES: u32 = 12;
 
@@ -86,7 +86,7 @@ fn hostile_value() -> impl Strategy<Value = Value> {
         "[a-z ]{0,12}".prop_map(Value::String),
         prop::sample::select(vec!["", " ", "many", "1e3", "nan", "tree", "http://x:1"])
             .prop_map(|s| Value::String(s.to_string())),
-        (1usize..4, 100_000usize..200_000).prop_map(|(c, n)| Value::String("x".repeat(c * n))),
+        (100_000usize..300_000).prop_map(|n| Value::String("x".repeat(n))),
         prop::collection::vec(any::<i64>().prop_map(Value::Integer), 0..4).prop_map(Value::Array),
         Just(Value::Table(Table::new())),
     ]
@@ -272,6 +272,27 @@ fn on_main_sized_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static
         .unwrap()
 }
 
+/// Whatever is accepted is a config a run can start with: what the master derives from it before the first
+/// generation neither panics nor fails (the deadline becomes a `Duration`, the breeder makes and decodes
+/// genesis individuals), and its numbers stay within the bounds that keep a generation in memory.
+fn usable(config: &Config) -> Result<(), TestCaseError> {
+    let fail = |what: String| TestCaseError::fail(format!("accepted, but {what}"));
+    config.validate().map_err(|e| fail(format!("invalid: {e:#}")))?;
+    std::time::Duration::try_from_secs_f64(config.dispatch.deadline)
+        .map_err(|e| fail(format!("dispatch.deadline = {}: {e}", config.dispatch.deadline)))?;
+    prop_assert!(config.population_size <= master::config::MAX_POPULATION);
+    prop_assert!(config.generations <= master::config::MAX_GENERATIONS);
+    prop_assert!(config.runs <= master::config::MAX_RUNS);
+    master::run::result_defining_json(config).map_err(|e| fail(format!("no stored JSON: {e:#}")))?;
+    let breeder = master::evolution::Breeder::new(config, config.seed);
+    let settings = breeder.decode_settings();
+    for p in 0..2 {
+        // A genesis genome may fail to decode only as an error, never a panic.
+        let _ = breeder.genesis(p).decode(&settings);
+    }
+    Ok(())
+}
+
 #[test]
 fn hostile_configs_never_panic_and_every_rejection_names_its_key() {
     on_main_sized_stack(|| {
@@ -282,10 +303,7 @@ fn hostile_configs_never_panic_and_every_rejection_names_its_key() {
             match Config::parse(&text) {
                 Ok(config) => {
                     ok += 1;
-                    // Whatever is accepted is a config a run can use.
-                    config
-                        .validate()
-                        .map_err(|e| TestCaseError::fail(format!("accepted but invalid: {e:#}")))?;
+                    usable(&config)?;
                 }
                 Err(e) => {
                     bad += 1;

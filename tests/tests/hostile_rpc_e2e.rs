@@ -23,9 +23,9 @@ const EVALUATE: &str = "/heredity.v1.Worker/Evaluate";
 const INFO: &str = "/heredity.v1.Worker/Info";
 const HEALTH: &str = "/grpc.health.v1.Health/Check";
 
-/// Generated cases of the property test: enough to reach every kind of mutation several times, few enough
-/// for about ten seconds against one worker.
-const CASES: u32 = 160;
+/// Generated cases of the property test: enough to reach every kind of mutation many times, few enough for
+/// a few seconds against one worker (2,000 took 13 s).
+const CASES: u32 = 600;
 
 /// How long one call may take before the worker counts as tied up: every accepted request simulates at most
 /// a few seconds (durations of the mutations stay short; the bounds refuse the rest at once).
@@ -500,7 +500,8 @@ fn header() -> impl Strategy<Value = (String, String)> {
             "text/plain",
         ])
         .prop_map(|v| ("content-type".to_string(), v.to_string())),
-        prop::sample::select(vec!["1S", "0m", "99999999H", "-1S", "abc", "10000000000S"])
+        // None that can expire: a deadline the test's own client enforces too would race the answer.
+        prop::sample::select(vec!["9S", "99999999H", "-1S", "abc", "10000000000S", "1x"])
             .prop_map(|v| ("grpc-timeout".to_string(), v.to_string())),
         "[a-z]{1,8}".prop_map(|v| ("grpc-accept-encoding".to_string(), v)),
     ]
@@ -537,10 +538,17 @@ const ALLOWED: [Code; 4] = [
 
 /// Checks one answer: OK with a well-formed response (finite traits if evaluated), or an allowed code with
 /// a message.
-fn check_answer(path: &str, answer: &Answer, id: Option<u64>) -> Result<(), String> {
+fn check_answer(
+    path: &str,
+    answer: &Answer,
+    id: Option<u64>,
+    deadline: bool,
+) -> Result<(), String> {
     let s = &answer.status;
     if s.code() != Code::Ok {
-        if !ALLOWED.contains(&s.code()) {
+        // A call with a deadline (grpc-timeout) may run out of it: tonic answers CANCELLED "Timeout expired".
+        let timed_out = deadline && s.code() == Code::Cancelled;
+        if !ALLOWED.contains(&s.code()) && !timed_out {
             return Err(format!("{path}: answered {:?} {:?}", s.code(), s.message()));
         }
         if s.message().trim().is_empty() {
@@ -672,7 +680,8 @@ fn hostile_calls_get_ok_or_a_named_refusal_and_the_worker_keeps_serving() {
             })
             .map_err(|_| TestCaseError::fail(format!("{path}: no answer within {CALL_TIMEOUT:?}")))?
             .map_err(TestCaseError::fail)?;
-        check_answer(path, &answer, id).map_err(TestCaseError::fail)?;
+        let deadline = headers.iter().any(|(k, _)| k == "grpc-timeout");
+        check_answer(path, &answer, id, deadline).map_err(TestCaseError::fail)?;
         let mut seen = seen.lock().unwrap();
         *seen.entry(format!("{:?}", answer.status.code())).or_default() += 1;
         Ok(())
