@@ -74,10 +74,12 @@ impl Store {
             .connect_with(options)
             .await
             .map_err(|e| Error::sql(path, "cannot open it", e))?;
-        MIGRATOR
-            .run(&pool)
-            .await
-            .map_err(|e| Error::sql(path, "cannot migrate it", e.into()))?;
+        if let Err(e) = MIGRATOR.run(&pool).await {
+            // Close before returning: a WAL connection dropped unclosed (or a process exiting with one open)
+            // leaves `-wal` and `-shm` files beside a file that was refused (a damaged page found only now).
+            pool.close().await;
+            return Err(Error::sql(path, "cannot migrate it", e.into()));
+        }
         Ok(Store {
             path: path.to_path_buf(),
             pool,

@@ -318,7 +318,7 @@ fn broken_databases_through_the_command_line_fail_by_name_and_stay_unchanged() {
             } else {
                 prop_assert!(stderr.contains(p), "{bin} {args:?}: an error without the file: {shown}");
                 prop_assert!(now == bytes, "{bin} {args:?} refused the file but changed it: {shown}");
-                prop_assert_eq!(names(dir.path()), ["db.sqlite"], "{bin} {args:?} left files");
+                prop_assert_eq!(names(dir.path()), ["db.sqlite"], "{} {:?} left files", bin, args);
             }
             if now != bytes {
                 // A resumed run wrote to it: the remaining calls start from what it is now.
