@@ -6,7 +6,9 @@
 
 use master::config::Config;
 use proptest::prelude::*;
-use proptest::test_runner::{Config as RunnerConfig, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use proptest::test_runner::{
+    Config as RunnerConfig, RngAlgorithm, TestCaseError, TestRng, TestRunner,
+};
 use std::process::Command;
 use toml::{Table, Value};
 
@@ -174,7 +176,10 @@ enum TextEdit {
 fn text_edit() -> impl Strategy<Value = TextEdit> {
     prop_oneof![
         any::<usize>().prop_map(TextEdit::Delete),
-        (any::<usize>(), prop::sample::select(vec!['=', '[', ']', '"', '\n', '.', '#', 'x', '\u{0}', 'é']))
+        (
+            any::<usize>(),
+            prop::sample::select(vec!['=', '[', ']', '"', '\n', '.', '#', 'x', '\u{0}', 'é'])
+        )
             .prop_map(|(at, c)| TextEdit::Insert(at, c)),
         any::<usize>().prop_map(TextEdit::Truncate),
         prop_oneof![Just(100usize), Just(10_000), Just(200_000)].prop_map(TextEdit::Deep),
@@ -277,13 +282,20 @@ fn on_main_sized_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static
 /// genesis individuals), and its numbers stay within the bounds that keep a generation in memory.
 fn usable(config: &Config) -> Result<(), TestCaseError> {
     let fail = |what: String| TestCaseError::fail(format!("accepted, but {what}"));
-    config.validate().map_err(|e| fail(format!("invalid: {e:#}")))?;
-    std::time::Duration::try_from_secs_f64(config.dispatch.deadline)
-        .map_err(|e| fail(format!("dispatch.deadline = {}: {e}", config.dispatch.deadline)))?;
+    config
+        .validate()
+        .map_err(|e| fail(format!("invalid: {e:#}")))?;
+    std::time::Duration::try_from_secs_f64(config.dispatch.deadline).map_err(|e| {
+        fail(format!(
+            "dispatch.deadline = {}: {e}",
+            config.dispatch.deadline
+        ))
+    })?;
     prop_assert!(config.population_size <= master::config::MAX_POPULATION);
     prop_assert!(config.generations <= master::config::MAX_GENERATIONS);
     prop_assert!(config.runs <= master::config::MAX_RUNS);
-    master::run::result_defining_json(config).map_err(|e| fail(format!("no stored JSON: {e:#}")))?;
+    master::run::result_defining_json(config)
+        .map_err(|e| fail(format!("no stored JSON: {e:#}")))?;
     let breeder = master::evolution::Breeder::new(config, config.seed);
     let settings = breeder.decode_settings();
     for p in 0..2 {
@@ -324,7 +336,10 @@ fn hostile_configs_never_panic_and_every_rejection_names_its_key() {
         let (accepted, refused) = counts.get();
         eprintln!("{CASES} configs: {accepted} accepted, {refused} refused");
         // The generator reaches both sides.
-        assert!(accepted >= 20 && refused >= CASES / 2, "{accepted} / {refused}");
+        assert!(
+            accepted >= 20 && refused >= CASES / 2,
+            "{accepted} / {refused}"
+        );
     });
 }
 
@@ -350,12 +365,21 @@ fn hostile_configs_stop_the_master_with_a_named_error_and_nothing_written() {
         // 101 is a panic; a signal (no code) is a crash such as a stack overflow.
         prop_assert_eq!(out.status.code(), Some(1), "{}", shown);
         prop_assert!(!stderr.contains("panicked"), "{}", shown);
-        prop_assert!(named(&stderr, &names), "names none of {:?}: {}", names, shown);
+        prop_assert!(
+            named(&stderr, &names),
+            "names none of {:?}: {}",
+            names,
+            shown
+        );
         let files: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()
             .map(|e| e.unwrap().file_name())
             .collect();
-        prop_assert_eq!(files, vec![std::ffi::OsString::from("c.toml")], "something was written");
+        prop_assert_eq!(
+            files,
+            vec![std::ffi::OsString::from("c.toml")],
+            "something was written"
+        );
         Ok(())
     });
     if let Err(e) = result {

@@ -21,7 +21,8 @@ const CLI_CASES: u32 = 8;
 
 /// A finished tiny tree run of schema 2 (tests/tests/data/README.md says how it was made).
 fn current_db() -> Vec<u8> {
-    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/schema2-tree.sqlite")).unwrap()
+    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/schema2-tree.sqlite"))
+        .unwrap()
 }
 
 fn schema1_db() -> Vec<u8> {
@@ -125,11 +126,7 @@ fn case() -> impl Strategy<Value = (bool, Vec<Edit>)> {
 }
 
 fn mutated(current: bool, edits: &[Edit]) -> Vec<u8> {
-    let mut db = if current {
-        current_db()
-    } else {
-        schema1_db()
-    };
+    let mut db = if current { current_db() } else { schema1_db() };
     for e in edits {
         apply(&mut db, e);
     }
@@ -217,12 +214,18 @@ fn broken_databases_are_read_or_refused_by_name_and_never_changed_by_a_refusal()
             if read_everything(&path, out.path()).await? {
                 read += 1;
             }
-            prop_assert!(std::fs::read(&path).unwrap() == bytes, "reading changed the file");
+            prop_assert!(
+                std::fs::read(&path).unwrap() == bytes,
+                "reading changed the file"
+            );
             prop_assert_eq!(names(dir.path()), ["db.sqlite"]);
             if let Err(e) = lineage::Store::existing_experiments(&path).await {
                 named(&e, &path)?;
             }
-            prop_assert!(std::fs::read(&path).unwrap() == bytes, "checking changed the file");
+            prop_assert!(
+                std::fs::read(&path).unwrap() == bytes,
+                "checking changed the file"
+            );
             match lineage::Store::open(&path).await {
                 Ok(store) => {
                     opened += 1;
@@ -256,9 +259,14 @@ fn broken_databases_are_read_or_refused_by_name_and_never_changed_by_a_refusal()
         panic!("{e}");
     }
     let (read, refused, opened) = counts.get();
-    eprintln!("{CASES} broken databases: {read} read in full, {opened} opened for writing, {refused} refused");
+    eprintln!(
+        "{CASES} broken databases: {read} read in full, {opened} opened for writing, {refused} refused"
+    );
     // The mutations reach both sides: files still readable and files refused.
-    assert!(read >= 10 && refused >= 10, "{read} read, {refused} refused");
+    assert!(
+        read >= 10 && refused >= 10,
+        "{read} read, {refused} refused"
+    );
 }
 
 fn run(bin: &str, args: &[&str]) -> Output {
@@ -285,27 +293,69 @@ fn broken_databases_through_the_command_line_fail_by_name_and_stay_unchanged() {
             // One trait and few resamples: a report of a whole readable file takes seconds otherwise.
             (
                 "analysis",
-                vec!["report", "--db", p, "--out", report.to_str().unwrap(), "--trait", "size", "--bootstrap", "10"],
+                vec![
+                    "report",
+                    "--db",
+                    p,
+                    "--out",
+                    report.to_str().unwrap(),
+                    "--trait",
+                    "size",
+                    "--bootstrap",
+                    "10",
+                ],
             ),
             ("analysis", vec!["best", "--db", p]),
-            ("analysis", vec!["export", "--db", p, "--out", out.path().join("e.csv").to_str().unwrap()]),
+            (
+                "analysis",
+                vec![
+                    "export",
+                    "--db",
+                    p,
+                    "--out",
+                    out.path().join("e.csv").to_str().unwrap(),
+                ],
+            ),
             ("master", vec!["resume", "--db", p, "--local-workers", "1"]),
         ] {
             let o = run(bin, &args);
             let stderr = String::from_utf8_lossy(&o.stderr);
             let shown: String = stderr.chars().take(800).collect();
-            prop_assert!(o.status.code().is_some_and(|c| c != 101), "{bin} {args:?}: {:?} {shown}", o.status);
+            prop_assert!(
+                o.status.code().is_some_and(|c| c != 101),
+                "{bin} {args:?}: {:?} {shown}",
+                o.status
+            );
             prop_assert!(!stderr.contains("panicked"), "{bin} {args:?}: {shown}");
             let now = std::fs::read(&path).unwrap();
-            let outcome = format!("{bin} {} {}", args[0], if o.status.success() { "ok" } else { "refused" });
+            let outcome = format!(
+                "{bin} {} {}",
+                args[0],
+                if o.status.success() { "ok" } else { "refused" }
+            );
             *outcomes.lock().unwrap().entry(outcome).or_default() += 1;
             if o.status.success() {
                 // Only the master may write, and only to a file it accepted.
-                prop_assert!(bin == "master" || now == bytes, "{bin} {args:?} changed the file");
+                prop_assert!(
+                    bin == "master" || now == bytes,
+                    "{bin} {args:?} changed the file"
+                );
             } else {
-                prop_assert!(stderr.contains(p), "{bin} {args:?}: an error without the file: {shown}");
-                prop_assert!(now == bytes, "{bin} {args:?} refused the file but changed it: {shown}");
-                prop_assert_eq!(names(dir.path()), ["db.sqlite"], "{} {:?} left files", bin, args);
+                prop_assert!(
+                    stderr.contains(p),
+                    "{bin} {args:?}: an error without the file: {shown}"
+                );
+                prop_assert!(
+                    now == bytes,
+                    "{bin} {args:?} refused the file but changed it: {shown}"
+                );
+                prop_assert_eq!(
+                    names(dir.path()),
+                    ["db.sqlite"],
+                    "{} {:?} left files",
+                    bin,
+                    args
+                );
             }
             if now != bytes {
                 // A resumed run wrote to it: the remaining calls start from what it is now.
@@ -337,7 +387,9 @@ fn a_damaged_page_found_while_migrating_leaves_the_file_and_its_folder_as_they_w
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("db.sqlite");
     std::fs::write(&path, &bytes).unwrap();
-    let e = block_on(lineage::Store::open(&path)).err().expect("refused");
+    let e = block_on(lineage::Store::open(&path))
+        .err()
+        .expect("refused");
     assert!(e.to_string().contains("cannot migrate it"), "{e}");
     assert!(std::fs::read(&path).unwrap() == bytes, "the file changed");
     assert_eq!(names(dir.path()), ["db.sqlite"]);

@@ -6,9 +6,9 @@
 
 use heredity_tests::WorkerProcess;
 use http_body_util::{BodyExt, Full};
-use prost::Message;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use prost::Message;
 use proto::convert::{self, EvaluateJob};
 use proto::v1;
 use robot::brain::reference_gait;
@@ -408,7 +408,8 @@ fn apply(req: &mut v1::EvaluateRequest, m: &Mutation) {
         }
         Mutation::Rule { at, symbol, n } => {
             use v1::genotype::Encoding;
-            let Some(Encoding::Lsystem(l)) = req.genotype.as_mut().and_then(|g| g.encoding.as_mut())
+            let Some(Encoding::Lsystem(l)) =
+                req.genotype.as_mut().and_then(|g| g.encoding.as_mut())
             else {
                 return;
             };
@@ -426,10 +427,21 @@ fn apply(req: &mut v1::EvaluateRequest, m: &Mutation) {
 /// A change to the bytes of the HTTP/2 body: the message, or its gRPC frame.
 #[derive(Debug, Clone)]
 enum Edit {
-    Flip { at: usize, bit: u8 },
-    Set { at: usize, byte: u8 },
-    Insert { at: usize, byte: u8 },
-    Truncate { at: usize },
+    Flip {
+        at: usize,
+        bit: u8,
+    },
+    Set {
+        at: usize,
+        byte: u8,
+    },
+    Insert {
+        at: usize,
+        byte: u8,
+    },
+    Truncate {
+        at: usize,
+    },
     /// Byte 0 of the frame: 1 claims compression, 2..=255 is no flag at all.
     Flag(u8),
     /// Bytes 1..5 of the frame: the length it claims.
@@ -447,7 +459,8 @@ fn edit() -> impl Strategy<Value = Edit> {
         (any::<usize>(), any::<u8>()).prop_map(|(at, byte)| Edit::Insert { at, byte }),
         any::<usize>().prop_map(|at| Edit::Truncate { at }),
         any::<u8>().prop_map(Edit::Flag),
-        prop_oneof![any::<u32>(), 0u32..64, Just(u32::MAX), Just(5_000_000u32)].prop_map(Edit::Length),
+        prop_oneof![any::<u32>(), 0u32..64, Just(u32::MAX), Just(5_000_000u32)]
+            .prop_map(Edit::Length),
         Just(Edit::Twice),
         prop::collection::vec(any::<u8>(), 1..16).prop_map(Edit::Junk),
     ]
@@ -463,7 +476,9 @@ fn apply_edit(bytes: &mut Vec<u8>, e: &Edit, frame: bool) {
         Edit::Insert { at, byte } => bytes.insert(start + at % (span + 1), *byte),
         Edit::Truncate { at } => bytes.truncate(start + at % (span + 1)),
         Edit::Flag(f) if frame && !bytes.is_empty() => bytes[0] = *f,
-        Edit::Length(n) if frame && bytes.len() >= 5 => bytes[1..5].copy_from_slice(&n.to_be_bytes()),
+        Edit::Length(n) if frame && bytes.len() >= 5 => {
+            bytes[1..5].copy_from_slice(&n.to_be_bytes())
+        }
         Edit::Twice if frame => bytes.extend_from_slice(&bytes.clone()),
         Edit::Junk(j) if frame => bytes.extend_from_slice(j),
         _ => {}
@@ -474,7 +489,10 @@ fn apply_edit(bytes: &mut Vec<u8>, e: &Edit, frame: bool) {
 #[derive(Debug, Clone)]
 enum Call {
     /// A valid request of `seed` with field mutations, sent well-framed.
-    Fields { seed: usize, mutations: Vec<Mutation> },
+    Fields {
+        seed: usize,
+        mutations: Vec<Mutation>,
+    },
     /// A valid request of `seed` with its message bytes edited, then framed, so that the length stays right.
     Bytes { seed: usize, edits: Vec<Edit> },
     /// A valid request of `seed`, framed, then the whole body edited (frame header included), with odd
@@ -563,11 +581,15 @@ fn check_answer(
     if path != EVALUATE {
         return Ok(());
     }
-    let resp = v1::EvaluateResponse::decode(msg).map_err(|e| format!("unreadable response: {e}"))?;
+    let resp =
+        v1::EvaluateResponse::decode(msg).map_err(|e| format!("unreadable response: {e}"))?;
     if let Some(id) = id
         && resp.individual_id != id
     {
-        return Err(format!("response for {} to request {id}", resp.individual_id));
+        return Err(format!(
+            "response for {} to request {id}",
+            resp.individual_id
+        ));
     }
     match v1::EvaluationStatus::try_from(resp.status) {
         Ok(v1::EvaluationStatus::Ok) => {
@@ -621,7 +643,9 @@ fn an_evaluate_call_without_a_message_is_invalid_argument_naming_it() {
         assert_eq!(s.code(), Code::InvalidArgument, "{s:?}");
         assert!(s.message().contains("no message"), "{s:?}");
         // The worker goes on serving.
-        let info = raw_call(&mut ch, &w.url(), INFO, &[], framed(&[])).await.unwrap();
+        let info = raw_call(&mut ch, &w.url(), INFO, &[], framed(&[]))
+            .await
+            .unwrap();
         assert_eq!(info.status.code(), Code::Ok, "{:?}", info.status);
     });
 }
@@ -652,7 +676,12 @@ fn hostile_calls_get_ok_or_a_named_refusal_and_the_worker_keeps_serving() {
                 for m in mutations {
                     apply(&mut req, m);
                 }
-                (EVALUATE, vec![], framed(&req.encode_to_vec()), Some(req.individual_id))
+                (
+                    EVALUATE,
+                    vec![],
+                    framed(&req.encode_to_vec()),
+                    Some(req.individual_id),
+                )
             }
             Call::Bytes { seed, edits } => {
                 let mut body = framed(&seeds[*seed].encode_to_vec());
@@ -663,7 +692,11 @@ fn hostile_calls_get_ok_or_a_named_refusal_and_the_worker_keeps_serving() {
                 body[1..5].copy_from_slice(&len.to_be_bytes());
                 (EVALUATE, vec![], body, None)
             }
-            Call::Frames { seed, edits, headers } => {
+            Call::Frames {
+                seed,
+                edits,
+                headers,
+            } => {
                 let mut body = framed(&seeds[*seed].encode_to_vec());
                 for e in edits {
                     apply_edit(&mut body, e, true);
@@ -683,7 +716,9 @@ fn hostile_calls_get_ok_or_a_named_refusal_and_the_worker_keeps_serving() {
         let deadline = headers.iter().any(|(k, _)| k == "grpc-timeout");
         check_answer(path, &answer, id, deadline).map_err(TestCaseError::fail)?;
         let mut seen = seen.lock().unwrap();
-        *seen.entry(format!("{:?}", answer.status.code())).or_default() += 1;
+        *seen
+            .entry(format!("{:?}", answer.status.code()))
+            .or_default() += 1;
         Ok(())
     });
     if let Err(e) = result {
@@ -693,10 +728,16 @@ fn hostile_calls_get_ok_or_a_named_refusal_and_the_worker_keeps_serving() {
     eprintln!("{CASES} hostile calls in {:?}: {seen:?}", started.elapsed());
     // The generator reaches both sides: requests the worker evaluates and requests it refuses.
     assert!(seen.get("Ok").is_some_and(|&n| n >= 10), "{seen:?}");
-    assert!(seen.get("InvalidArgument").is_some_and(|&n| n >= 10), "{seen:?}");
+    assert!(
+        seen.get("InvalidArgument").is_some_and(|&n| n >= 10),
+        "{seen:?}"
+    );
 
     // Alive, and still answering Info and health.
-    assert!(w.wait_for_exit(Duration::ZERO).is_none(), "the worker exited");
+    assert!(
+        w.wait_for_exit(Duration::ZERO).is_none(),
+        "the worker exited"
+    );
     rt.block_on(async {
         let mut c = v1::worker_client::WorkerClient::new(ch.clone());
         let info = c.info(v1::InfoRequest {}).await.unwrap().into_inner();

@@ -172,7 +172,8 @@ fn rewrite_unreadable(resp: http::Response<Body>, package: &str) -> http::Respon
             format!("request is not a well-formed gRPC message frame: {message}")
         }
         Code::Internal if message == "Unexpected EOF decoding stream." => {
-            "request is not a well-formed gRPC message frame: the body ends inside a frame".to_string()
+            "request is not a well-formed gRPC message frame: the body ends inside a frame"
+                .to_string()
         }
         _ => return resp,
     };
