@@ -1,5 +1,6 @@
 //! The experiment config (TOML): what to evolve, how, and where to store it. Unknown keys are errors.
 
+use crate::dispatch::Target;
 use anyhow::{Context, bail};
 use robot::{EncodingKind, EncodingParams, HybridParams, LSystemParams, TreeParams};
 use serde::{Deserialize, Serialize};
@@ -65,6 +66,37 @@ pub struct Dispatch {
     pub deadline: f64,
     /// Attempts per evaluation before it is stored as failed.
     pub max_attempts: u32,
+    /// Seconds between resolutions of the `dns:///` names among the workers.
+    // New keys are left out of the serialised config at their defaults, so stored config texts stay as
+    // they were.
+    #[serde(skip_serializing_if = "is_default_resolve_every")]
+    pub resolve_every: f64,
+    /// The CA (PEM) that signed the workers' certificates: https:// workers, and dns:/// workers over TLS.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ca: Option<PathBuf>,
+    /// A client certificate (PEM) to show the workers (mutual TLS); needs `client_key` and `ca`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub client_cert: Option<PathBuf>,
+    /// The private key (PEM) of `client_cert`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub client_key: Option<PathBuf>,
+    /// The name the workers' certificates carry, when it is not the host of their URL or DNS name.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tls_domain: Option<String>,
+    /// A file holding the shared token sent to every worker (else the `HEREDITY_TOKEN` variable, if set).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub token_file: Option<PathBuf>,
+}
+
+/// The default of `dispatch.resolve_every`, in seconds.
+pub const DEFAULT_RESOLVE_EVERY: f64 = 5.0;
+/// The shortest interval between resolutions of a name (s).
+pub const MIN_RESOLVE_EVERY: f64 = 0.05;
+/// The longest interval between resolutions of a name (s): an hour.
+pub const MAX_RESOLVE_EVERY: f64 = 3600.0;
+
+fn is_default_resolve_every(v: &f64) -> bool {
+    *v == DEFAULT_RESOLVE_EVERY
 }
 
 impl Default for Dispatch {
@@ -74,6 +106,12 @@ impl Default for Dispatch {
             local_workers: 0,
             deadline: 300.0,
             max_attempts: 3,
+            resolve_every: DEFAULT_RESOLVE_EVERY,
+            ca: None,
+            client_cert: None,
+            client_key: None,
+            tls_domain: None,
+            token_file: None,
         }
     }
 }
@@ -188,10 +226,37 @@ impl Config {
                 d.max_attempts
             );
         }
+        if !(MIN_RESOLVE_EVERY..=MAX_RESOLVE_EVERY).contains(&d.resolve_every) {
+            bail!(
+                "dispatch.resolve_every = {}: must be a number of seconds in [{MIN_RESOLVE_EVERY}, {MAX_RESOLVE_EVERY}]",
+                d.resolve_every
+            );
+        }
         for w in &d.workers {
-            if !(w.starts_with("http://") || w.starts_with("https://")) {
-                bail!("dispatch.workers: {w:?} is not a URL like http://host:50051");
+            let target = Target::parse(w).map_err(|e| anyhow::anyhow!("dispatch.workers: {e}"))?;
+            if let Target::Url(u) = &target {
+                if u.starts_with("https://") && d.ca.is_none() {
+                    bail!(
+                        "dispatch.workers: {u} uses TLS: give the CA that signed its certificate (dispatch.ca or --ca)"
+                    );
+                }
+                if u.starts_with("http://") && d.ca.is_some() {
+                    bail!(
+                        "dispatch.workers: {u} is plaintext but a CA is given: write https:// (or drop the CA)"
+                    );
+                }
             }
+        }
+        if d.client_cert.is_some() != d.client_key.is_some() {
+            bail!(
+                "dispatch.client_cert and dispatch.client_key go together (--client-cert, --client-key)"
+            );
+        }
+        if d.client_cert.is_some() && d.ca.is_none() {
+            bail!("dispatch.client_cert: a client certificate needs TLS: give dispatch.ca (--ca)");
+        }
+        if d.tls_domain.as_deref().is_some_and(|t| t.trim().is_empty()) {
+            bail!("dispatch.tls_domain: must not be empty");
         }
         Ok(())
     }
@@ -356,6 +421,24 @@ mod tests {
         assert_eq!(serde_json::to_value(explicit).unwrap(), tree);
     }
 
+    #[test]
+    fn the_remote_dispatch_keys_parse_and_leave_the_stored_text_alone_at_their_defaults() {
+        let c = Config::parse(&format!(
+            "{MINIMAL}[dispatch]\nworkers = [\"dns:///workers.lab:50051\", \"https://h:1\"]\nresolve_every = 0.5\n\
+             ca = \"ca.pem\"\nclient_cert = \"c.pem\"\nclient_key = \"k.pem\"\ntls_domain = \"w.lab\"\n\
+             token_file = \"token\"\n"
+        ))
+        .unwrap();
+        assert_eq!(c.dispatch.resolve_every, 0.5);
+        assert_eq!(c.dispatch.ca, Some(PathBuf::from("ca.pem")));
+        assert_eq!(c.dispatch.tls_domain.as_deref(), Some("w.lab"));
+        let plain = toml::to_string(&Config::parse(MINIMAL).unwrap().dispatch).unwrap();
+        assert_eq!(
+            plain,
+            "workers = []\nlocal_workers = 0\ndeadline = 300.0\nmax_attempts = 3\n"
+        );
+    }
+
     fn error(extra: &str) -> String {
         format!(
             "{:#}",
@@ -386,6 +469,20 @@ mod tests {
         assert!(error("[tree]\nwings = 2\n").contains("wings"));
         assert!(error("[tree]\np_add_module = 2.0\n").contains("tree.p_add_module"));
         assert!(error("[dispatch]\nworkers = [\"localhost:1\"]\n").contains("dispatch.workers"));
+        assert!(error("[dispatch]\nworkers = [\"dns:///w\"]\n").contains("port is missing"));
+        assert!(error("[dispatch]\nworkers = [\"https://w:1\"]\n").contains("dispatch.ca"));
+        assert!(
+            error("[dispatch]\nworkers = [\"http://w:1\"]\nca = \"ca.pem\"\n")
+                .contains("plaintext")
+        );
+        assert!(error("[dispatch]\nresolve_every = 0.0\n").contains("dispatch.resolve_every"));
+        assert!(error("[dispatch]\nresolve_every = 1e9\n").contains("dispatch.resolve_every"));
+        assert!(error("[dispatch]\nclient_cert = \"c.pem\"\n").contains("client_key"));
+        assert!(
+            error("[dispatch]\nclient_cert = \"c.pem\"\nclient_key = \"k.pem\"\n")
+                .contains("dispatch.ca")
+        );
+        assert!(error("[dispatch]\ntls_domain = \" \"\n").contains("tls_domain"));
         assert!(error("[lsystem]\nwings = 2\n").contains("wings"));
         assert!(error("[lsystem]\np_mutation = 1.5\n").contains("lsystem.p_mutation"));
         assert!(

@@ -73,12 +73,61 @@ enum Command {
 
 #[derive(Args, Clone)]
 struct WorkerArgs {
-    /// A remote worker, e.g. http://10.0.0.5:50051 (repeat for more); overrides the config's workers.
+    /// A remote worker (repeat for more); overrides the config's workers. http://HOST:PORT (plaintext),
+    /// https://HOST:PORT (TLS, needs --ca), or dns:///NAME:PORT: every address NAME resolves to, resolved
+    /// again every resolve_every seconds, so workers that join or leave mid-run are followed (TLS when --ca
+    /// is given, with NAME as the server name).
     #[arg(long = "worker", value_name = "URL")]
     workers: Vec<String>,
     /// Local worker processes to start when no remote worker is given (default: one per core).
     #[arg(long)]
     local_workers: Option<u32>,
+    #[command(flatten)]
+    remote: RemoteArgs,
+}
+
+/// How the master reaches remote workers; each overrides the config's `[dispatch]` key of the same name.
+#[derive(Args, Clone, Default)]
+struct RemoteArgs {
+    /// The CA certificate (PEM) that signed the workers' certificates; workers are verified against it.
+    #[arg(long, value_name = "FILE")]
+    ca: Option<PathBuf>,
+    /// A client certificate (PEM) for workers that require one (mutual TLS); needs --client-key.
+    #[arg(long, value_name = "FILE", requires = "client_key")]
+    client_cert: Option<PathBuf>,
+    /// The private key (PEM) of --client-cert.
+    #[arg(long, value_name = "FILE", requires = "client_cert")]
+    client_key: Option<PathBuf>,
+    /// The name the workers' certificates carry, if not the host of the URL or DNS name.
+    #[arg(long, value_name = "NAME")]
+    tls_domain: Option<String>,
+    /// A file holding the shared token sent to every worker. Without it the token comes from the
+    /// HEREDITY_TOKEN environment variable, if set; never from the command line.
+    #[arg(long, value_name = "FILE")]
+    token_file: Option<PathBuf>,
+    /// Seconds between resolutions of dns:/// workers (default 5).
+    #[arg(long, value_name = "SECONDS")]
+    resolve_every: Option<f64>,
+}
+
+impl RemoteArgs {
+    fn apply(self, d: &mut master::config::Dispatch) {
+        let set = |slot: &mut Option<PathBuf>, v: Option<PathBuf>| {
+            if v.is_some() {
+                *slot = v;
+            }
+        };
+        set(&mut d.ca, self.ca);
+        set(&mut d.client_cert, self.client_cert);
+        set(&mut d.client_key, self.client_key);
+        set(&mut d.token_file, self.token_file);
+        if self.tls_domain.is_some() {
+            d.tls_domain = self.tls_domain;
+        }
+        if let Some(s) = self.resolve_every {
+            d.resolve_every = s;
+        }
+    }
 }
 
 impl WorkerArgs {
@@ -90,6 +139,7 @@ impl WorkerArgs {
         if let Some(n) = self.local_workers {
             dispatch.local_workers = n;
         }
+        self.remote.apply(dispatch);
     }
 }
 

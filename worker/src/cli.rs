@@ -11,7 +11,7 @@ use std::path::PathBuf;
     name = "worker",
     version,
     args_conflicts_with_subcommands = true,
-    after_help = "Examples:\n  worker --listen 0.0.0.0:50051\n  worker serve --listen 127.0.0.1:0 --concurrency 2\n  worker eval --body bodies/spider.json --seed 7 --json\n  worker eval --genome best.json --config experiments/quick-lsystem.toml\n\nLogs go to stderr; set RUST_LOG (e.g. RUST_LOG=worker=debug) for one line per evaluation."
+    after_help = "Examples:\n  worker --listen 0.0.0.0:50051 --tls-cert worker.pem --tls-key worker.key --token-file token\n  worker --listen 0.0.0.0:50051 --insecure     # trusted network only\n  worker serve --listen 127.0.0.1:0 --concurrency 2\n  worker eval --body bodies/spider.json --seed 7 --json\n  worker eval --genome best.json --config experiments/quick-lsystem.toml\n\nLogs go to stderr; set RUST_LOG (e.g. RUST_LOG=worker=debug) for one line per evaluation."
 )]
 pub struct Cli {
     /// What to do.
@@ -52,6 +52,46 @@ pub struct ServeArgs {
     /// are abandoned (their callers get UNAVAILABLE and retry elsewhere) and the process exits.
     #[arg(long, env = "WORKER_GRACE_SECONDS", default_value_t = 10.0, value_parser = grace_seconds)]
     pub grace_seconds: f64,
+    /// Who may call, and over what: TLS, client certificates, the shared token.
+    #[command(flatten)]
+    pub security: SecurityArgs,
+}
+
+/// TLS and authentication of `worker serve`. A worker that listens on anything but loopback needs TLS or a
+/// token (or `--insecure`); the health service answers without a token, for probes.
+#[derive(Debug, Clone, Default, Args)]
+pub struct SecurityArgs {
+    /// Serve TLS with this certificate chain (PEM); needs --tls-key.
+    #[arg(
+        long,
+        env = "WORKER_TLS_CERT",
+        value_name = "FILE",
+        requires = "tls_key"
+    )]
+    pub tls_cert: Option<PathBuf>,
+    /// The private key (PEM) of --tls-cert.
+    #[arg(
+        long,
+        env = "WORKER_TLS_KEY",
+        value_name = "FILE",
+        requires = "tls_cert"
+    )]
+    pub tls_key: Option<PathBuf>,
+    /// Require a client certificate signed by this CA (PEM): mutual TLS. Needs --tls-cert.
+    #[arg(
+        long,
+        env = "WORKER_CLIENT_CA",
+        value_name = "FILE",
+        requires = "tls_cert"
+    )]
+    pub client_ca: Option<PathBuf>,
+    /// Require the shared token in this file on every call (else UNAUTHENTICATED); the token may instead
+    /// come from the HEREDITY_TOKEN environment variable, never from the command line.
+    #[arg(long, env = "WORKER_TOKEN_FILE", value_name = "FILE")]
+    pub token_file: Option<PathBuf>,
+    /// Listen on a non-loopback address without TLS and without a token (a trusted network only).
+    #[arg(long)]
+    pub insecure: bool,
 }
 
 /// A grace period: a finite number of seconds in [0, 3600].

@@ -2,6 +2,7 @@
 //! plus `worker eval` to evaluate one file from the shell. The `worker` binary is [`run_cli`]; a master
 //! runs the same entry point to start local worker processes.
 
+pub mod auth;
 mod cli;
 mod eval_cmd;
 mod evaluate;

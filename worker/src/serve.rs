@@ -1,14 +1,16 @@
 //! `worker serve`: bind, announce the address, serve the worker and health services, stop gracefully.
 
-use crate::cli::ServeArgs;
+use crate::auth::{self, RequireToken};
+use crate::cli::{SecurityArgs, ServeArgs};
 use crate::limits::BadRequestsAreInvalid;
 use crate::service::{self, WorkerService};
 use anyhow::{Context, Result, anyhow};
 use proto::v1::worker_server::WorkerServer;
 use std::io::Write;
 use std::net::{SocketAddr, ToSocketAddrs};
-use tonic::transport::Server;
+use tonic::service::interceptor::InterceptedService;
 use tonic::transport::server::TcpIncoming;
+use tonic::transport::{Certificate, Identity, Server, ServerTlsConfig};
 use tonic_health::server::HealthReporter;
 
 /// Serves until SIGTERM or ctrl-c, then lets in-flight evaluations finish within the grace period (and
@@ -17,6 +19,10 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
     let cores = service::cores();
     let concurrency = args.concurrency.map_or(cores, |n| n.get());
     let addr = resolve(&args.listen)?;
+    // Everything that can refuse to start is checked before the port is taken.
+    let token = auth::load_token(args.security.token_file.as_deref())?;
+    let tls = tls_config(&args.security)?;
+    check_exposure(addr, tls.is_some(), token.is_some(), args.security.insecure)?;
     // TCP_NODELAY: without it small unary replies wait for Nagle, ~0.75 ms instead of ~0.2 ms a call.
     let incoming = TcpIncoming::bind(addr)
         .with_context(|| format!("cannot listen on {addr}"))?
@@ -56,13 +62,27 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
         concurrency,
         determinism = sim::DETERMINISM.describe(),
         max_message_bytes = args.max_message_bytes,
+        tls = tls.is_some(),
+        mutual_tls = args.security.client_ca.is_some(),
+        token = token.is_some(),
         "worker {} serving",
         env!("CARGO_PKG_VERSION")
     );
 
-    Server::builder()
+    let mut server = Server::builder();
+    if let Some(tls) = tls {
+        server = server
+            .tls_config(tls)
+            .context("cannot serve TLS with --tls-cert and --tls-key")?;
+    }
+    // The token is checked before the request is read; health stays open for probes.
+    let worker = InterceptedService::new(
+        BadRequestsAreInvalid::new(worker),
+        RequireToken::new(token.as_ref()),
+    );
+    server
         .add_service(health)
-        .add_service(BadRequestsAreInvalid::new(worker))
+        .add_service(worker)
         .serve_with_incoming_shutdown(incoming, stopping)
         .await
         .context("server failed")?;
@@ -77,6 +97,69 @@ fn resolve(listen: &str) -> Result<SocketAddr> {
         .with_context(|| format!("--listen {listen:?} is not an address like 0.0.0.0:50051"))?
         .next()
         .ok_or_else(|| anyhow!("--listen {listen:?} resolves to no address"))
+}
+
+/// How long a client may take over its TLS handshake before the connection is dropped.
+const TLS_HANDSHAKE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// The TLS settings of `--tls-cert`, `--tls-key` and `--client-ca`, with the files read and checked.
+fn tls_config(s: &SecurityArgs) -> Result<Option<ServerTlsConfig>> {
+    let (Some(cert), Some(key)) = (&s.tls_cert, &s.tls_key) else {
+        return Ok(None);
+    };
+    let cert = read_pem(cert, "--tls-cert", "CERTIFICATE")?;
+    let key = read_pem(key, "--tls-key", "PRIVATE KEY")?;
+    let mut tls = ServerTlsConfig::new()
+        .identity(Identity::from_pem(cert, key))
+        .timeout(TLS_HANDSHAKE_TIMEOUT);
+    if let Some(ca) = &s.client_ca {
+        tls = tls.client_ca_root(Certificate::from_pem(read_pem(
+            ca,
+            "--client-ca",
+            "CERTIFICATE",
+        )?));
+    }
+    Ok(Some(tls))
+}
+
+/// The bytes of a PEM file that holds at least one block whose label ends in `label`.
+pub(crate) fn read_pem(path: &std::path::Path, flag: &str, label: &str) -> Result<Vec<u8>> {
+    let bytes = std::fs::read(path)
+        .with_context(|| format!("{flag} {}: cannot read it", path.display()))?;
+    let text = String::from_utf8_lossy(&bytes);
+    let found = text
+        .lines()
+        .any(|l| l.starts_with("-----BEGIN ") && l.trim_end().ends_with(&format!("{label}-----")));
+    if !found {
+        anyhow::bail!("{flag} {}: holds no PEM {label}", path.display());
+    }
+    Ok(bytes)
+}
+
+/// Refuses to serve a non-loopback address to anyone who can reach it: without TLS and without a token,
+/// every host on the network may use (and load) this worker, and read what it sends.
+fn check_exposure(addr: SocketAddr, tls: bool, token: bool, insecure: bool) -> Result<()> {
+    if addr.ip().is_loopback() {
+        return Ok(());
+    }
+    match (tls, token, insecure) {
+        (false, false, false) => anyhow::bail!(
+            "refusing to listen on {addr} without TLS or a token: anyone who can reach it could use this \
+             worker. Give --tls-cert and --tls-key, a token (--token-file FILE or {}), or --insecure on a \
+             trusted network",
+            auth::TOKEN_ENV
+        ),
+        (false, false, true) => {
+            tracing::warn!(%addr, "--insecure: serving plaintext without a token; keep this network trusted")
+        }
+        (false, true, _) => tracing::warn!(
+            %addr,
+            "serving the token over plaintext: anyone who can watch the network can read it; add TLS"
+        ),
+        (true, false, _) => {}
+        (true, true, _) => {}
+    }
+    Ok(())
 }
 
 /// Resolves on SIGTERM or ctrl-c; from then on health reports NOT_SERVING and no new connection is
@@ -138,5 +221,44 @@ mod tests {
         );
         let err = resolve("no-port").unwrap_err().to_string();
         assert!(err.contains("\"no-port\""), "{err}");
+    }
+
+    #[test]
+    fn only_loopback_may_go_without_tls_or_a_token() {
+        let lo: SocketAddr = "127.0.0.1:50051".parse().unwrap();
+        let any: SocketAddr = "0.0.0.0:50051".parse().unwrap();
+        let lan: SocketAddr = "[fd00::5]:50051".parse().unwrap();
+        assert!(check_exposure(lo, false, false, false).is_ok());
+        for a in [any, lan] {
+            let e = check_exposure(a, false, false, false)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("--insecure") && e.contains("--tls-cert"), "{e}");
+            assert!(check_exposure(a, false, false, true).is_ok());
+            assert!(check_exposure(a, true, false, false).is_ok());
+            assert!(check_exposure(a, false, true, false).is_ok());
+        }
+    }
+
+    #[test]
+    fn pem_files_are_checked_for_what_they_hold() {
+        let dir = tempfile::tempdir().unwrap();
+        let f = dir.path().join("x.pem");
+        std::fs::write(&f, "not pem").unwrap();
+        let e = read_pem(&f, "--tls-cert", "CERTIFICATE")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("--tls-cert") && e.contains("x.pem") && e.contains("no PEM"),
+            "{e}"
+        );
+        std::fs::write(
+            &f,
+            "-----BEGIN PRIVATE KEY-----\nAA\n-----END PRIVATE KEY-----\n",
+        )
+        .unwrap();
+        assert!(read_pem(&f, "--tls-key", "PRIVATE KEY").is_ok());
+        let e = read_pem(&dir.path().join("none"), "--client-ca", "CERTIFICATE").unwrap_err();
+        assert!(format!("{e:#}").contains("cannot read"), "{e:#}");
     }
 }

@@ -32,6 +32,12 @@ impl LocalWorkers {
                 .args(args)
                 .arg("--concurrency")
                 .arg(concurrency.to_string())
+                // TLS and a token in the environment are for remote workers; these are plaintext on loopback.
+                .env_remove(worker::auth::TOKEN_ENV)
+                .env_remove("WORKER_TOKEN_FILE")
+                .env_remove("WORKER_TLS_CERT")
+                .env_remove("WORKER_TLS_KEY")
+                .env_remove("WORKER_CLIENT_CA")
                 .stdin(Stdio::piped())
                 .stdout(Stdio::piped())
                 .stderr(Stdio::inherit())

@@ -1,15 +1,22 @@
 //! The worker pool: keeps each worker as busy as its Info says it can be, retries evaluations elsewhere on
 //! transport errors, deadlines and retryable statuses, takes failing workers out and probes them back in.
+//! Workers behind a `dns:///` name come and go with the name's addresses, re-resolved in the background:
+//! a new address is probed and joins, a vanished one gets no new work (what runs on it finishes, or fails
+//! and is retried elsewhere). Which worker ran what never changes a result.
 
+use super::resolve::Resolve;
+use super::security::{Security, chain};
+use super::target::Target;
 use proto::v1::worker_client::WorkerClient;
-use proto::v1::{EvaluateRequest, EvaluateResponse, InfoRequest};
+use proto::v1::{EvaluateRequest, EvaluateResponse, InfoRequest, InfoResponse};
 use std::collections::VecDeque;
+use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
-use tokio::sync::mpsc;
+use tokio::sync::{mpsc, watch};
 use tokio::task::JoinSet;
-use tonic::transport::{Channel, Endpoint};
+use tonic::transport::Channel;
 use tonic::{Code, Status};
 
 /// One evaluation to run.
@@ -52,7 +59,21 @@ pub struct Policy {
     pub max_attempts: u32,
     /// How long to wait for a worker's Info when connecting.
     pub connect_timeout: Duration,
+    /// How often `dns:///` names are resolved again.
+    pub resolve_every: Duration,
 }
+
+/// How to reach the workers: TLS and token, and the resolver of `dns:///` names.
+#[derive(Clone)]
+pub struct Connection {
+    /// TLS settings and the token.
+    pub security: Security,
+    /// Resolves `dns:///` names (the system resolver outside tests).
+    pub resolver: Arc<dyn Resolve>,
+}
+
+/// The longest one resolution of a name may take before it counts as failed.
+const RESOLVE_TIMEOUT: Duration = Duration::from_secs(10);
 
 struct Worker {
     url: String,
@@ -65,6 +86,40 @@ struct Worker {
     backoff: Duration,
     /// After RESOURCE_EXHAUSTED the worker is full for a moment even if our count says otherwise.
     cooldown_until: Instant,
+    /// Its address is no longer behind its DNS name: no new work and no probes; what runs on it finishes.
+    retired: bool,
+    /// It has answered Info at least once.
+    joined: bool,
+    /// The DNS name it was found behind (an index into the pool's names), or none for a URL.
+    name: Option<usize>,
+    /// Why it did not answer when the master started, for the start-up error.
+    first_failure: Option<String>,
+}
+
+/// A `dns:///` name of the worker list.
+#[derive(Debug, Clone)]
+struct DnsName {
+    host: String,
+    port: u16,
+    tls: bool,
+}
+
+impl DnsName {
+    fn url(&self, addr: SocketAddr) -> String {
+        format!("{}://{addr}", if self.tls { "https" } else { "http" })
+    }
+}
+
+/// The latest addresses of every DNS name, by name index.
+type Addresses = Vec<Vec<SocketAddr>>;
+
+/// Aborts the background task when the pool goes.
+struct AbortOnDrop(tokio::task::JoinHandle<()>);
+
+impl Drop for AbortOnDrop {
+    fn drop(&mut self) {
+        self.0.abort();
+    }
 }
 
 struct Pending {
@@ -82,13 +137,21 @@ pub struct Pool {
     workers: Vec<Worker>,
     policy: Policy,
     alive: Arc<AtomicUsize>,
+    security: Security,
+    names: Vec<DnsName>,
+    /// The latest addresses of each name, kept current by the discovery task.
+    addresses: watch::Receiver<Addresses>,
+    _discovery: Option<AbortOnDrop>,
 }
 
 async fn info(
     client: &mut WorkerClient<Channel>,
+    security: &Security,
     timeout: Duration,
-) -> Result<proto::v1::InfoResponse, String> {
-    match tokio::time::timeout(timeout, client.info(InfoRequest {})).await {
+) -> Result<InfoResponse, String> {
+    let mut request = tonic::Request::new(InfoRequest {});
+    security.authorize(&mut request);
+    match tokio::time::timeout(timeout, client.info(request)).await {
         Ok(Ok(r)) => Ok(r.into_inner()),
         Ok(Err(s)) => Err(describe(&s)),
         Err(_) => Err(format!("no answer within {timeout:?}")),
@@ -98,53 +161,212 @@ async fn info(
 fn describe(s: &Status) -> String {
     let mut m = format!("{:?}: {}", s.code(), s.message());
     if let Some(src) = std::error::Error::source(s) {
-        m.push_str(&format!(" ({src})"));
+        m.push_str(&format!(" ({})", chain(src)));
     }
     m
 }
 
+/// What a failed first contact most likely means, for the start-up error.
+fn hint(url: &str, error: &str, security: &Security) -> &'static str {
+    if error.starts_with("Unauthenticated") {
+        return if security.has_token() {
+            "; the worker refused the token: give both sides the same one"
+        } else {
+            "; the worker needs the shared token: give --token-file FILE or HEREDITY_TOKEN"
+        };
+    }
+    if error.contains("certificate") || error.contains("Certificate") {
+        return "; the worker's certificate must be signed by the --ca given, be valid now, and name the host \
+                (or tls_domain)";
+    }
+    if url.starts_with("http://")
+        && !error.contains("Connection refused")
+        && !error.contains("no answer")
+    {
+        return "; if the worker serves TLS, use https:// (or dns:/// with --ca)";
+    }
+    ""
+}
+
+/// The sorted, deduplicated addresses of `name`, or why there are none.
+async fn resolve(resolver: &dyn Resolve, name: &DnsName) -> Result<Vec<SocketAddr>, String> {
+    let target = format!("dns:///{}:{}", name.host, name.port);
+    match tokio::time::timeout(RESOLVE_TIMEOUT, resolver.resolve(&name.host, name.port)).await {
+        Err(_) => Err(format!(
+            "resolving {target} took longer than {RESOLVE_TIMEOUT:?}"
+        )),
+        Ok(Err(e)) => Err(format!("cannot resolve {target}: {e}")),
+        Ok(Ok(mut addrs)) => {
+            addrs.sort();
+            addrs.dedup();
+            if addrs.is_empty() {
+                Err(format!("{target} resolves to no address"))
+            } else {
+                Ok(addrs)
+            }
+        }
+    }
+}
+
+/// Re-resolves every name every `every`, publishing a name's addresses when they change; a name that
+/// stops resolving keeps its last addresses, with a warning.
+async fn discover(
+    resolver: Arc<dyn Resolve>,
+    names: Vec<DnsName>,
+    every: Duration,
+    tx: watch::Sender<Addresses>,
+) {
+    let mut failing = vec![false; names.len()];
+    loop {
+        tokio::time::sleep(every).await;
+        if tx.is_closed() {
+            return;
+        }
+        for (i, name) in names.iter().enumerate() {
+            match resolve(resolver.as_ref(), name).await {
+                Ok(addrs) => {
+                    if failing[i] {
+                        tracing::info!(name = %name.host, addresses = addrs.len(), "the name resolves again");
+                        failing[i] = false;
+                    }
+                    tx.send_if_modified(|all| {
+                        let changed = all[i] != addrs;
+                        if changed {
+                            all[i] = addrs;
+                        }
+                        changed
+                    });
+                }
+                Err(e) => {
+                    if !failing[i] {
+                        tracing::warn!(error = %e, "keeping the last addresses of the name");
+                        failing[i] = true;
+                    } else {
+                        tracing::debug!(error = %e, "still not resolving");
+                    }
+                }
+            }
+        }
+    }
+}
+
 impl Pool {
-    /// Connects to every worker and asks its capacity; an unreachable worker is an error naming its URL.
-    pub async fn connect(urls: &[String], policy: Policy) -> anyhow::Result<Pool> {
-        anyhow::ensure!(!urls.is_empty(), "no workers to connect to");
-        let mut workers = Vec::with_capacity(urls.len());
-        for url in urls {
-            let endpoint = Endpoint::from_shared(url.clone())
-                .map_err(|e| anyhow::anyhow!("worker address {url:?} is not a valid URL: {e}"))?
+    /// Connects to every worker and asks its capacity. Every URL must answer, and every `dns:///` name must
+    /// resolve with at least one address that answers (the others are probed until they do); otherwise the
+    /// error names the worker and what went wrong.
+    pub async fn connect(
+        targets: &[Target],
+        policy: Policy,
+        connection: Connection,
+    ) -> anyhow::Result<Pool> {
+        anyhow::ensure!(!targets.is_empty(), "no workers to connect to");
+        let security = connection.security;
+        let mut names = Vec::new();
+        let mut initial: Addresses = Vec::new();
+        let mut candidates: Vec<(String, Option<usize>)> = Vec::new();
+        for t in targets {
+            match t {
+                Target::Url(url) => candidates.push((url.clone(), None)),
+                Target::Dns { host, port } => {
+                    let name = DnsName {
+                        host: host.clone(),
+                        port: *port,
+                        tls: t.uses_tls(security.tls()),
+                    };
+                    let addrs = resolve(connection.resolver.as_ref(), &name)
+                        .await
+                        .map_err(|e| anyhow::anyhow!("{e}"))?;
+                    tracing::info!(name = %t, addresses = addrs.len(), tls = name.tls, "resolved");
+                    for a in &addrs {
+                        candidates.push((name.url(*a), Some(names.len())));
+                    }
+                    initial.push(addrs);
+                    names.push(name);
+                }
+            }
+        }
+        let mut seen = std::collections::HashSet::new();
+        candidates.retain(|(url, _)| seen.insert(url.clone()));
+        let mut workers = Vec::with_capacity(candidates.len());
+        let mut first_contact = JoinSet::new();
+        for (i, (url, name)) in candidates.iter().enumerate() {
+            let server_name = name.map(|n| names[n].host.as_str());
+            let endpoint = security
+                .endpoint(url, server_name)?
                 .connect_timeout(policy.connect_timeout)
                 .tcp_nodelay(true);
             // Lazy: the channel reconnects by itself when a worker comes back.
-            let mut client = WorkerClient::new(endpoint.connect_lazy())
+            let client = WorkerClient::new(endpoint.connect_lazy())
                 .max_decoding_message_size(proto::MAX_MESSAGE_BYTES)
                 .max_encoding_message_size(proto::MAX_MESSAGE_BYTES);
-            let i = info(&mut client, policy.connect_timeout)
-                .await
-                .map_err(|e| anyhow::anyhow!("worker {url} is unreachable: {e}"))?;
-            tracing::info!(
-                worker = %url,
-                version = %i.version,
-                concurrency = i.concurrency,
-                determinism = i.determinism,
-                "worker joined"
-            );
-            workers.push(Worker {
-                url: url.clone(),
-                client,
-                capacity: i.concurrency.max(1) as usize,
-                in_flight: 0,
-                alive: true,
-                probing: false,
-                next_probe: Instant::now(),
-                backoff: MIN_BACKOFF,
-                cooldown_until: Instant::now(),
-            });
+            let (mut c, sec, timeout) = (client.clone(), security.clone(), policy.connect_timeout);
+            first_contact.spawn(async move { (i, info(&mut c, &sec, timeout).await) });
+            workers.push(Worker::new(url.clone(), client, *name));
         }
-        let alive = Arc::new(AtomicUsize::new(workers.len()));
+        let mut answers: Vec<Option<Result<InfoResponse, String>>> = vec![None; workers.len()];
+        while let Some(done) = first_contact.join_next().await {
+            // A panicking Info task is a bug in this file, not input.
+            let (i, r) = done.expect("Info task panicked");
+            answers[i] = Some(r);
+        }
+        for (w, answer) in workers.iter_mut().zip(answers) {
+            match answer.unwrap_or_else(|| Err("no answer".into())) {
+                Ok(i) => w.join(&i),
+                Err(e) if w.name.is_none() => {
+                    anyhow::bail!(
+                        "worker {} is unreachable: {e}{}",
+                        w.url,
+                        hint(&w.url, &e, &security)
+                    )
+                }
+                Err(e) => {
+                    tracing::warn!(worker = %w.url, error = %e, "worker behind the name does not answer yet");
+                    w.first_failure = Some(e);
+                }
+            }
+        }
+        for (n, name) in names.iter().enumerate() {
+            let mine = || workers.iter().filter(|w| w.name == Some(n));
+            if !mine().any(|w| w.alive) {
+                let (url, e) = mine()
+                    .find_map(|w| w.first_failure.clone().map(|e| (w.url.clone(), e)))
+                    .unwrap_or_default();
+                anyhow::bail!(
+                    "no worker behind dns:///{}:{} answers; {url}: {e}{}",
+                    name.host,
+                    name.port,
+                    hint(&url, &e, &security)
+                );
+            }
+        }
+        let alive = Arc::new(AtomicUsize::new(workers.iter().filter(|w| w.alive).count()));
+        let (tx, addresses) = watch::channel(initial);
+        let discovery = (!names.is_empty()).then(|| {
+            AbortOnDrop(tokio::spawn(discover(
+                connection.resolver.clone(),
+                names.clone(),
+                policy.resolve_every,
+                tx,
+            )))
+        });
         Ok(Pool {
             workers,
             policy,
             alive,
+            security,
+            names,
+            addresses,
+            _discovery: discovery,
         })
+    }
+
+    /// The URLs of the workers taking jobs now, for logs and tests.
+    pub fn alive_urls(&self) -> Vec<String> {
+        self.workers
+            .iter()
+            .filter(|w| w.alive)
+            .map(|w| w.url.clone())
+            .collect()
     }
 
     /// Workers currently taking jobs.
@@ -179,9 +401,16 @@ impl Pool {
             .collect();
         type Attempt = (usize, Pending, Result<EvaluateResponse, Status>);
         let mut attempts: JoinSet<Attempt> = JoinSet::new();
-        type Probe = (usize, Result<u32, String>);
+        type Probe = (usize, Result<InfoResponse, String>);
         let mut probes: JoinSet<Probe> = JoinSet::new();
         let mut last_wait_notice: Option<Instant> = None;
+        // A clone that remembers which addresses this pool has seen; put back at the end.
+        let mut addresses = self.addresses.clone();
+        if addresses.has_changed().unwrap_or(false) {
+            let latest = addresses.borrow_and_update().clone();
+            self.reconcile(&latest);
+        }
+        let discovering = !self.names.is_empty();
 
         while !queue.is_empty() || !attempts.is_empty() {
             let now = Instant::now();
@@ -195,6 +424,7 @@ impl Pool {
                 let deadline = self.policy.deadline;
                 let mut request = tonic::Request::new(p.job.request.clone());
                 request.set_timeout(deadline);
+                self.security.authorize(&mut request);
                 p.attempts += 1;
                 attempts.spawn(async move {
                     let r = match tokio::time::timeout(deadline, client.evaluate(request)).await {
@@ -207,13 +437,12 @@ impl Pool {
                 });
             }
             for (i, w) in self.workers.iter_mut().enumerate() {
-                if !w.alive && !w.probing && w.next_probe <= now {
+                if !w.alive && !w.retired && !w.probing && w.next_probe <= now {
                     w.probing = true;
                     let mut client = w.client.clone();
                     let timeout = self.policy.connect_timeout;
-                    probes.spawn(async move {
-                        (i, info(&mut client, timeout).await.map(|r| r.concurrency))
-                    });
+                    let security = self.security.clone();
+                    probes.spawn(async move { (i, info(&mut client, &security, timeout).await) });
                 }
             }
             if self.alive() == 0
@@ -238,8 +467,58 @@ impl Pool {
                     let (w, r) = done.expect("probe task panicked");
                     self.probed(w, r);
                 }
+                Ok(()) = addresses.changed(), if discovering => {
+                    let latest = addresses.borrow_and_update().clone();
+                    self.reconcile(&latest);
+                }
                 _ = tokio::time::sleep_until(tick.into()) => {}
             }
+        }
+        self.addresses = addresses;
+    }
+
+    /// Follows the names' latest addresses: a new address becomes a worker that is probed before it takes
+    /// work, a vanished one is retired, one that comes back is probed again.
+    fn reconcile(&mut self, latest: &Addresses) {
+        let mut wanted: Vec<(String, usize)> = Vec::new();
+        for (n, addrs) in latest.iter().enumerate() {
+            wanted.extend(addrs.iter().map(|a| (self.names[n].url(*a), n)));
+        }
+        for w in &mut self.workers {
+            let listed = wanted.iter().any(|(u, _)| *u == w.url);
+            if w.name.is_some() && !listed && !w.retired {
+                tracing::info!(worker = %w.url, in_flight = w.in_flight, "worker left: its address is gone from the name; it gets no new work");
+                if w.alive {
+                    w.alive = false;
+                    self.alive.fetch_sub(1, Ordering::Relaxed);
+                }
+                w.retired = true;
+            }
+        }
+        for (url, n) in wanted {
+            if let Some(w) = self.workers.iter_mut().find(|w| w.url == url) {
+                if w.retired {
+                    tracing::info!(worker = %url, "address is back behind the name; probing it");
+                    w.retired = false;
+                    w.backoff = MIN_BACKOFF;
+                    w.next_probe = Instant::now();
+                }
+                continue;
+            }
+            let endpoint = match self.security.endpoint(&url, Some(&self.names[n].host)) {
+                Ok(e) => e
+                    .connect_timeout(self.policy.connect_timeout)
+                    .tcp_nodelay(true),
+                Err(e) => {
+                    tracing::warn!(worker = %url, error = %format!("{e:#}"), "cannot use the new address");
+                    continue;
+                }
+            };
+            let client = WorkerClient::new(endpoint.connect_lazy())
+                .max_decoding_message_size(proto::MAX_MESSAGE_BYTES)
+                .max_encoding_message_size(proto::MAX_MESSAGE_BYTES);
+            tracing::info!(worker = %url, "new address behind the name; probing it");
+            self.workers.push(Worker::new(url, client, Some(n)));
         }
     }
 
@@ -272,7 +551,7 @@ impl Pool {
     fn next_wakeup(&self, now: Instant) -> Instant {
         let mut t = now + Duration::from_secs(1);
         for w in &self.workers {
-            if !w.alive && !w.probing {
+            if !w.alive && !w.retired && !w.probing {
                 t = t.min(w.next_probe);
             }
             if w.alive && w.cooldown_until > now {
@@ -324,6 +603,14 @@ impl Pool {
                 self.workers[w].cooldown_until = Instant::now() + FULL_COOLDOWN;
                 queue.push_front(p);
             }
+            Code::Unauthenticated | Code::PermissionDenied => {
+                // This worker does not take our token (it was restarted with another one): not the
+                // evaluation's fault, so no attempt is spent; the worker is out until a probe gets in.
+                p.attempts -= 1;
+                self.take_out(w, &format!("{url}: {}", describe(&status)));
+                p.avoid = Some(w);
+                queue.push_back(p);
+            }
             _ => {
                 let reason = format!("{url}: {}", describe(&status));
                 self.take_out(w, &reason);
@@ -355,15 +642,22 @@ impl Pool {
         }
     }
 
-    fn probed(&mut self, w: usize, r: Result<u32, String>) {
+    fn probed(&mut self, w: usize, r: Result<InfoResponse, String>) {
         let worker = &mut self.workers[w];
         worker.probing = false;
+        if worker.retired || worker.alive {
+            return;
+        }
         match r {
-            Ok(concurrency) => {
-                tracing::info!(worker = %worker.url, concurrency, "worker is back in the pool");
-                worker.alive = true;
+            Ok(info) => {
+                if worker.joined {
+                    tracing::info!(worker = %worker.url, concurrency = info.concurrency, "worker is back in the pool");
+                    worker.capacity = info.concurrency.max(1) as usize;
+                    worker.alive = true;
+                } else {
+                    worker.join(&info);
+                }
                 self.alive.fetch_add(1, Ordering::Relaxed);
-                worker.capacity = concurrency.max(1) as usize;
                 worker.backoff = MIN_BACKOFF;
             }
             Err(e) => {
@@ -372,5 +666,40 @@ impl Pool {
                 tracing::debug!(worker = %worker.url, error = %e, "probe failed");
             }
         }
+    }
+}
+
+impl Worker {
+    /// A worker not yet heard from: out of the pool until it answers Info.
+    fn new(url: String, client: WorkerClient<Channel>, name: Option<usize>) -> Worker {
+        Worker {
+            url,
+            client,
+            capacity: 1,
+            in_flight: 0,
+            alive: false,
+            probing: false,
+            next_probe: Instant::now(),
+            backoff: MIN_BACKOFF,
+            cooldown_until: Instant::now(),
+            retired: false,
+            joined: false,
+            name,
+            first_failure: None,
+        }
+    }
+
+    /// Takes the worker in with what its Info says.
+    fn join(&mut self, i: &InfoResponse) {
+        tracing::info!(
+            worker = %self.url,
+            version = %i.version,
+            concurrency = i.concurrency,
+            determinism = i.determinism,
+            "worker joined"
+        );
+        self.capacity = i.concurrency.max(1) as usize;
+        self.alive = true;
+        self.joined = true;
     }
 }

@@ -1,8 +1,9 @@
 //! The workers of one master invocation: the configured remote ones, or local worker processes.
 
-use super::{LocalWorkers, Policy, Pool};
+use super::{Connection, LocalWorkers, Policy, Pool, Security, SystemResolver, Target};
 use crate::config::Dispatch;
 use anyhow::Context;
+use std::sync::Arc;
 use std::time::Duration;
 
 /// A connected pool, with the local worker processes behind it when the master started them.
@@ -20,9 +21,10 @@ impl Workers {
             deadline: Duration::from_secs_f64(dispatch.deadline),
             max_attempts: dispatch.max_attempts,
             connect_timeout: Duration::from_secs(5),
+            resolve_every: Duration::from_secs_f64(dispatch.resolve_every),
         };
         let mut local = None;
-        let urls = if dispatch.workers.is_empty() {
+        let (targets, security) = if dispatch.workers.is_empty() {
             let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
             let n = match dispatch.local_workers {
                 0 => cores,
@@ -39,13 +41,23 @@ impl Workers {
             .map(String::from);
             let started = LocalWorkers::start(n, exe, &args, 1).await?;
             tracing::info!(workers = n, "started local workers");
-            let urls = started.urls().to_vec();
+            let urls = started.urls().iter().cloned().map(Target::Url).collect();
             local = Some(started);
-            urls
+            // On loopback, started by this master: plaintext, and no token (they were started without one).
+            (urls, Security::none())
         } else {
-            dispatch.workers.clone()
+            let targets = dispatch
+                .workers
+                .iter()
+                .map(|w| Target::parse(w).context("dispatch.workers"))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            (targets, Security::from_dispatch(dispatch)?)
         };
-        let pool = Pool::connect(&urls, policy).await?;
+        let connection = Connection {
+            security,
+            resolver: Arc::new(SystemResolver),
+        };
+        let pool = Pool::connect(&targets, policy, connection).await?;
         Ok(Workers { pool, local })
     }
 

@@ -1,6 +1,7 @@
 //! Real processes for end-to-end tests: the workspace's binaries, started on loopback, killed on drop.
 #![allow(dead_code)]
 
+pub mod certs;
 pub mod db;
 
 use std::io::{BufRead, BufReader};
@@ -48,12 +49,19 @@ impl Drop for Proc {
 
 /// Starts a worker on `listen` (e.g. 127.0.0.1:0) and waits until it prints its address.
 pub fn start_worker(listen: &str, concurrency: usize) -> Proc {
-    let mut child = Command::new(binary("worker"))
-        .args(["serve", "--listen", listen, "--concurrency"])
+    let mut cmd = Command::new(binary("worker"));
+    cmd.args(["serve", "--listen", listen, "--concurrency"])
         .arg(concurrency.to_string())
+        .stderr(Stdio::null());
+    listening(cmd).expect("worker exited before listening")
+}
+
+/// Runs `cmd` (a worker serve command line, stdout captured here) and waits until it prints the address it
+/// listens on; `None` if it exits first. Its stderr goes wherever `cmd` says.
+pub fn listening(mut cmd: Command) -> Option<Proc> {
+    let mut child = cmd
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
-        .stderr(Stdio::null())
         .spawn()
         .expect("start worker");
     let stdout = child.stdout.take().expect("worker stdout");
@@ -65,15 +73,18 @@ pub fn start_worker(listen: &str, concurrency: usize) -> Proc {
                     break a.trim().to_string();
                 }
             }
-            _ => panic!("worker exited before listening"),
+            _ => {
+                let _ = child.wait();
+                return None;
+            }
         }
     };
     // Keep draining so the worker never blocks on a full pipe.
     std::thread::spawn(move || for _ in lines {});
-    Proc {
+    Some(Proc {
         child,
         addr: Some(addr),
-    }
+    })
 }
 
 /// Runs the master to completion with `args`, capturing its output.
