@@ -21,7 +21,7 @@ const NAME: &str = "workers.heredity.test";
 const PORT: u16 = 50051;
 const TOKEN: &str = "multi-host-token-0123456789abcdef";
 const POPULATION: usize = 8;
-const GENERATIONS: usize = 5;
+const GENERATIONS: usize = 8;
 
 /// Network namespaces of this test, deleted (with their hosts files) when dropped, even on a failure.
 struct Net {
@@ -251,6 +251,7 @@ fn master_and_workers_on_separate_hosts_over_tls_survive_a_kill_and_a_join_bit_f
 
     // Nothing lost, nothing pending, no evaluation given up on.
     let c = read(&db).unwrap();
+    let retried = c.individuals.iter().filter(|i| i.attempts > 1).count();
     assert_eq!(c.individuals.len(), POPULATION * GENERATIONS);
     assert!(c.experiments.iter().all(|e| e.finished));
     assert!(c.generations.iter().all(|g| g.completed));
@@ -294,7 +295,8 @@ fn master_and_workers_on_separate_hosts_over_tls_survive_a_kill_and_a_join_bit_f
         "the disturbed multi-host run differs"
     );
     println!(
-        "multi-host run: {} evaluations, {at_kill} stored when worker 1 was killed, {:.1} s in all",
+        "multi-host run: {} evaluations, {at_kill} stored when worker 1 was killed, {retried} retried \
+         elsewhere, {:.1} s in all",
         POPULATION * GENERATIONS,
         started.elapsed().as_secs_f64()
     );

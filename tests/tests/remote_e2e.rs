@@ -4,8 +4,8 @@
 
 mod support;
 
-use heredity_proto::v1::InfoRequest;
-use heredity_proto::v1::worker_client::WorkerClient;
+use proto::v1::InfoRequest;
+use proto::v1::worker_client::WorkerClient;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -66,8 +66,9 @@ struct Outcome {
 
 /// `master run --config CFG --db DB ARGS` with `env`, to the end.
 fn master(cfg: &Path, db: &Path, args: &[&str], env: &[(&str, &str)]) -> Outcome {
+    let exe = binary("master");
     let t = Instant::now();
-    let out = Command::new(binary("master"))
+    let out = Command::new(exe)
         .args(["run", "--config"])
         .arg(cfg)
         .arg("--db")
@@ -105,6 +106,13 @@ fn refused(cfg: &Path, db: &Path, args: &[&str], env: &[(&str, &str)], says: &[&
         "the token was logged:\n{}",
         o.stderr
     );
+    // With --nocapture: what a user sees, and how fast.
+    let said = o
+        .stderr
+        .lines()
+        .find(|l| l.starts_with("Error:"))
+        .unwrap_or_default();
+    println!("{:.2} s: {said}", o.took.as_secs_f64());
     o.stderr
 }
 
@@ -137,9 +145,12 @@ fn the_token_is_checked_on_every_call_in_constant_time_but_health_stays_open() {
         assert_eq!(e.code(), tonic::Code::Unauthenticated, "{e:?}");
         let ok = client.info(call(Some(format!("Bearer {TOKEN}")))).await;
         assert!(ok.is_ok(), "{ok:?}");
-        let mut health = tonic_health::pb::health_client::HealthClient::connect(url)
+        let channel = tonic::transport::Endpoint::from_shared(url)
+            .unwrap()
+            .connect()
             .await
             .unwrap();
+        let mut health = tonic_health::pb::health_client::HealthClient::new(channel);
         let h = health
             .check(tonic_health::pb::HealthCheckRequest {
                 service: "heredity.v1.Worker".into(),
@@ -184,7 +195,7 @@ fn a_wrong_or_missing_token_stops_the_master_at_start_up() {
         &db,
         &["--worker", &url],
         &[],
-        &["Unauthenticated", "needs the shared token"],
+        &["Unauthenticated", "give the master the token"],
     );
     refused(
         &cfg,
@@ -282,7 +293,10 @@ fn tls_mistakes_stop_the_master_at_start_up_naming_the_problem() {
         &db,
         &["--worker", &https(&w_elsewhere), "--ca", ca_arg],
         &[],
-        &["NotValidForName", "certificate"],
+        &[
+            "certificate not valid for name \"127.0.0.1\"",
+            "elsewhere.heredity.test",
+        ],
     );
     // An expired certificate.
     refused(
@@ -290,7 +304,7 @@ fn tls_mistakes_stop_the_master_at_start_up_naming_the_problem() {
         &db,
         &["--worker", &https(&w_expired), "--ca", ca_arg],
         &[],
-        &["Expired"],
+        &["certificate expired"],
     );
     // A worker that wants a client certificate, and a master without one.
     refused(
@@ -298,7 +312,7 @@ fn tls_mistakes_stop_the_master_at_start_up_naming_the_problem() {
         &db,
         &["--worker", &https(&w_mtls), "--ca", ca_arg],
         &[],
-        &["unreachable"],
+        &["unreachable", "--client-cert"],
     );
     // A CA file that is not one.
     let junk = d.join("junk.pem");
@@ -336,8 +350,9 @@ fn an_unresolvable_dns_name_stops_the_master_at_start_up() {
 #[test]
 fn a_worker_refuses_to_listen_beyond_loopback_without_tls_or_a_token() {
     let dir = tempfile::tempdir().unwrap();
+    let exe = binary("worker");
     let t = Instant::now();
-    let out = Command::new(binary("worker"))
+    let out = Command::new(exe)
         .args(["serve", "--listen", "0.0.0.0:0"])
         .env_remove("HEREDITY_TOKEN")
         .stdin(Stdio::null())

@@ -5,7 +5,7 @@
 //! and is retried elsewhere). Which worker ran what never changes a result.
 
 use super::resolve::Resolve;
-use super::security::{Security, chain};
+use super::security::Security;
 use super::target::Target;
 use proto::v1::worker_client::WorkerClient;
 use proto::v1::{EvaluateRequest, EvaluateResponse, InfoRequest, InfoResponse};
@@ -158,10 +158,20 @@ async fn info(
     }
 }
 
+/// A status with the parts of its source chain that its message does not already say.
 fn describe(s: &Status) -> String {
     let mut m = format!("{:?}: {}", s.code(), s.message());
-    if let Some(src) = std::error::Error::source(s) {
-        m.push_str(&format!(" ({})", chain(src)));
+    let mut extra: Vec<String> = Vec::new();
+    let mut src = std::error::Error::source(s);
+    while let Some(e) = src {
+        let t = e.to_string();
+        if !m.contains(&t) && !extra.iter().any(|x| x.contains(&t)) {
+            extra.push(t);
+        }
+        src = e.source();
+    }
+    if !extra.is_empty() {
+        m.push_str(&format!(" ({})", extra.join(": ")));
     }
     m
 }
@@ -172,18 +182,21 @@ fn hint(url: &str, error: &str, security: &Security) -> &'static str {
         return if security.has_token() {
             "; the worker refused the token: give both sides the same one"
         } else {
-            "; the worker needs the shared token: give --token-file FILE or HEREDITY_TOKEN"
+            "; give the master the token with --token-file FILE or HEREDITY_TOKEN"
         };
     }
     if error.contains("certificate") || error.contains("Certificate") {
         return "; the worker's certificate must be signed by the --ca given, be valid now, and name the host \
                 (or tls_domain)";
     }
-    if url.starts_with("http://")
-        && !error.contains("Connection refused")
-        && !error.contains("no answer")
-    {
+    if error.contains("Connection refused") || error.contains("no answer") {
+        return "";
+    }
+    if url.starts_with("http://") {
         return "; if the worker serves TLS, use https:// (or dns:/// with --ca)";
+    }
+    if !security.has_client_cert() {
+        return "; if the worker requires a client certificate (--client-ca), give --client-cert and --client-key";
     }
     ""
 }

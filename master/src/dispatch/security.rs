@@ -95,6 +95,11 @@ impl Security {
         self.tls.is_some()
     }
 
+    /// Whether the master shows a client certificate.
+    pub fn has_client_cert(&self) -> bool {
+        self.tls.as_ref().is_some_and(|t| t.identity.is_some())
+    }
+
     /// Whether a token is sent.
     pub fn has_token(&self) -> bool {
         self.token.is_some()
@@ -141,7 +146,7 @@ impl ClientTls {
 }
 
 /// An error and its sources, outermost first.
-pub fn chain(e: &(dyn std::error::Error + 'static)) -> String {
+fn chain(e: &(dyn std::error::Error + 'static)) -> String {
     let mut m = e.to_string();
     let mut src = e.source();
     while let Some(s) = src {
