@@ -14,11 +14,13 @@ services:
       dockerfile: docker/Dockerfile.worker
       args:
         FEATURES: ${FEATURES:-}
-    command: ["serve", "--listen", "0.0.0.0:50051"]
+    # Plaintext without a token (--insecure) is safe here only because the ports are published on the
+    # host's loopback alone (below); see docs/remote.md for TLS and the token.
+    command: ["serve", "--listen", "0.0.0.0:50051", "--insecure"]
     environment:
       RUST_LOG: ${RUST_LOG:-info}
     ports:
-      - "${FIRST_PORT:-50051}-${LAST_PORT:-50082}:50051"
+      - "127.0.0.1:${FIRST_PORT:-50051}-${LAST_PORT:-50082}:50051"
     deploy:
       replicas: ${WORKERS:-2}
       resources:

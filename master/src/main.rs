@@ -12,7 +12,12 @@ use std::path::PathBuf;
 
 /// Evolve modular robots and record their lineage.
 #[derive(Parser)]
-#[command(version, about, long_about = None)]
+#[command(
+    version,
+    about,
+    long_about = None,
+    after_help = "Remote workers (docs/remote.md):\n  master run --config C.toml --worker https://host-a:50051 --worker https://host-b:50051 --ca ca.pem --token-file token\n  master run --config C.toml --worker dns:///workers.lab.example:50051 --ca ca.pem --token-file token\nThe token may come from the HEREDITY_TOKEN environment variable instead, never from the command line."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

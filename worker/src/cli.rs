@@ -11,7 +11,7 @@ use std::path::PathBuf;
     name = "worker",
     version,
     args_conflicts_with_subcommands = true,
-    after_help = "Examples:\n  worker --listen 0.0.0.0:50051 --tls-cert worker.pem --tls-key worker.key --token-file token\n  worker --listen 0.0.0.0:50051 --insecure     # trusted network only\n  worker serve --listen 127.0.0.1:0 --concurrency 2\n  worker eval --body bodies/spider.json --seed 7 --json\n  worker eval --genome best.json --config experiments/quick-lsystem.toml\n\nLogs go to stderr; set RUST_LOG (e.g. RUST_LOG=worker=debug) for one line per evaluation."
+    after_help = "Examples:\n  worker --listen 0.0.0.0:50051 --tls-cert worker.pem --tls-key worker.key --token-file token\n  worker --listen 0.0.0.0:50051 --insecure     # trusted network only\n  worker serve --listen 127.0.0.1:0 --concurrency 2\n  worker eval --body bodies/spider.json --seed 7 --json\n  worker eval --genome best.json --config experiments/quick-lsystem.toml\n\nBeyond loopback a worker needs TLS or the shared token (--token-file FILE, or the HEREDITY_TOKEN environment variable), or --insecure; the health service answers without a token. See docs/remote.md.\nLogs go to stderr; set RUST_LOG (e.g. RUST_LOG=worker=debug) for one line per evaluation."
 )]
 pub struct Cli {
     /// What to do.
