@@ -84,6 +84,11 @@ async fn pool_behind(name: &ManualResolver) -> Pool {
     .unwrap()
 }
 
+fn sorted(mut v: Vec<String>) -> Vec<String> {
+    v.sort();
+    v
+}
+
 fn url(w: &Worker) -> String {
     format!("http://{}", w.addr)
 }
@@ -112,7 +117,10 @@ async fn workers_follow_the_names_addresses_and_no_job_is_lost_or_done_twice() {
     ];
     let name = ManualResolver::new(vec![w[0].addr, w[1].addr]);
     let mut pool = pool_behind(&name).await;
-    assert_eq!(pool.alive_urls(), [url(&w[0]), url(&w[1])]);
+    assert_eq!(
+        sorted(pool.alive_urls()),
+        sorted(vec![url(&w[0]), url(&w[1])])
+    );
 
     let (tx, mut rx) = mpsc::unbounded_channel();
     let mut results = Vec::new();
@@ -158,7 +166,10 @@ async fn workers_follow_the_names_addresses_and_no_job_is_lost_or_done_twice() {
         by(url(&w[2])) > 0,
         "the worker that joined mid-run took work"
     );
-    assert_eq!(pool.alive_urls(), [url(&w[1]), url(&w[2])]);
+    assert_eq!(
+        sorted(pool.alive_urls()),
+        sorted(vec![url(&w[1]), url(&w[2])])
+    );
 
     // A name that stops resolving keeps its last addresses; one that comes back is followed again.
     name.fail();
@@ -171,7 +182,10 @@ async fn workers_follow_the_names_addresses_and_no_job_is_lost_or_done_twice() {
         n += 1;
     }
     assert_eq!(n, 8);
-    assert_eq!(pool.alive_urls(), [url(&w[1]), url(&w[2])]);
+    assert_eq!(
+        sorted(pool.alive_urls()),
+        sorted(vec![url(&w[1]), url(&w[2])])
+    );
     name.set(vec![w[2].addr]);
     tokio::time::sleep(Duration::from_millis(200)).await;
     let (tx, mut rx) = mpsc::unbounded_channel();
@@ -179,7 +193,7 @@ async fn workers_follow_the_names_addresses_and_no_job_is_lost_or_done_twice() {
     while let Ok(r) = rx.try_recv() {
         assert_eq!(r.worker.as_deref(), Some(url(&w[2]).as_str()));
     }
-    assert_eq!(pool.alive_urls(), [url(&w[2])]);
+    assert_eq!(sorted(pool.alive_urls()), sorted(vec![url(&w[2])]));
 }
 
 async fn individuals(db: &std::path::Path) -> Vec<String> {
@@ -211,7 +225,7 @@ async fn individuals(db: &std::path::Path) -> Vec<String> {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stores() {
     let dir = tempfile::tempdir().unwrap();
-    let (cfg, text) = config(dir.path(), 10, 4);
+    let (cfg, text) = config(dir.path(), 10, 6);
     let mut w = [
         start_worker().await,
         start_worker().await,
@@ -237,7 +251,7 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
     store.close().await.unwrap();
     drop(fixed);
 
-    // Behind a name whose addresses change every 150 ms, one worker killed along the way.
+    // Behind a name whose addresses change every 80 ms, one worker killed along the way.
     let name = ManualResolver::new(vec![w[0].addr, w[1].addr]);
     let moving_db = dir.path().join("moving.sqlite");
     let store = lineage::Store::open(&moving_db).await.unwrap();
@@ -254,14 +268,14 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
                 vec![a, b],
                 vec![b, c],
             ] {
-                tokio::time::sleep(Duration::from_millis(150)).await;
+                tokio::time::sleep(Duration::from_millis(80)).await;
                 name.set(set);
             }
         })
     };
     let killer = async {
-        tokio::time::sleep(Duration::from_millis(500)).await;
-        // Worker 1 dies while the name still lists it (it is listed again at 600 and 750 ms).
+        tokio::time::sleep(Duration::from_millis(250)).await;
+        // Worker 1 dies while the name still lists it (it is listed again at 320 and 400 ms).
         w[1].child.start_kill().unwrap();
     };
     let t = std::time::Instant::now();
@@ -271,7 +285,7 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
     );
     done.unwrap();
     assert!(
-        t.elapsed() > Duration::from_millis(1000),
+        t.elapsed() > Duration::from_millis(600),
         "the run ended before the workers changed ({:?})",
         t.elapsed()
     );
@@ -279,7 +293,7 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
     store.close().await.unwrap();
 
     let (f, m) = (individuals(&fixed_db).await, individuals(&moving_db).await);
-    assert_eq!(f.len(), 40);
+    assert_eq!(f.len(), 60);
     assert!(
         !m.iter()
             .any(|r| r.contains("GaveUp") || r.contains(" pending ")),

@@ -488,6 +488,11 @@ impl Pool {
             }
         }
         self.addresses = addresses;
+        // Probes still running are aborted with their set: let the next run probe those workers again.
+        drop(probes);
+        for w in &mut self.workers {
+            w.probing = false;
+        }
     }
 
     /// Follows the names' latest addresses: a new address becomes a worker that is probed before it takes
