@@ -156,8 +156,8 @@ fn check_exposure(addr: SocketAddr, tls: bool, token: bool, insecure: bool) -> R
             %addr,
             "serving the token over plaintext: anyone who can watch the network can read it; add TLS"
         ),
-        (true, false, _) => {}
-        (true, true, _) => {}
+        // TLS: encrypted; who may call is the token's or the client CA's business.
+        (true, _, _) => {}
     }
     Ok(())
 }
