@@ -16,6 +16,14 @@ use std::path::PathBuf;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Serve Prometheus metrics over HTTP at http://ADDR/metrics (e.g. 0.0.0.0:9090; port 0 picks one,
+    /// printed on stdout as "metrics on ADDR"). Off by default; unauthenticated, read-only.
+    #[arg(long, global = true, value_name = "ADDR")]
+    metrics: Option<String>,
+    /// With --metrics: keep serving this many seconds after the work is done (or ctrl-c), so that a
+    /// scraper reads the final counts.
+    #[arg(long, global = true, value_name = "SECONDS", default_value_t = 0, requires = "metrics")]
+    metrics_hold: u64,
 }
 
 #[derive(Subcommand)]
@@ -111,7 +119,11 @@ fn main() -> anyhow::Result<()> {
         .init();
     let runtime = tokio::runtime::Runtime::new().context("cannot start the async runtime")?;
     runtime.block_on(async {
-        match cli.command {
+        let metrics = match &cli.metrics {
+            Some(addr) => Some(master::metrics::serve(addr).await?),
+            None => None,
+        };
+        let outcome = match cli.command {
             Command::Run {
                 config,
                 db,
@@ -150,8 +162,32 @@ fn main() -> anyhow::Result<()> {
                 workers,
             } => study(&config, &out, scale, &encodings, workers).await,
             Command::LocalWorker { .. } => unreachable!("handled before the runtime starts"),
+        };
+        if metrics.is_some() && cli.metrics_hold > 0 {
+            hold_metrics(cli.metrics_hold).await;
         }
+        outcome
     })
+}
+
+/// Waits `seconds` (or until ctrl-c or SIGTERM) while the metrics endpoint keeps serving.
+async fn hold_metrics(seconds: u64) {
+    tracing::info!(seconds, "serving the final metrics before exiting");
+    let term = async {
+        #[cfg(unix)]
+        if let Ok(mut s) =
+            tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
+        {
+            s.recv().await;
+            return;
+        }
+        std::future::pending::<()>().await;
+    };
+    tokio::select! {
+        () = tokio::time::sleep(std::time::Duration::from_secs(seconds)) => {}
+        _ = tokio::signal::ctrl_c() => {}
+        () = term => {}
+    }
 }
 
 /// Checks every arm and database, connects workers, runs what is missing, then writes the report.

@@ -212,6 +212,9 @@ async fn write_generation(
     store
         .insert_generation(experiment_id, generation, state.as_deref(), &rows)
         .await?;
+    crate::metrics::get()
+        .individuals_stored
+        .add(rows.len() as u64);
     Ok(())
 }
 
@@ -261,6 +264,11 @@ async fn evaluate_generation(
         GenerationProgress::new(run, generation, config.generations, pending.len(), study);
     let (tx, mut rx) = mpsc::unbounded_channel::<JobResult>();
     let alive = pool.alive_counter();
+    let metrics = crate::metrics::get();
+    metrics.watch_workers(alive.clone());
+    metrics.run.set(run.into());
+    metrics.generation.set(generation.into());
+    metrics.in_flight.set(pending.len() as i64);
     let writer = async {
         let mut batch = Vec::new();
         let mut db_seconds = 0.0;
@@ -270,6 +278,7 @@ async fn evaluate_generation(
             tokio::select! {
                 r = rx.recv() => match r {
                     Some(r) => {
+                        metrics.in_flight.dec();
                         let record = to_record(r);
                         match &record.outcome {
                             Ok(t) => fitness.push(config.fitness.of(t)),
@@ -280,6 +289,7 @@ async fn evaluate_generation(
                         if batch.len() >= FLUSH_ROWS {
                             let t = Instant::now();
                             store.record_results(config.fitness, &batch).await?;
+                            metrics.stored(&batch);
                             db_seconds += t.elapsed().as_secs_f64();
                             batch.clear();
                             last_flush = Instant::now();
@@ -291,6 +301,7 @@ async fn evaluate_generation(
                     if !batch.is_empty() && last_flush.elapsed() >= FLUSH_EVERY {
                         let t = Instant::now();
                         store.record_results(config.fitness, &batch).await?;
+                        metrics.stored(&batch);
                         db_seconds += t.elapsed().as_secs_f64();
                         batch.clear();
                         last_flush = Instant::now();
@@ -300,6 +311,7 @@ async fn evaluate_generation(
         }
         let t = Instant::now();
         store.record_results(config.fitness, &batch).await?;
+        metrics.stored(&batch);
         db_seconds += t.elapsed().as_secs_f64();
         anyhow::Ok(db_seconds)
     };
@@ -313,6 +325,7 @@ async fn evaluate_generation(
     store
         .complete_generation(experiment_id, generation, wall)
         .await?;
+    metrics.generations_done.inc();
     store
         .add_master_seconds(experiment_id, generation, db_seconds)
         .await?;

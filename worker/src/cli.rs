@@ -52,6 +52,10 @@ pub struct ServeArgs {
     /// are abandoned (their callers get UNAVAILABLE and retry elsewhere) and the process exits.
     #[arg(long, env = "WORKER_GRACE_SECONDS", default_value_t = 10.0, value_parser = grace_seconds)]
     pub grace_seconds: f64,
+    /// Serve Prometheus metrics over HTTP at http://ADDR/metrics (e.g. 0.0.0.0:9090; port 0 picks one,
+    /// printed on stdout as "metrics on ADDR"). Off by default; unauthenticated, read-only.
+    #[arg(long, env = "WORKER_METRICS", value_name = "ADDR")]
+    pub metrics: Option<String>,
 }
 
 /// A grace period: a finite number of seconds in [0, 3600].

@@ -6,6 +6,7 @@ mod cli;
 mod eval_cmd;
 mod evaluate;
 mod limits;
+mod metrics;
 mod serve;
 mod service;
 

@@ -29,6 +29,11 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
     reporter.set_serving::<WorkerServer<WorkerService>>().await;
     let service = WorkerService::new(concurrency, cores);
     let abandon = service.abandon_switch();
+    // Serves until this function returns; printed before "listening on", which readers wait for.
+    let _metrics = match &args.metrics {
+        Some(addr) => Some(crate::metrics::serve(addr, service.metrics()).await?),
+        None => None,
+    };
     let worker = WorkerServer::new(service).max_decoding_message_size(args.max_message_bytes);
     let grace = std::time::Duration::from_secs_f64(args.grace_seconds);
     let exit_with_parent = args.exit_with_parent;

@@ -2,6 +2,7 @@
 
 use crate::evaluate::{self, Rejection};
 use crate::limits::Gate;
+use crate::metrics::{WorkerMetrics, cause};
 use proto::v1;
 use proto::v1::worker_server::Worker;
 use std::sync::Arc;
@@ -11,13 +12,30 @@ use tonic::{Request, Response, Status};
 /// Encodings this worker can decode: every encoding `robot` defines.
 pub const ENCODINGS: [robot::EncodingKind; 3] = robot::EncodingKind::ALL;
 
-/// The worker: a gate of simulation slots, what Info reports, and the switch that abandons every running
-/// evaluation when a shutdown's grace period is over.
+/// The worker: a gate of simulation slots, what Info reports, the switch that abandons every running
+/// evaluation when a shutdown's grace period is over, and what it has done (its metrics).
 #[derive(Debug, Clone)]
 pub struct WorkerService {
     gate: Gate,
     cores: usize,
     abandon: Arc<AtomicBool>,
+    metrics: Arc<WorkerMetrics>,
+}
+
+/// Counts an evaluation in flight for as long as it holds its slot.
+struct InFlight(Arc<WorkerMetrics>);
+
+impl InFlight {
+    fn enter(m: &Arc<WorkerMetrics>) -> InFlight {
+        m.in_flight.inc();
+        InFlight(m.clone())
+    }
+}
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        self.0.in_flight.dec();
+    }
 }
 
 /// Set when the evaluation's request future is dropped: the caller is gone (its deadline passed or it
@@ -37,7 +55,13 @@ impl WorkerService {
             gate: Gate::new(concurrency),
             cores,
             abandon: Arc::new(AtomicBool::new(false)),
+            metrics: Arc::new(WorkerMetrics::new(concurrency)),
         }
+    }
+
+    /// What this worker has done, for `/metrics`.
+    pub fn metrics(&self) -> Arc<WorkerMetrics> {
+        self.metrics.clone()
     }
 
     /// The switch that stops every running evaluation at its next physics step.
@@ -80,11 +104,17 @@ impl Worker for WorkerService {
         // Converting and bounding the request is linear in the message: do it first, so that a bad
         // request is reported as such even when the worker is full. Decoding can cost far more, so it
         // waits for a slot and runs on the blocking pool, beside the simulation.
-        let checked = evaluate::check(&req).map_err(|e| invalid(&e, req.individual_id))?;
+        let metrics = &self.metrics;
+        let checked = evaluate::check(&req).map_err(|e| {
+            metrics.failed.inc(cause::REJECTED);
+            invalid(&e, req.individual_id)
+        })?;
         let permit = self.gate.try_enter().map_err(|busy| {
+            metrics.busy.inc();
             tracing::debug!(id = req.individual_id, "refused: {busy}");
             Status::resource_exhausted(busy.to_string())
         })?;
+        let in_flight = InFlight::enter(metrics);
         let id = checked.individual_id();
         let gone = Arc::new(AtomicBool::new(false));
         let _gone_on_drop = CallerGone(gone.clone());
@@ -92,13 +122,34 @@ impl Worker for WorkerService {
         let outcome = tokio::task::spawn_blocking(move || {
             // Held until the work ends; the work ends soon after its caller has gone.
             let _permit = permit;
-            let prepared = evaluate::decode(checked)?;
-            tracing::trace!(id, seed = prepared.seed, "simulating");
-            let stop = || gone.load(Ordering::Relaxed) || abandon.load(Ordering::Relaxed);
-            Ok(evaluate::simulate(&prepared, &stop))
+            let guard = in_flight;
+            let outcome = evaluate::decode(checked).map(|prepared| {
+                tracing::trace!(id, seed = prepared.seed, "simulating");
+                let stop = || gone.load(Ordering::Relaxed) || abandon.load(Ordering::Relaxed);
+                evaluate::simulate(&prepared, &stop)
+            });
+            // Counted here, not after the await: when the caller has gone, nothing after it runs.
+            let m = &guard.0;
+            match &outcome {
+                Ok(Some(resp)) => {
+                    m.done.inc();
+                    m.seconds.observe(resp.wall_seconds);
+                    if resp.status == v1::EvaluationStatus::Failed as i32 {
+                        m.failed.inc(cause::SIMULATION);
+                    }
+                }
+                Ok(None) => {
+                    m.failed.inc(cause::ABANDONED);
+                }
+                Err(_) => {
+                    m.failed.inc(cause::REJECTED);
+                }
+            }
+            outcome
         })
         .await
         .map_err(|e| {
+            metrics.failed.inc(cause::INTERNAL);
             tracing::warn!(id, "simulation task died: {e}");
             Status::internal(format!("simulation task died: {e}"))
         })?;
