@@ -72,6 +72,9 @@ spec:
             - name: token
               mountPath: /etc/heredity/token
               readOnly: true
+            # SQLite's temporary files (large sorts) on a read-only root file system.
+            - name: tmp
+              mountPath: /tmp
           securityContext:
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
@@ -85,3 +88,5 @@ spec:
           secret:
             secretName: heredity-token
             defaultMode: 0400
+        - name: tmp
+          emptyDir: {}

@@ -22,7 +22,13 @@ struct Cli {
     metrics: Option<String>,
     /// With --metrics: keep serving this many seconds after the work is done (or ctrl-c), so that a
     /// scraper reads the final counts.
-    #[arg(long, global = true, value_name = "SECONDS", default_value_t = 0, requires = "metrics")]
+    #[arg(
+        long,
+        global = true,
+        value_name = "SECONDS",
+        default_value_t = 0,
+        requires = "metrics"
+    )]
     metrics_hold: u64,
 }
 
@@ -175,8 +181,7 @@ async fn hold_metrics(seconds: u64) {
     tracing::info!(seconds, "serving the final metrics before exiting");
     let term = async {
         #[cfg(unix)]
-        if let Ok(mut s) =
-            tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
+        if let Ok(mut s) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
         {
             s.recv().await;
             return;

@@ -2,10 +2,10 @@
 //! docs/metrics.md documents each. One set per process, like the database writes it counts: the run loop
 //! updates them whether or not they are served, at the moments the database changes.
 
-use lineage::{EvalRecord, FailureCode};
-use metrics::{
+use heredity_metrics::{
     Counter, Exposition, Gauge, Histogram, LabelledCounter, MetricsServer, SECONDS_BUCKETS,
 };
+use lineage::EvalRecord;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
@@ -34,7 +34,13 @@ pub struct MasterMetrics {
 }
 
 /// The failure codes' names, in `FailureCode::ALL`'s order.
-const CAUSES: [&str; 5] = ["simulation", "rejected", "invalid_response", "gave_up", "other"];
+const CAUSES: [&str; 5] = [
+    "simulation",
+    "rejected",
+    "invalid_response",
+    "gave_up",
+    "other",
+];
 
 static METRICS: MasterMetrics = MasterMetrics::new();
 
@@ -67,7 +73,7 @@ impl MasterMetrics {
             generations_done: Counter::new(),
             individuals_stored: Counter::new(),
             alive: Mutex::new(None),
-}
+        }
     }
 
     /// Counts a batch of results once it is committed to the database.
@@ -169,7 +175,7 @@ pub async fn serve(addr: &str) -> anyhow::Result<MetricsServer> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lineage::Failure;
+    use lineage::{Failure, FailureCode};
 
     #[test]
     fn the_causes_are_the_failure_codes() {
@@ -206,7 +212,10 @@ mod tests {
         ]);
         assert_eq!(m.done.get(), 2);
         assert_eq!(m.retried.get(), 2);
-        assert_eq!((m.failed.get("gave_up"), m.failed.get("simulation")), (1, 1));
+        assert_eq!(
+            (m.failed.get("gave_up"), m.failed.get("simulation")),
+            (1, 1)
+        );
         assert_eq!(m.seconds.snapshot().count, 1);
         let page = m.render();
         assert!(

@@ -76,12 +76,10 @@ impl MetricsServer {
                 addr: resolved,
                 source,
             })?;
-        let bound = listener
-            .local_addr()
-            .map_err(|source| MetricsError::Bind {
-                addr: resolved,
-                source,
-            })?;
+        let bound = listener.local_addr().map_err(|source| MetricsError::Bind {
+            addr: resolved,
+            source,
+        })?;
         let task = tokio::spawn(accept(listener, render));
         Ok(MetricsServer { addr: bound, task })
     }
@@ -202,7 +200,10 @@ mod tests {
         assert!(post.starts_with("HTTP/1.1 405"), "{post}");
         assert!(post.contains("allow: GET, HEAD"), "{post}");
         let garbage = get(addr, "\x00\x01 not http at all\r\n\r\n").await;
-        assert!(garbage.is_empty() || garbage.starts_with("HTTP/1.1 400"), "{garbage}");
+        assert!(
+            garbage.is_empty() || garbage.starts_with("HTTP/1.1 400"),
+            "{garbage}"
+        );
         // Still serving after all that.
         let ok = get(addr, &format!("GET /metrics HTTP/1.1\r\n{close}")).await;
         assert!(ok.starts_with("HTTP/1.1 200 OK\r\n"), "{ok}");

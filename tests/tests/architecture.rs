@@ -37,8 +37,8 @@ fn sources(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// The workspace's crates (the vendored rapier is not ours).
-const CRATES: [&str; 8] = [
-    "robot", "sim", "proto", "lineage", "worker", "master", "analysis", "tests",
+const CRATES: [&str; 9] = [
+    "robot", "sim", "proto", "lineage", "worker", "master", "analysis", "tests", "metrics",
 ];
 
 /// A source file without its unit-test module (`#[cfg(test)] mod ...`, which may spell anything and by

@@ -168,7 +168,10 @@ fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
         assert_eq!(get(&w, "heredity_worker_evaluations_done_total"), 0.0);
         assert_eq!(get(&w, "heredity_worker_slots"), 2.0);
         assert_eq!(
-            get(&w, "heredity_worker_evaluations_failed_total{cause=\"rejected\"}"),
+            get(
+                &w,
+                "heredity_worker_evaluations_failed_total{cause=\"rejected\"}"
+            ),
             0.0
         );
     }
@@ -271,10 +274,7 @@ fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
         (done..=done + f64::from(retries)).contains(&worker_done),
         "workers did {worker_done}, the master stored {done} with {retries} retries"
     );
-    assert_eq!(
-        sum("heredity_worker_evaluation_seconds_count"),
-        worker_done
-    );
+    assert_eq!(sum("heredity_worker_evaluation_seconds_count"), worker_done);
     assert_eq!(sum("heredity_worker_evaluations_in_flight"), 0.0);
     assert!(
         scraped

@@ -161,7 +161,13 @@ fn a_run_starts_one_worker_per_node_then_the_master_on_the_first_and_writes_to_t
 fn master_arguments_pass_through_with_metrics_and_the_masters_status_is_the_jobs() {
     let job = Job::new();
     let out = job.run(
-        &["study", "--config", "experiments/paper-study.toml", "--out", "study"],
+        &[
+            "study",
+            "--config",
+            "experiments/paper-study.toml",
+            "--out",
+            "study",
+        ],
         &[
             ("HEREDITY_METRICS_PORT", "9100"),
             ("HEREDITY_PORT", "6000"),

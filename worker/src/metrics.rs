@@ -1,7 +1,7 @@
 //! The worker's Prometheus metrics (`worker serve --metrics ADDR`, off by default); docs/metrics.md
 //! documents each. The counters are updated whether or not they are served.
 
-use metrics::{Counter, Exposition, Gauge, Histogram, LabelledCounter, SECONDS_BUCKETS};
+use heredity_metrics::{Counter, Exposition, Gauge, Histogram, LabelledCounter, SECONDS_BUCKETS};
 
 /// Why a request ended without a result, the values of the `cause` label.
 pub mod cause {
@@ -88,10 +88,12 @@ impl WorkerMetrics {
 pub async fn serve(
     addr: &str,
     m: std::sync::Arc<WorkerMetrics>,
-) -> anyhow::Result<metrics::MetricsServer> {
+) -> anyhow::Result<heredity_metrics::MetricsServer> {
     use anyhow::Context;
     use std::io::Write;
-    let server = metrics::MetricsServer::start(addr, std::sync::Arc::new(move || m.render())).await?;
+    let server =
+        heredity_metrics::MetricsServer::start(addr, std::sync::Arc::new(move || m.render()))
+            .await?;
     let local = server.local_addr();
     println!("metrics on {local}");
     std::io::stdout()
