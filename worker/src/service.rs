@@ -235,5 +235,34 @@ mod tests {
         let status = w.evaluate(Request::new(bad)).await.unwrap_err();
         assert_eq!(status.code(), tonic::Code::InvalidArgument);
         assert_eq!(status.message(), "missing sim settings");
+        // Counted: one refusal for want of a slot, one rejection, nothing done.
+        let m = w.metrics();
+        assert_eq!((m.busy.get(), m.failed.get(cause::REJECTED)), (1, 1));
+        assert_eq!((m.done.get(), m.in_flight.get()), (0, 0));
+    }
+
+    #[tokio::test]
+    async fn an_evaluation_is_counted_done_with_its_seconds_and_leaves_no_slot_in_flight() {
+        let w = WorkerService::new(2, 2);
+        let body = robot::body::from_json(r#"{"module":"core"}"#).unwrap();
+        let genome = robot::TreeGenome::from_body(&body, &[]).unwrap();
+        let req = proto::convert::evaluate_request(&proto::convert::EvaluateJob {
+            individual_id: 1,
+            seed: 1,
+            genotype: robot::Genotype::Tree(genome),
+            decode: robot::DecodeSettings::default(),
+            settings: sim::Settings {
+                duration: 0.5,
+                ..sim::Settings::default()
+            },
+        });
+        let resp = w.evaluate(Request::new(req)).await.unwrap().into_inner();
+        let m = w.metrics();
+        assert_eq!(
+            (m.done.get(), m.in_flight.get(), m.failed.total()),
+            (1, 0, 0)
+        );
+        let h = m.seconds.snapshot();
+        assert_eq!((h.count, h.sum), (1, resp.wall_seconds));
     }
 }
