@@ -1,5 +1,6 @@
 //! Prometheus metrics of real processes: a master run with two worker processes, all three serving
-//! `/metrics` over HTTP, scraped during the run and after it; the counts agree with the database.
+//! `/metrics` over HTTP, scraped during the run and after it; the counts agree with the database, also when
+//! a worker is killed mid-run and its evaluations are retried.
 
 mod support;
 
@@ -139,20 +140,62 @@ fn stored(db: &Path) -> (usize, usize, usize) {
     }
 }
 
-#[test]
-fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
-    let dir = tempfile::tempdir().unwrap();
-    let db = dir.path().join("metrics.sqlite");
-    let config = dir.path().join("metrics.toml");
+fn write_config(dir: &Path, duration: f64) -> (std::path::PathBuf, std::path::PathBuf) {
+    let db = dir.join("metrics.sqlite");
+    let config = dir.join("metrics.toml");
     std::fs::write(
         &config,
         format!(
             "name = \"metrics\"\nencoding = \"tree\"\nseed = 5\npopulation_size = {POPULATION}\n\
-             generations = {GENERATIONS}\ndatabase = \"{}\"\n[sim]\nduration = 3.0\n",
+             generations = {GENERATIONS}\ndatabase = \"{}\"\n[sim]\nduration = {duration:?}\n",
             db.display()
         ),
     )
     .unwrap();
+    (config, db)
+}
+
+/// `master run` on `urls`, serving metrics and holding them after the run; its stderr goes to dir/master.log.
+fn master(dir: &Path, config: &Path, urls: &[String]) -> Announced {
+    let log = std::fs::File::create(dir.join("master.log")).unwrap();
+    let mut cmd = Command::new(binary("master"));
+    cmd.arg("run").arg("--config").arg(config);
+    for u in urls {
+        cmd.args(["--worker", u]);
+    }
+    cmd.args(["--metrics", "127.0.0.1:0", "--metrics-hold", "120"])
+        .env("RUST_LOG", "info")
+        .stderr(log);
+    announced(cmd, &["metrics on "])
+}
+
+/// SIGTERM ends the master's hold at once, and it exits cleanly.
+fn stop_master(master: &mut Announced) {
+    rustix::process::kill_process(
+        rustix::process::Pid::from_child(&master.child),
+        rustix::process::Signal::TERM,
+    )
+    .unwrap();
+    let end = Instant::now() + Duration::from_secs(20);
+    let status = loop {
+        if let Some(s) = master.child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(Instant::now() < end, "the master did not exit on SIGTERM");
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert!(status.success(), "{status:?}");
+}
+
+/// Retries in the database: the sum of attempts - 1.
+fn retries_in(contents: &support::db::Contents) -> u32 {
+    contents.individuals.iter().map(|i| i.attempts - 1).sum()
+}
+
+#[test]
+fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
+    let dir = tempfile::tempdir().unwrap();
+    let (config, db) = write_config(dir.path(), 3.0);
     let workers = [worker(), worker()];
     let urls: Vec<String> = workers
         .iter()
@@ -176,16 +219,7 @@ fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
         );
     }
 
-    let log = std::fs::File::create(dir.path().join("master.log")).unwrap();
-    let mut cmd = Command::new(binary("master"));
-    cmd.arg("run")
-        .arg("--config")
-        .arg(&config)
-        .args(["--worker", &urls[0], "--worker", &urls[1]])
-        .args(["--metrics", "127.0.0.1:0", "--metrics-hold", "120"])
-        .env("RUST_LOG", "info")
-        .stderr(log);
-    let mut master = announced(cmd, &["metrics on "]);
+    let mut master = master(dir.path(), &config, &urls);
     let master_metrics = master.lines["metrics on "].clone();
 
     // During the run: the counter never runs ahead of the database (it counts committed results), never
@@ -231,7 +265,7 @@ fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
         get(&m, "heredity_master_individuals_stored_total"),
         total as f64
     );
-    let retries: u32 = contents.individuals.iter().map(|i| i.attempts - 1).sum();
+    let retries = retries_in(&contents);
     assert_eq!(
         get(&m, "heredity_master_evaluations_retried_total"),
         f64::from(retries)
@@ -291,19 +325,90 @@ fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
         assert!((ws - ms).abs() <= 1e-9 * ms.max(1.0), "{ws} vs {ms}");
     }
 
-    // SIGTERM ends the hold at once, and the master exits cleanly.
-    rustix::process::kill_process(
-        rustix::process::Pid::from_child(&master.child),
-        rustix::process::Signal::TERM,
-    )
-    .unwrap();
-    let end = Instant::now() + Duration::from_secs(20);
-    let status = loop {
-        if let Some(s) = master.child.try_wait().unwrap() {
-            break s;
+    stop_master(&mut master);
+}
+
+#[test]
+fn a_worker_killed_mid_run_shows_as_retries_and_one_worker_alive() {
+    let dir = tempfile::tempdir().unwrap();
+    // Longer evaluations, so that the killed worker is nearly always in the middle of some.
+    let (config, db) = write_config(dir.path(), 5.0);
+    let mut workers = [worker(), worker()];
+    let urls: Vec<String> = workers
+        .iter()
+        .map(|w| format!("http://{}", w.lines["listening on "]))
+        .collect();
+    let victim_metrics = workers[1].lines["metrics on "].clone();
+    let mut master = master(dir.path(), &config, &urls);
+    let master_metrics = master.lines["metrics on "].clone();
+    let total = (POPULATION * GENERATIONS) as f64;
+
+    // Kill the second worker (kill -9) once a generation is done, while it evaluates.
+    let end = Instant::now() + Duration::from_secs(300);
+    let victim_before = loop {
+        assert!(Instant::now() < end, "no point to kill the worker at");
+        let m = scrape(&master_metrics);
+        let done = get(&m, "heredity_master_evaluations_done_total");
+        assert!(
+            done < total,
+            "the run ended before the worker could be killed"
+        );
+        if done >= POPULATION as f64 {
+            let v = scrape(&victim_metrics);
+            if get(&v, "heredity_worker_evaluations_in_flight") > 0.0 {
+                let _ = workers[1].child.kill();
+                let _ = workers[1].child.wait();
+                break get(&v, "heredity_worker_evaluations_done_total");
+            }
         }
-        assert!(Instant::now() < end, "the master did not exit on SIGTERM");
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(Duration::from_millis(10));
     };
-    assert!(status.success(), "{status:?}");
+    assert!(
+        wait_finished(&db, Duration::from_secs(300)),
+        "the run did not finish"
+    );
+
+    let contents = read(&db).unwrap();
+    let m = scrape(&master_metrics);
+    let retries = retries_in(&contents);
+    eprintln!("{retries} retries after the kill");
+    assert_eq!(get(&m, "heredity_master_evaluations_done_total"), total);
+    assert_eq!(
+        get(&m, "heredity_master_evaluations_retried_total"),
+        f64::from(retries),
+        "retries counted vs the database's attempts"
+    );
+    // Nothing lost: every evaluation has a result, none given up for want of a worker.
+    assert!(
+        contents
+            .individuals
+            .iter()
+            .all(|i| i.status != lineage::Status::Pending
+                && !matches!(&i.failure, Some((Some(lineage::FailureCode::GaveUp), _)))),
+        "an evaluation was lost"
+    );
+    assert_eq!(get(&m, "heredity_master_workers_alive"), 1.0);
+    // The survivor's count and the victim's last one add up to no more than what was stored and retried.
+    let survivor = get(
+        &scrape(&workers[0].lines["metrics on "]),
+        "heredity_worker_evaluations_done_total",
+    );
+    assert!(
+        survivor + victim_before <= total + f64::from(retries),
+        "{survivor} + {victim_before} > {total} + {retries}"
+    );
+    // The victim finished at most its 2 slots' worth after its last scrape.
+    assert!(survivor >= total - victim_before - 2.0, "{survivor}");
+    stop_master(&mut master);
+}
+
+fn wait_finished(db: &Path, timeout: Duration) -> bool {
+    let end = Instant::now() + timeout;
+    while Instant::now() < end {
+        if stored(db).2 == 1 {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    false
 }
