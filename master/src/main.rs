@@ -20,7 +20,8 @@ struct Cli {
     /// printed on stdout as "metrics on ADDR"). Off by default; unauthenticated, read-only.
     #[arg(long, global = true, value_name = "ADDR")]
     metrics: Option<String>,
-    /// With --metrics: keep serving this many seconds after the work is done (or ctrl-c), so that a
+    /// With --metrics: keep serving this many seconds after the work is done or has failed (SIGTERM or
+    /// ctrl-c ends the wait), so that a
     /// scraper reads the final counts.
     #[arg(
         long,

@@ -27,7 +27,7 @@ const HEADER_TIMEOUT: Duration = Duration::from_secs(10);
 #[derive(Debug, thiserror::Error)]
 pub enum MetricsError {
     /// The address does not resolve.
-    #[error("--metrics {addr:?} is not an address like 0.0.0.0:9090: {source}")]
+    #[error("--metrics {addr:?} is not an address like 0.0.0.0:9090")]
     Resolve {
         /// The address as given.
         addr: String,
@@ -41,7 +41,7 @@ pub enum MetricsError {
         addr: String,
     },
     /// The port is taken or not ours to bind.
-    #[error("cannot listen on {addr} for metrics: {source}")]
+    #[error("cannot listen on {addr} for metrics")]
     Bind {
         /// The address bound.
         addr: SocketAddr,
