@@ -21,8 +21,7 @@ struct Cli {
     #[arg(long, global = true, value_name = "ADDR")]
     metrics: Option<String>,
     /// With --metrics: keep serving this many seconds after the work is done or has failed (SIGTERM or
-    /// ctrl-c ends the wait), so that a
-    /// scraper reads the final counts.
+    /// ctrl-c ends the wait), so that a scraper reads the final counts.
     #[arg(
         long,
         global = true,
