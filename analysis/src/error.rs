@@ -32,6 +32,33 @@ pub enum AnalysisError {
         /// What plotters said.
         reason: String,
     },
+    /// An input file that does not give what was asked for.
+    #[error("{}: {reason}", path.display())]
+    BadInput {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// Writing a picture failed.
+    #[error(transparent)]
+    Render(#[from] crate::render::RenderError),
+    /// No individual has the id asked for.
+    #[error("{} holds no individual with id {id}", path.display())]
+    NoIndividual {
+        /// The id asked for.
+        id: i64,
+        /// The database.
+        path: PathBuf,
+    },
+    /// A stored individual that cannot be decoded.
+    #[error("individual {id} cannot be decoded: {reason}")]
+    BadIndividual {
+        /// Its id.
+        id: i64,
+        /// Why.
+        reason: String,
+    },
     /// Nothing to analyse.
     #[error("no data: {0}")]
     NoData(String),

@@ -9,6 +9,7 @@ pub mod db;
 pub mod error;
 pub mod format;
 pub mod plots;
+pub mod render;
 pub mod report;
 pub mod stats;
 pub mod study;

@@ -1,6 +1,7 @@
 //! `analysis`: heritability, diversity and evolutionary dynamics of heredity run databases.
 
 use analysis::db::{self, Database};
+use analysis::render;
 use analysis::report::{ReportOptions, write_report};
 use analysis::stats::bootstrap::BootstrapConfig;
 use analysis::stats::seed::DEFAULT_SEED;
@@ -93,6 +94,50 @@ enum Command {
         /// The CSV file to write.
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
+    },
+    /// Draws a robot's body in its start pose as a PNG or SVG picture (by the extension of --out).
+    ///
+    /// Every module is drawn as its boxes, coloured by kind (core yellow, brick blue, joint red, with its
+    /// hinge axis in black), on a ground grid one cell wide.
+    ///
+    /// Example: analysis render --db runs/quick-tree.sqlite --id 240 --out robot.png
+    #[command(group(clap::ArgGroup::new("robot").required(true).args(["db", "body", "genome"])))]
+    Render {
+        /// A run database; draws the individual --id, decoded with its experiment's settings.
+        #[arg(long, value_name = "FILE", requires = "id")]
+        db: Option<PathBuf>,
+        /// Row id of the individual in --db.
+        #[arg(long, value_name = "N")]
+        id: Option<i64>,
+        /// A body file (see bodies/).
+        #[arg(long, value_name = "FILE")]
+        body: Option<PathBuf>,
+        /// A genome file (as `worker eval --genome` reads), decoded with the default settings or --config's.
+        #[arg(long, value_name = "FILE")]
+        genome: Option<PathBuf>,
+        /// The experiment config whose decode settings apply to --genome.
+        #[arg(long, value_name = "FILE", requires = "genome")]
+        config: Option<PathBuf>,
+        /// The picture to write: .png or .svg.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Width and height in pixels.
+        #[arg(long, default_value_t = 400, value_name = "PX", value_parser = clap::value_parser!(u32).range(64..=4096))]
+        size: u32,
+        /// Parallel (isometric) or pinhole (perspective) projection.
+        #[arg(long, value_enum, default_value_t = render::Projection::Isometric)]
+        projection: render::Projection,
+        /// Camera angle about the vertical axis, in degrees from the front (+x) towards the left.
+        #[arg(long, default_value_t = -55.0, value_name = "DEG", allow_negative_numbers = true)]
+        azimuth: f64,
+        /// Camera angle above the ground, in degrees (90: straight down).
+        #[arg(
+            long,
+            default_value_t = 30.0,
+            value_name = "DEG",
+            allow_negative_numbers = true
+        )]
+        elevation: f64,
     },
     /// Lists the trait names with their units.
     Traits,
@@ -194,6 +239,40 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             let database = Database::open(&db).await?;
             let l = db::lineage(&database, id, depth, shown).await?;
             print!("{}", l.render());
+        }
+        Command::Render {
+            db,
+            id,
+            body,
+            genome,
+            config,
+            out,
+            size,
+            projection,
+            azimuth,
+            elevation,
+        } => {
+            if !(azimuth.is_finite() && (-90.0..=90.0).contains(&elevation)) {
+                bail!("--azimuth must be finite and --elevation within -90 to 90 degrees");
+            }
+            let robot = match (db, id, body, genome) {
+                (Some(db), Some(id), _, _) => render::source::RobotSource::Stored { db, id },
+                (_, _, Some(body), _) => render::source::RobotSource::Body(body),
+                (_, _, _, Some(genome)) => render::source::RobotSource::Genome { genome, config },
+                // clap's argument group makes one of them required.
+                _ => bail!("give --db FILE --id N, --body FILE or --genome FILE"),
+            };
+            let body = render::source::body_of(&robot).await?;
+            let render = render::Render {
+                camera: render::Camera {
+                    azimuth: azimuth.to_radians(),
+                    elevation: elevation.to_radians(),
+                    projection,
+                },
+                size,
+            };
+            render::write_picture(&render::Scene::of_body(&body), &render, &out)?;
+            eprintln!("wrote {} ({} modules)", out.display(), body.size());
         }
         Command::Best { db, top, trait_ } => {
             let by: Trait = trait_.parse()?;

@@ -2,11 +2,13 @@
 
 mod best;
 mod export;
+mod individual;
 mod lineage;
 mod load;
 
 pub use best::{best, best_table};
 pub use export::export_csv;
+pub use individual::{StoredGenotype, stored_genotype};
 pub use lineage::{Lineage, lineage};
 pub use load::{load, load_all};
 

@@ -1,0 +1,15 @@
+//! Pictures of robot bodies: every module drawn as its boxes in 3-D on a ground grid, as PNG or SVG.
+//!
+//! A small software renderer (no GPU, no window system): the body's boxes in their start pose
+//! ([`scene`]), projected by an isometric or perspective [`camera`], their visible faces shaded and drawn
+//! far to near (painter's order, [`draw`]). Each module kind has its colour; a joint's hinge axis is drawn
+//! through it.
+
+pub mod camera;
+pub mod draw;
+pub mod scene;
+pub mod source;
+
+pub use camera::{Camera, Projection, View};
+pub use draw::{Image, Picture, Render, RenderError, picture, svg, view, write_picture};
+pub use scene::{Part, Scene};
