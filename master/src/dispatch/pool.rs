@@ -185,6 +185,11 @@ fn hint(url: &str, error: &str, security: &Security) -> &'static str {
             "; give the master the token with --token-file FILE or HEREDITY_TOKEN"
         };
     }
+    // TLS 1.3's certificate_required alert: the worker wants a client certificate (reported as it arrives,
+    // which may be before or after the handshake has failed on the master's side).
+    if error.contains("CertificateRequired") {
+        return CLIENT_CERT_HINT;
+    }
     if error.contains("certificate") || error.contains("Certificate") {
         return "; the worker's certificate must be signed by the --ca given, be valid now, and name the host \
                 (or tls_domain)";
@@ -196,10 +201,13 @@ fn hint(url: &str, error: &str, security: &Security) -> &'static str {
         return "; if the worker serves TLS, use https:// (or dns:/// with --ca)";
     }
     if !security.has_client_cert() {
-        return "; if the worker requires a client certificate (--client-ca), give --client-cert and --client-key";
+        return CLIENT_CERT_HINT;
     }
     ""
 }
+
+/// The start-up hint when a worker may want a client certificate the master did not give.
+const CLIENT_CERT_HINT: &str = "; if the worker requires a client certificate (--client-ca), give --client-cert and --client-key";
 
 /// The sorted, deduplicated addresses of `name`, or why there are none.
 async fn resolve(resolver: &dyn Resolve, name: &DnsName) -> Result<Vec<SocketAddr>, String> {
