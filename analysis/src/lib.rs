@@ -8,6 +8,7 @@ pub mod dataset;
 pub mod db;
 pub mod error;
 pub mod format;
+pub mod gallery;
 pub mod plots;
 pub mod render;
 pub mod report;

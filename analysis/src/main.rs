@@ -52,6 +52,9 @@ enum Command {
         /// Seed of the bootstrap (each estimate derives its own stream from it).
         #[arg(long, default_value_t = DEFAULT_SEED, value_name = "N")]
         seed: u64,
+        /// Leave out the gallery (pictures of the best robots of every generation).
+        #[arg(long)]
+        no_gallery: bool,
     },
     /// Prints the ancestry of an individual as an indented tree with each ancestor's generation and fitness.
     ///
@@ -185,11 +188,17 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             space,
             bootstrap,
             seed,
+            no_gallery,
         } => {
             let traits = parse_traits(&traits)?;
             let space = parse_traits(&space)?;
             let started = Instant::now();
             let dataset = db::load_all(&dbs).await?;
+            let gallery = if no_gallery {
+                None
+            } else {
+                Some(analysis::gallery::load(&dataset).await?)
+            };
             let loaded = started.elapsed();
             let options = ReportOptions {
                 traits: (!traits.is_empty()).then_some(traits),
@@ -203,6 +212,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                     seed,
                     ..BootstrapConfig::default()
                 },
+                gallery,
                 ..ReportOptions::default()
             };
             let summary = match write_report(&dataset, &out, &options) {

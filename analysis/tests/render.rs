@@ -316,3 +316,83 @@ fn bad_input_is_named_and_nothing_is_written() {
     assert_eq!(std::fs::read(&db).unwrap(), before);
     assert!(o.status.code() != Some(101));
 }
+
+fn schema1(name: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/data/schema1/{name}.sqlite"))
+}
+
+#[tokio::test]
+async fn the_gallery_holds_the_fittest_of_every_generation_and_the_top_of_the_last() {
+    use analysis::gallery::{self, Place, TOP_OF_LAST};
+    let dataset = analysis::db::load_all(&[schema1("tree"), schema1("lsystem")])
+        .await
+        .unwrap();
+    let g = gallery::load(&dataset).await.unwrap();
+    for (r, run) in dataset.runs.iter().enumerate() {
+        let complete = run.complete_generations();
+        let fitness = |id: i64| {
+            run.individual(id)
+                .unwrap()
+                .get(analysis::Trait::FITNESS)
+                .unwrap()
+        };
+        let mine: Vec<_> = g.entries.iter().filter(|e| e.run == r).collect();
+        let best: Vec<_> = mine.iter().filter(|e| e.place == Place::BestOf).collect();
+        assert_eq!(best.len(), complete, "{}", run.label());
+        for e in &best {
+            let top = run.generations[e.generation as usize]
+                .iter()
+                .filter_map(|i| i.get(analysis::Trait::FITNESS))
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!(fitness(e.id), top, "generation {}", e.generation);
+        }
+        let last: Vec<_> = mine
+            .iter()
+            .filter(|e| matches!(e.place, Place::TopOfLast(_)))
+            .collect();
+        let ok = run.generations[complete - 1]
+            .iter()
+            .filter(|i| i.get(analysis::Trait::FITNESS).is_some())
+            .count();
+        assert_eq!(last.len(), ok.min(TOP_OF_LAST));
+        assert!(
+            last.windows(2)
+                .all(|w| fitness(w[0].id) >= fitness(w[1].id))
+        );
+        assert!(mine.iter().all(|e| e.body.size() >= 1));
+    }
+}
+
+#[tokio::test]
+async fn the_report_shows_every_gallery_picture() {
+    let dbs = [schema1("tree")];
+    let dataset = analysis::db::load_all(&dbs).await.unwrap();
+    let gallery = analysis::gallery::load(&dataset).await.unwrap();
+    let n = gallery.entries.len();
+    let dir = tempfile::tempdir().unwrap();
+    let options = analysis::report::ReportOptions {
+        traits: Some(vec![analysis::Trait::SPEED]),
+        gallery: Some(gallery),
+        ..analysis::report::ReportOptions::default()
+    };
+    let summary = analysis::report::write_report(&dataset, dir.path(), &options).unwrap();
+    assert_eq!(summary.pictures.len(), 2 * n);
+    let index = std::fs::read_to_string(&summary.index).unwrap();
+    for p in &summary.pictures {
+        let rel = p
+            .strip_prefix(dir.path())
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        assert!(index.contains(&rel), "index.html does not show {rel}");
+        let bytes = std::fs::read(p).unwrap();
+        assert!(
+            bytes.starts_with(b"\x89PNG") || bytes.starts_with(b"<svg"),
+            "{rel}"
+        );
+    }
+    assert!(
+        index.contains("<h2>Gallery</h2>") || index.contains("Gallery"),
+        "a gallery section"
+    );
+}

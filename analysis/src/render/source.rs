@@ -68,9 +68,7 @@ pub async fn body_of(source: &RobotSource) -> Result<Body> {
             let database = Database::open(db).await?;
             let stored = stored_genotype(&database, *id).await;
             database.close().await;
-            let stored = stored?;
-            decode_body(&stored.genotype, &stored.settings)
-                .map_err(|reason| AnalysisError::BadIndividual { id: *id, reason })
+            stored?.body()
         }
     }
 }

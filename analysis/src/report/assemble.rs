@@ -4,9 +4,11 @@ use super::{Item, Section, html, markdown, relative};
 use crate::dataset::Dataset;
 use crate::error::{AnalysisError, Result};
 use crate::format::number;
+use crate::gallery::{Gallery, Place};
 use crate::plots::{
     self, AnyFigure, BandFigure, FigureFiles, Histogram, HistogramPanel, Line, Panel, Scatter,
 };
+use crate::render::{self, Render, Scene};
 use crate::stats::bootstrap::BootstrapConfig;
 use crate::stats::heritability::Heritability;
 use crate::study::first_generation::{HeritabilityRow, heritability_rows, heritability_table};
@@ -28,6 +30,8 @@ pub struct ReportOptions {
     pub bootstrap: BootstrapConfig,
     /// Threads that draw figures.
     pub threads: usize,
+    /// Robots to draw in the gallery section (none: no gallery).
+    pub gallery: Option<Gallery>,
 }
 
 impl Default for ReportOptions {
@@ -37,6 +41,7 @@ impl Default for ReportOptions {
             space: Trait::PAPER.to_vec(),
             bootstrap: BootstrapConfig::default(),
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            gallery: None,
         }
     }
 }
@@ -52,6 +57,8 @@ pub struct ReportSummary {
     pub tables: Vec<PathBuf>,
     /// Every figure.
     pub figures: Vec<FigureFiles>,
+    /// Every gallery picture (PNG and SVG).
+    pub pictures: Vec<PathBuf>,
     /// Notes about the data (runs still being written, traits left out).
     pub notes: Vec<String>,
 }
@@ -337,6 +344,66 @@ pub fn write_report(
     tables.push((summary_table, None));
     tables.push((runs_table, None));
 
+    // Gallery.
+    const BALANCE: Trait = Trait::PAPER[5];
+    let mut pictures = Vec::new();
+    if let Some(gallery) = &options.gallery {
+        let dir = out.join("gallery");
+        std::fs::create_dir_all(&dir).map_err(|source| AnalysisError::Write {
+            path: dir.clone(),
+            source,
+        })?;
+        let picture = Render {
+            size: 240,
+            ..Render::default()
+        };
+        let mut items = Vec::new();
+        for e in &gallery.entries {
+            let run = &dataset.runs[e.run];
+            let stem = format!("run{}_g{}_id{}", e.run, e.generation, e.id);
+            let scene = Scene::of_body(&e.body);
+            for ext in ["png", "svg"] {
+                let path = dir.join(format!("{stem}.{ext}"));
+                render::write_picture(&scene, &picture, &path)?;
+                pictures.push(path);
+            }
+            let which = match e.place {
+                Place::BestOf => "best".to_string(),
+                Place::TopOfLast(k) => format!("no. {} of the last generation", k + 1),
+            };
+            let value = |t: Trait| {
+                run.individual(e.id)
+                    .and_then(|i| i.get(t))
+                    .map_or("-".to_string(), number)
+            };
+            items.push(figure_item(
+                &format!("{}, generation {}, {which}", run.label(), e.generation),
+                &format!(
+                    "id {}, {} modules; fitness {}, speed {}, balance {}",
+                    e.id,
+                    e.body.size(),
+                    value(Trait::FITNESS),
+                    value(Trait::SPEED),
+                    value(BALANCE)
+                ),
+                &dir,
+                &stem,
+                out,
+            ));
+        }
+        sections.push(Section {
+            title: "Gallery".into(),
+            intro: format!(
+                "The fittest robot of every generation of every run, then the {} fittest of each run's last \
+                 complete generation, in their start pose (core yellow, bricks blue, joints red with their \
+                 hinge axes in black; the ground grid is one cell wide).",
+                crate::gallery::TOP_OF_LAST
+            ),
+            grid: true,
+            items,
+        });
+    }
+
     // Write everything.
     let mut table_files = Vec::new();
     for (shown, full) in &tables {
@@ -374,6 +441,7 @@ pub fn write_report(
         markdown: md,
         tables: table_files,
         figures: figure_files,
+        pictures,
         notes,
     })
 }
