@@ -3,7 +3,7 @@
 
 use crate::dataset::Dataset;
 use crate::db::{Database, stored_genotypes};
-use crate::error::{AnalysisError, Result};
+use crate::error::Result;
 use crate::traits::Trait;
 use robot::Body;
 use std::collections::BTreeMap;
@@ -40,6 +40,8 @@ pub struct Entry {
 pub struct Gallery {
     /// Every robot shown.
     pub entries: Vec<Entry>,
+    /// Robots left out, and why (a database whose config or genotypes cannot be decoded).
+    pub notes: Vec<String>,
 }
 
 /// The robots to show, without their bodies: (run, generation, place, id).
@@ -81,26 +83,40 @@ pub async fn load(dataset: &Dataset) -> Result<Gallery> {
             .push(id);
     }
     let mut bodies = BTreeMap::new();
+    let mut notes = Vec::new();
     for (source, ids) in by_source {
         let db = Database::open(source).await?;
         let stored = stored_genotypes(&db, &ids).await;
         db.close().await;
-        for (id, g) in stored? {
-            bodies.insert((source.to_path_buf(), id), g.body()?);
+        // A robot that cannot be drawn leaves the gallery, not the report.
+        let stored = match stored {
+            Ok(s) => s,
+            Err(e) => {
+                notes.push(format!(
+                    "The gallery leaves out the robots of {}: {e}",
+                    source.display()
+                ));
+                continue;
+            }
+        };
+        for (id, g) in stored {
+            match g.body() {
+                Ok(body) => {
+                    bodies.insert((source.to_path_buf(), id), body);
+                }
+                Err(e) => notes.push(format!(
+                    "The gallery leaves out a robot of {}: {e}",
+                    source.display()
+                )),
+            }
         }
     }
     let entries = chosen
         .into_iter()
-        .map(|(run, generation, place, id)| {
+        .filter_map(|(run, generation, place, id)| {
             let key = (dataset.runs[run].source.clone(), id);
-            let body = bodies
-                .get(&key)
-                .cloned()
-                .ok_or(AnalysisError::NoIndividual {
-                    id,
-                    path: key.0.clone(),
-                })?;
-            Ok(Entry {
+            let body = bodies.get(&key)?.clone();
+            Some(Entry {
                 run,
                 generation,
                 place,
@@ -108,6 +124,6 @@ pub async fn load(dataset: &Dataset) -> Result<Gallery> {
                 body,
             })
         })
-        .collect::<Result<Vec<_>>>()?;
-    Ok(Gallery { entries })
+        .collect();
+    Ok(Gallery { entries, notes })
 }

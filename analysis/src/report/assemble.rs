@@ -348,6 +348,7 @@ pub fn write_report(
     const BALANCE: Trait = Trait::PAPER[5];
     let mut pictures = Vec::new();
     if let Some(gallery) = &options.gallery {
+        notes.extend(gallery.notes.iter().cloned());
         let dir = out.join("gallery");
         std::fs::create_dir_all(&dir).map_err(|source| AnalysisError::Write {
             path: dir.clone(),
