@@ -159,17 +159,8 @@ impl MasterMetrics {
 }
 
 /// Starts the `/metrics` endpoint on `addr` and prints "metrics on ADDR" on stdout.
-pub async fn serve(addr: &str) -> anyhow::Result<MetricsServer> {
-    use anyhow::Context;
-    use std::io::Write;
-    let server = MetricsServer::start(addr, Arc::new(|| get().render())).await?;
-    let local = server.local_addr();
-    println!("metrics on {local}");
-    std::io::stdout()
-        .flush()
-        .context("cannot write to stdout")?;
-    tracing::info!(%local, "serving metrics at http://{local}/metrics");
-    Ok(server)
+pub async fn serve(addr: &str) -> Result<MetricsServer, heredity_metrics::MetricsError> {
+    MetricsServer::announce(addr, Arc::new(|| get().render())).await
 }
 
 #[cfg(test)]

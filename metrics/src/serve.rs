@@ -40,6 +40,12 @@ pub enum MetricsError {
         /// The address as given.
         addr: String,
     },
+    /// Stdout is closed, so the address cannot be told.
+    #[error("cannot write the metrics address to stdout")]
+    Announce {
+        /// Why.
+        source: std::io::Error,
+    },
     /// The port is taken or not ours to bind.
     #[error("cannot listen on {addr} for metrics")]
     Bind {
@@ -87,6 +93,20 @@ impl MetricsServer {
     /// The address it listens on.
     pub fn local_addr(&self) -> SocketAddr {
         self.addr
+    }
+
+    /// [`MetricsServer::start`], then prints "metrics on ADDR" on stdout (how scripts and tests learn the
+    /// port when 0 was asked for) and logs the URL.
+    pub async fn announce(addr: &str, render: Render) -> Result<MetricsServer, MetricsError> {
+        use std::io::Write;
+        let server = MetricsServer::start(addr, render).await?;
+        let local = server.local_addr();
+        println!("metrics on {local}");
+        std::io::stdout()
+            .flush()
+            .map_err(|source| MetricsError::Announce { source })?;
+        tracing::info!(%local, "serving metrics at http://{local}/metrics");
+        Ok(server)
     }
 }
 

@@ -88,19 +88,8 @@ impl WorkerMetrics {
 pub async fn serve(
     addr: &str,
     m: std::sync::Arc<WorkerMetrics>,
-) -> anyhow::Result<heredity_metrics::MetricsServer> {
-    use anyhow::Context;
-    use std::io::Write;
-    let server =
-        heredity_metrics::MetricsServer::start(addr, std::sync::Arc::new(move || m.render()))
-            .await?;
-    let local = server.local_addr();
-    println!("metrics on {local}");
-    std::io::stdout()
-        .flush()
-        .context("cannot write to stdout")?;
-    tracing::info!(%local, "serving metrics at http://{local}/metrics");
-    Ok(server)
+) -> Result<heredity_metrics::MetricsServer, heredity_metrics::MetricsError> {
+    heredity_metrics::MetricsServer::announce(addr, std::sync::Arc::new(move || m.render())).await
 }
 
 #[cfg(test)]

@@ -213,19 +213,24 @@ mod tests {
         assert_ne!(info.determinism, v1::DeterminismMode::Unspecified as i32);
     }
 
-    #[tokio::test]
-    async fn a_full_worker_refuses_with_resource_exhausted() {
-        let w = WorkerService::new(1, 1);
-        let _held = w.gate().try_enter().unwrap();
+    /// An Evaluate request for a lone core with `settings`.
+    fn core_request(settings: sim::Settings) -> v1::EvaluateRequest {
         let body = robot::body::from_json(r#"{"module":"core"}"#).unwrap();
         let genome = robot::TreeGenome::from_body(&body, &[]).unwrap();
-        let req = proto::convert::evaluate_request(&proto::convert::EvaluateJob {
+        proto::convert::evaluate_request(&proto::convert::EvaluateJob {
             individual_id: 1,
             seed: 1,
             genotype: robot::Genotype::Tree(genome),
             decode: robot::DecodeSettings::default(),
-            settings: sim::Settings::default(),
-        });
+            settings,
+        })
+    }
+
+    #[tokio::test]
+    async fn a_full_worker_refuses_with_resource_exhausted() {
+        let w = WorkerService::new(1, 1);
+        let _held = w.gate().try_enter().unwrap();
+        let req = core_request(sim::Settings::default());
         let status = w.evaluate(Request::new(req.clone())).await.unwrap_err();
         assert_eq!(status.code(), tonic::Code::ResourceExhausted);
         assert!(status.message().contains("busy"), "{}", status.message());
@@ -244,17 +249,9 @@ mod tests {
     #[tokio::test]
     async fn an_evaluation_is_counted_done_with_its_seconds_and_leaves_no_slot_in_flight() {
         let w = WorkerService::new(2, 2);
-        let body = robot::body::from_json(r#"{"module":"core"}"#).unwrap();
-        let genome = robot::TreeGenome::from_body(&body, &[]).unwrap();
-        let req = proto::convert::evaluate_request(&proto::convert::EvaluateJob {
-            individual_id: 1,
-            seed: 1,
-            genotype: robot::Genotype::Tree(genome),
-            decode: robot::DecodeSettings::default(),
-            settings: sim::Settings {
-                duration: 0.5,
-                ..sim::Settings::default()
-            },
+        let req = core_request(sim::Settings {
+            duration: 0.5,
+            ..sim::Settings::default()
         });
         let resp = w.evaluate(Request::new(req)).await.unwrap().into_inner();
         let m = w.metrics();
