@@ -2,11 +2,12 @@
 
 use super::Database;
 use crate::error::{AnalysisError, Result};
-use lineage::{ExperimentRow, IndividualRow};
+use lineage::{ExperimentRow, IndividualRow, Status};
 use prost::Message;
 use robot::encoding::ExperimentEncoding;
 use robot::genotype::DecodeSettings;
-use robot::{Body, Genotype};
+use robot::{Body, Genotype, Phenotype};
+use serde::Deserialize;
 use std::collections::HashMap;
 
 /// A stored individual, ready to decode.
@@ -22,24 +23,84 @@ pub struct StoredGenotype {
     pub settings: DecodeSettings,
     /// Its stored fitness, if it was evaluated.
     pub fitness: Option<f64>,
+    /// The simulation settings its experiment sent with every evaluation.
+    pub sim: sim::Settings,
+    /// What its stored evaluation gave.
+    pub outcome: StoredOutcome,
+}
+
+/// The stored result of an individual's evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StoredOutcome {
+    /// Not evaluated yet.
+    Pending,
+    /// Evaluated: trait values in [`sim::TRAITS`] order.
+    Evaluated(Vec<Option<f64>>),
+    /// The evaluation failed, for this reason.
+    Failed(String),
+}
+
+impl StoredOutcome {
+    /// The stored value of `name`, if it was evaluated and the trait is known.
+    pub fn value(&self, name: &str) -> Option<f64> {
+        let StoredOutcome::Evaluated(values) = self else {
+            return None;
+        };
+        let i = sim::TRAITS.iter().position(|t| t.name == name)?;
+        values.get(i).copied().flatten()
+    }
 }
 
 impl StoredGenotype {
     /// The body it decodes into. Joints on joints are accepted whatever the experiment's setting: the rule
     /// constrains breeding, and a database written before it holds such bodies, evaluated.
     pub fn body(&self) -> Result<Body> {
+        self.phenotype().map(|p| p.body)
+    }
+
+    /// The robot it decodes into, body and brain, as its workers decoded it.
+    pub fn phenotype(&self) -> Result<Phenotype> {
+        // Decoding with joints on joints allowed gives the same robot for a genotype that keeps the rule.
         let settings = DecodeSettings {
             allow_joint_on_joint: true,
             ..self.settings
         };
         self.genotype
             .decode(&settings)
-            .map(|p| p.body)
             .map_err(|e| AnalysisError::BadIndividual {
                 id: self.id,
                 reason: format!("does not decode into a robot: {e}"),
             })
     }
+
+    /// Simulates it again with its experiment's settings and this build's physics (the workers'), recording
+    /// the core's trajectory when `trajectory` is set. With the binary and architecture that evaluated it, the
+    /// traits equal the stored ones bit for bit (the determinism contract).
+    pub fn simulate(
+        &self,
+        trajectory: bool,
+    ) -> Result<std::result::Result<sim::Evaluation, sim::SimFailure>> {
+        let phenotype = self.phenotype()?;
+        let settings = sim::Settings {
+            record_trajectory: trajectory,
+            ..self.sim.clone()
+        };
+        Ok(sim::evaluate(&phenotype, &settings))
+    }
+}
+
+/// The part of a stored config that sets the simulation (other keys are ignored).
+#[derive(Deserialize)]
+struct SimSection {
+    #[serde(default)]
+    sim: sim::Settings,
+}
+
+/// The settings one experiment decodes and simulates its individuals with.
+#[derive(Debug, Clone)]
+struct ExperimentSettings {
+    decode: DecodeSettings,
+    sim: sim::Settings,
 }
 
 /// The genotype of individual `id` and its experiment's decode settings.
@@ -64,14 +125,14 @@ pub async fn stored_genotypes(db: &Database, ids: &[i64]) -> Result<HashMap<i64,
         .filter(|r| wanted.contains(&r.id))
         .collect();
     let experiments = snapshot.experiments().await?;
-    let mut settings: HashMap<i64, DecodeSettings> = HashMap::new();
+    let mut settings: HashMap<i64, ExperimentSettings> = HashMap::new();
     let mut out = HashMap::new();
     for row in rows {
         let s = match settings.get(&row.experiment_id) {
-            Some(s) => *s,
+            Some(s) => s.clone(),
             None => {
-                let s = decode_settings(&experiments, &row)?;
-                settings.insert(row.experiment_id, s);
+                let s = experiment_settings(&experiments, &row)?;
+                settings.insert(row.experiment_id, s.clone());
                 s
             }
         };
@@ -80,8 +141,11 @@ pub async fn stored_genotypes(db: &Database, ids: &[i64]) -> Result<HashMap<i64,
     Ok(out)
 }
 
-/// The decode settings of the experiment `row` belongs to, from its stored config.
-fn decode_settings(experiments: &[ExperimentRow], row: &IndividualRow) -> Result<DecodeSettings> {
+/// The decode and simulation settings of the experiment `row` belongs to, from its stored config.
+fn experiment_settings(
+    experiments: &[ExperimentRow],
+    row: &IndividualRow,
+) -> Result<ExperimentSettings> {
     let bad = |reason: String| AnalysisError::BadIndividual { id: row.id, reason };
     let experiment = experiments
         .iter()
@@ -89,23 +153,46 @@ fn decode_settings(experiments: &[ExperimentRow], row: &IndividualRow) -> Result
         .ok_or_else(|| bad(format!("its experiment {} is missing", row.experiment_id)))?;
     let encoding: ExperimentEncoding = toml::from_str(&experiment.config_text)
         .map_err(|e| bad(format!("its experiment's config does not parse: {e}")))?;
-    Ok(encoding.encoding.build(&encoding.params).decode_settings())
+    let section: SimSection = toml::from_str(&experiment.config_text).map_err(|e| {
+        bad(format!(
+            "its experiment's [sim] section does not parse: {e}"
+        ))
+    })?;
+    section
+        .sim
+        .validate()
+        .map_err(|e| bad(format!("its experiment's [sim] section is invalid: {e}")))?;
+    Ok(ExperimentSettings {
+        decode: encoding.encoding.build(&encoding.params).decode_settings(),
+        sim: section.sim,
+    })
 }
 
-fn decode(row: IndividualRow, settings: DecodeSettings) -> Result<StoredGenotype> {
+fn decode(row: IndividualRow, settings: ExperimentSettings) -> Result<StoredGenotype> {
     let bad = |reason: String| AnalysisError::BadIndividual { id: row.id, reason };
     let message = proto::v1::Genotype::decode(row.genotype.as_slice()).map_err(|e| {
         bad(format!(
             "its stored genotype is not a genotype message: {e}"
         ))
     })?;
-    let genotype = proto::convert::genotype_from_proto(&message, settings.max_modules)
+    let genotype = proto::convert::genotype_from_proto(&message, settings.decode.max_modules)
         .map_err(|e| bad(format!("its stored genotype is invalid: {e}")))?;
+    let outcome = match row.status {
+        Status::Pending => StoredOutcome::Pending,
+        Status::Ok => StoredOutcome::Evaluated(row.traits),
+        Status::Failed => StoredOutcome::Failed(
+            row.failure
+                .map(|(_, reason)| reason)
+                .unwrap_or_else(|| "no reason stored".into()),
+        ),
+    };
     Ok(StoredGenotype {
         id: row.id,
         generation: row.generation,
         genotype,
-        settings,
+        settings: settings.decode,
         fitness: row.fitness,
+        sim: settings.sim,
+        outcome,
     })
 }
