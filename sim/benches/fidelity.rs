@@ -106,7 +106,17 @@ fn run(p: &Phenotype, settings: &Settings, physics: &Physics) -> (f64, f64) {
     (speed, t.elapsed().as_secs_f64())
 }
 
-/// Reference speeds computed earlier, keyed by robot, step and engine description.
+/// A fingerprint of a robot's body and brain (FNV-1a over its debug form), so that a cached reference
+/// speed is never used for another robot of the same name (random robots change with the growth rules).
+fn fingerprint(p: &Phenotype) -> u64 {
+    format!("{p:?}")
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
+}
+
+/// Reference speeds computed earlier, keyed by robot (name and fingerprint), step and engine description.
 struct Cache {
     path: std::path::PathBuf,
     speeds: HashMap<String, f64>,
@@ -133,8 +143,13 @@ impl Cache {
         Cache { path, speeds }
     }
 
-    fn key(robot: &str, hz: f64, physics: &Physics) -> String {
-        format!("{robot}\t{hz}\t{}", describe(physics))
+    fn key(robot: &Robot, hz: f64, physics: &Physics) -> String {
+        format!(
+            "{}#{:016x}\t{hz}\t{}",
+            robot.name,
+            fingerprint(&robot.phenotype),
+            describe(physics)
+        )
     }
 
     fn save(&self) {
@@ -179,7 +194,7 @@ fn reference_speeds(
         timestep: 1.0 / hz,
         ..Settings::default()
     };
-    let key = |i: usize| Cache::key(&robots[i].name, hz, &physics);
+    let key = |i: usize| Cache::key(&robots[i], hz, &physics);
     let missing: Vec<usize> = which
         .iter()
         .copied()
