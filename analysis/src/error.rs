@@ -59,6 +59,9 @@ pub enum AnalysisError {
         /// Why.
         reason: String,
     },
+    /// An argument outside the range it may take.
+    #[error("{0}")]
+    Argument(String),
     /// Nothing to analyse.
     #[error("no data: {0}")]
     NoData(String),

@@ -4,6 +4,7 @@
 //!
 //! Databases are only read, each from one snapshot, so a run still being written is read consistently.
 
+pub mod ancestry;
 pub mod dataset;
 pub mod db;
 pub mod error;
@@ -12,10 +13,12 @@ pub mod gallery;
 pub mod plots;
 pub mod render;
 pub mod report;
+pub mod robots;
 pub mod stats;
 pub mod study;
 pub mod table;
 pub mod traits;
+pub mod trajectory;
 
 pub use dataset::{Dataset, Individual, Run, Status};
 pub use error::{AnalysisError, Result};

@@ -52,9 +52,13 @@ enum Command {
         /// Seed of the bootstrap (each estimate derives its own stream from it).
         #[arg(long, default_value_t = DEFAULT_SEED, value_name = "N")]
         seed: u64,
-        /// Leave out the gallery (pictures of the best robots of every generation).
+        /// Leave out every robot picture and simulation: the gallery (the best robots of every generation),
+        /// the pictures beside the scatter plots' labelled points, and the trajectories.
         #[arg(long)]
         no_gallery: bool,
+        /// Leave out the trajectory plot (the best robots of each run simulated again).
+        #[arg(long)]
+        no_trajectories: bool,
     },
     /// Prints the ancestry of an individual as an indented tree with each ancestor's generation and fitness.
     ///
@@ -72,6 +76,29 @@ enum Command {
         /// A trait to show beside fitness.
         #[arg(long = "trait", value_name = "NAME", default_value = "fitness")]
         trait_: String,
+    },
+    /// Draws the ancestry of an individual as a family tree: one row per generation, the oldest at the top,
+    /// each ancestor once (however many paths lead to it) as its robot's picture with its id, generation and
+    /// speed, and an edge from each parent to its child. SVG (self-contained) or PNG, by the extension of
+    /// --out.
+    ///
+    /// Example: analysis ancestry --db runs/quick-tree.sqlite --id 240 --depth 3 --out tree.svg
+    Ancestry {
+        /// The run database.
+        #[arg(long, value_name = "FILE")]
+        db: PathBuf,
+        /// Row id of the individual (the `id` column of `individuals`).
+        #[arg(long, value_name = "N")]
+        id: i64,
+        /// Generations to go back (1 to 8).
+        #[arg(long, default_value_t = 3, value_name = "D")]
+        depth: u32,
+        /// The picture to write: .svg or .png.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Side of each robot's picture in pixels (default: by the number of ancestors in the widest row).
+        #[arg(long, value_name = "PX", value_parser = clap::value_parser!(u32).range(48..=1024))]
+        size: Option<u32>,
     },
     /// Lists the best individuals of every generation of every run (a Markdown table).
     ///
@@ -189,6 +216,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             bootstrap,
             seed,
             no_gallery,
+            no_trajectories,
         } => {
             let traits = parse_traits(&traits)?;
             let space = parse_traits(&space)?;
@@ -199,7 +227,31 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             } else {
                 Some(analysis::gallery::load(&dataset).await?)
             };
+            let bodies = if no_gallery {
+                None
+            } else {
+                let shown = if traits.is_empty() {
+                    analysis::report::default_traits(&dataset).0
+                } else {
+                    traits.clone()
+                };
+                let ids = analysis::study::extremes::first_generation_ids(&dataset, &shown);
+                Some(analysis::robots::Bodies::load(&dataset, &ids).await?)
+            };
             let loaded = started.elapsed();
+            let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+            let trajectories = if no_gallery || no_trajectories {
+                None
+            } else {
+                let simulating = Instant::now();
+                let t = analysis::trajectory::load(&dataset, threads).await?;
+                eprintln!(
+                    "simulated {} robots again for the trajectories in {:.2} s",
+                    t.paths.len(),
+                    simulating.elapsed().as_secs_f64()
+                );
+                Some(t)
+            };
             let options = ReportOptions {
                 traits: (!traits.is_empty()).then_some(traits),
                 space: if space.is_empty() {
@@ -213,7 +265,9 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                     ..BootstrapConfig::default()
                 },
                 gallery,
-                ..ReportOptions::default()
+                bodies,
+                trajectories,
+                threads,
             };
             let summary = match write_report(&dataset, &out, &options) {
                 // Nothing to analyse is about the databases, not about where the report goes.
@@ -283,6 +337,41 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             };
             render::write_picture(&render::Scene::of_body(&body), &render, &out)?;
             eprintln!("wrote {} ({} modules)", out.display(), body.size());
+        }
+        Command::Ancestry {
+            db,
+            id,
+            depth,
+            out,
+            size,
+        } => {
+            let started = Instant::now();
+            analysis::ancestry::check_depth(depth)?;
+            if render::Image::of_path(&out).is_none() {
+                bail!(
+                    "cannot tell the picture format of {}: the name must end in .svg or .png",
+                    out.display()
+                );
+            }
+            let database = Database::open(&db).await?;
+            let tree = analysis::ancestry::load(&database, id, depth).await;
+            database.close().await;
+            let tree = tree?;
+            let layout = analysis::ancestry::write(&tree, &out, size)?;
+            let undrawn = tree.nodes.values().filter(|n| n.body.is_err()).count();
+            eprintln!(
+                "wrote {} ({} individuals in {} generations, pictures {} px{}) in {:.2} s",
+                out.display(),
+                tree.nodes.len(),
+                layout.rows.len(),
+                layout.cell,
+                if undrawn > 0 {
+                    format!(", {undrawn} that cannot be drawn shown as boxes saying why")
+                } else {
+                    String::new()
+                },
+                started.elapsed().as_secs_f64()
+            );
         }
         Command::Best { db, top, trait_ } => {
             let by: Trait = trait_.parse()?;

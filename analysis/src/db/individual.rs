@@ -116,6 +116,18 @@ pub async fn stored_genotype(db: &Database, id: i64) -> Result<StoredGenotype> {
 
 /// The genotypes of the individuals `ids` that the database holds (one read of it), by id.
 pub async fn stored_genotypes(db: &Database, ids: &[i64]) -> Result<HashMap<i64, StoredGenotype>> {
+    let mut each: Vec<_> = stored_genotypes_each(db, ids).await?.into_iter().collect();
+    // The lowest id's error is the one reported, whatever the hash order.
+    each.sort_by_key(|(id, _)| *id);
+    each.into_iter().map(|(id, g)| g.map(|g| (id, g))).collect()
+}
+
+/// The genotypes of the individuals `ids` that the database holds (one read of it), each on its own: one
+/// that cannot be decoded (or whose experiment's settings cannot be) is an error of its own, not of all.
+pub async fn stored_genotypes_each(
+    db: &Database,
+    ids: &[i64],
+) -> Result<HashMap<i64, Result<StoredGenotype>>> {
     let mut snapshot = db.snapshot().await?;
     let wanted: std::collections::HashSet<i64> = ids.iter().copied().collect();
     let rows: Vec<IndividualRow> = snapshot
@@ -125,18 +137,25 @@ pub async fn stored_genotypes(db: &Database, ids: &[i64]) -> Result<HashMap<i64,
         .filter(|r| wanted.contains(&r.id))
         .collect();
     let experiments = snapshot.experiments().await?;
-    let mut settings: HashMap<i64, ExperimentSettings> = HashMap::new();
+    // Per experiment its settings, or why they cannot be read (said for each of its individuals).
+    let mut settings: HashMap<i64, std::result::Result<ExperimentSettings, String>> =
+        HashMap::new();
     let mut out = HashMap::new();
     for row in rows {
-        let s = match settings.get(&row.experiment_id) {
-            Some(s) => s.clone(),
-            None => {
-                let s = experiment_settings(&experiments, &row)?;
-                settings.insert(row.experiment_id, s.clone());
-                s
-            }
-        };
-        out.insert(row.id, decode(row, s)?);
+        let s = settings
+            .entry(row.experiment_id)
+            .or_insert_with(|| {
+                experiment_settings(&experiments, &row).map_err(|e| match e {
+                    AnalysisError::BadIndividual { reason, .. } => reason,
+                    other => other.to_string(),
+                })
+            })
+            .clone();
+        let id = row.id;
+        let g = s
+            .map_err(|reason| AnalysisError::BadIndividual { id, reason })
+            .and_then(|s| decode(row, s));
+        out.insert(id, g);
     }
     Ok(out)
 }

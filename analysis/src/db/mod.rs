@@ -8,7 +8,9 @@ mod load;
 
 pub use best::{best, best_table};
 pub use export::export_csv;
-pub use individual::{StoredGenotype, StoredOutcome, stored_genotype, stored_genotypes};
+pub use individual::{
+    StoredGenotype, StoredOutcome, stored_genotype, stored_genotypes, stored_genotypes_each,
+};
 pub use lineage::{Lineage, lineage};
 pub use load::{load, load_all};
 

@@ -7,10 +7,12 @@ mod bands;
 mod histogram;
 mod legend;
 mod scatter;
+mod trajectory;
 
 pub use bands::{BandFigure, Line, Panel};
 pub use histogram::{Histogram, HistogramPanel};
-pub use scatter::Scatter;
+pub use scatter::{Label, Scatter};
+pub use trajectory::{TEN, TrajectoryFigure, TrajectoryLine};
 
 use crate::error::{AnalysisError, Result};
 use plotters::coord::Shift;
@@ -41,7 +43,7 @@ pub struct FigureFiles {
 }
 
 /// Registers the embedded font once; plotters panics when it draws text without one.
-fn ensure_font() -> Result<(), String> {
+pub(crate) fn ensure_font() -> Result<(), String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
@@ -122,6 +124,8 @@ pub enum AnyFigure {
     Bands(BandFigure),
     /// Histograms.
     Histogram(Histogram),
+    /// Paths on the ground.
+    Trajectory(TrajectoryFigure),
 }
 
 impl Figure for AnyFigure {
@@ -130,6 +134,7 @@ impl Figure for AnyFigure {
             AnyFigure::Scatter(f) => f.size(),
             AnyFigure::Bands(f) => f.size(),
             AnyFigure::Histogram(f) => f.size(),
+            AnyFigure::Trajectory(f) => f.size(),
         }
     }
 
@@ -138,6 +143,7 @@ impl Figure for AnyFigure {
             AnyFigure::Scatter(f) => f.draw(root),
             AnyFigure::Bands(f) => f.draw(root),
             AnyFigure::Histogram(f) => f.draw(root),
+            AnyFigure::Trajectory(f) => f.draw(root),
         }
     }
 }

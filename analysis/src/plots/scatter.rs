@@ -5,9 +5,19 @@ use super::legend::{self, Swatch};
 use super::{FONT, Figure, err};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// Height of the legend under the plot: three rows and a margin.
 const LEGEND: u32 = 3 * legend::ROW + 10;
+
+/// A point marked with a ring and named beside it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Label {
+    /// (midparent, offspring).
+    pub point: (f64, f64),
+    /// What is written beside it (an id).
+    pub text: String,
+}
 
 /// A parent-offspring scatter plot.
 #[derive(Debug, Clone)]
@@ -24,6 +34,8 @@ pub struct Scatter {
     pub fit_label: String,
     /// Colour of the encoding.
     pub colour: RGBColor,
+    /// Points named on the plot (the extremes).
+    pub labels: Vec<Label>,
 }
 
 impl Figure for Scatter {
@@ -102,6 +114,26 @@ impl Figure for Scatter {
         if let Some((p, q)) = fit {
             chart
                 .draw_series(LineSeries::new([p, q], red.stroke_width(3)))
+                .map_err(err)?;
+        }
+        // Labelled points: a black ring, the name to the right (to the left near the right edge).
+        let ring = RGBColor(20, 20, 20);
+        for l in &self.labels {
+            let (x, y) = l.point;
+            if !(x.is_finite() && y.is_finite()) {
+                continue;
+            }
+            chart
+                .draw_series([Circle::new(l.point, 6, ring.stroke_width(2))])
+                .map_err(err)?;
+            let right = x < lo + 0.8 * span;
+            let anchor = if right { HPos::Left } else { HPos::Right };
+            let style = TextStyle::from((FONT, 14).into_font())
+                .color(&ring)
+                .pos(Pos::new(anchor, VPos::Center));
+            chart
+                .draw_series([EmptyElement::at(l.point)
+                    + Text::new(l.text.clone(), (if right { 9 } else { -9 }, 0), style)])
                 .map_err(err)?;
         }
         let entries = [

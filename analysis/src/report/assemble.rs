@@ -1,6 +1,6 @@
 //! Computes every analysis over a data set and writes the report directory.
 
-use super::{Item, Section, html, markdown, relative};
+use super::{Item, Section, Thumbnail, html, markdown, relative};
 use crate::dataset::Dataset;
 use crate::error::{AnalysisError, Result};
 use crate::format::number;
@@ -9,14 +9,17 @@ use crate::plots::{
     self, AnyFigure, BandFigure, FigureFiles, Histogram, HistogramPanel, Line, Panel, Scatter,
 };
 use crate::render::{self, Render, Scene};
+use crate::robots::Bodies;
 use crate::stats::bootstrap::BootstrapConfig;
 use crate::stats::heritability::Heritability;
+use crate::study::extremes::{Extreme, extremes};
 use crate::study::first_generation::{HeritabilityRow, heritability_rows, heritability_table};
 use crate::study::overall::{Space, overall_diversity, overall_table};
 use crate::study::series::{Metric, series_tables, trait_series};
 use crate::study::{breeder, series::EncodingSeries};
 use crate::table::{Cell, Table, write_file};
 use crate::traits::Trait;
+use crate::trajectory::Trajectories;
 use std::path::{Path, PathBuf};
 
 /// What the report covers and how.
@@ -32,6 +35,11 @@ pub struct ReportOptions {
     pub threads: usize,
     /// Robots to draw in the gallery section (none: no gallery).
     pub gallery: Option<Gallery>,
+    /// Bodies of the labelled points of the first-generation scatter plots, drawn beside them (none: the
+    /// points are labelled without pictures); see [`crate::study::extremes::first_generation_ids`].
+    pub bodies: Option<Bodies>,
+    /// The best robots' paths, simulated again (none: no trajectory section).
+    pub trajectories: Option<Trajectories>,
 }
 
 impl Default for ReportOptions {
@@ -42,6 +50,8 @@ impl Default for ReportOptions {
             bootstrap: BootstrapConfig::default(),
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             gallery: None,
+            bodies: None,
+            trajectories: None,
         }
     }
 }
@@ -125,6 +135,7 @@ pub fn write_report(
     let mut tables: Vec<(Table, Option<Table>)> = Vec::new();
     let mut figures: Vec<(AnyFigure, String)> = Vec::new();
     let mut sections = Vec::new();
+    let mut pictures = Vec::new();
 
     // Runs.
     let runs = runs_table(dataset);
@@ -159,19 +170,53 @@ pub fn write_report(
         ),
         false,
     )];
+    let mut drawn = std::collections::HashMap::new();
     for row in &first {
         let s = stem(&["scatter", &row.encoding, row.trait_.name()]);
-        figures.push((
-            AnyFigure::Scatter(scatter(row, colour_of(&row.encoding))),
-            s.clone(),
-        ));
-        items.push(figure_item(
+        let ends = extremes(dataset, &row.encoding, row.trait_, 1);
+        let mut figure = scatter(row, colour_of(&row.encoding));
+        figure.labels = ends
+            .iter()
+            .map(|e| plots::Label {
+                point: (e.midparent, e.offspring),
+                text: format!("#{}", e.id),
+            })
+            .collect();
+        figures.push((AnyFigure::Scatter(figure), s.clone()));
+        let mut caption = scatter_caption(row);
+        if !ends.is_empty() {
+            caption.push_str(
+                " Ringed and named by id: the offspring with the highest and lowest values and those with \
+                 the highest and lowest midparent values.",
+            );
+        }
+        let mut item = figure_item(
             &format!("{} — {}", row.trait_, row.encoding),
-            &scatter_caption(row),
+            &caption,
             &figures_dir,
             &s,
             out,
-        ));
+        );
+        if let (
+            Some(bodies),
+            Item::Figure {
+                pictures: shown, ..
+            },
+        ) = (&options.bodies, &mut item)
+        {
+            for e in &ends {
+                shown.push(extreme_thumbnail(
+                    dataset,
+                    row.trait_,
+                    e,
+                    bodies,
+                    out,
+                    &mut drawn,
+                    &mut pictures,
+                )?);
+            }
+        }
+        items.push(item);
     }
     sections.push(Section {
         title: "Heritability in the first generation".into(),
@@ -346,7 +391,6 @@ pub fn write_report(
 
     // Gallery.
     const BALANCE: Trait = Trait::PAPER[5];
-    let mut pictures = Vec::new();
     if let Some(gallery) = &options.gallery {
         notes.extend(gallery.notes.iter().cloned());
         let dir = out.join("gallery");
@@ -402,6 +446,61 @@ pub fn write_report(
             ),
             grid: true,
             items,
+        });
+    }
+
+    // Trajectories.
+    if let Some(t) = &options.trajectories {
+        notes.extend(t.notes.iter().cloned());
+        let lines = t
+            .paths
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let run = &dataset.runs[p.choice.run];
+                let stored = p.stored_speed.map_or_else(|| "none".to_string(), number);
+                plots::TrajectoryLine {
+                    label: format!(
+                        "{}, generation {}, #{}: {} cm/s (stored {stored})",
+                        run.label(),
+                        p.choice.generation,
+                        p.choice.id,
+                        number(p.speed)
+                    ),
+                    colour: plots::TEN[k % plots::TEN.len()],
+                    points: p.points.iter().map(|q| (q[0], q[1])).collect(),
+                }
+            })
+            .collect();
+        figures.push((
+            AnyFigure::Trajectory(plots::TrajectoryFigure {
+                title: "The core's path of the best robots".into(),
+                lines,
+            }),
+            "trajectories".into(),
+        ));
+        let mut explanation = format!(
+            "The core's x-y position at every pose sample of a new simulation of the fittest robot of each \
+             run's last complete generation (the fittest {} of them when there are more runs), from its \
+             stored genotype with its experiment's settings and this build's physics; the legend gives the \
+             speed of this simulation and the stored one, which differ only if the physics changed since.",
+            crate::trajectory::MAX_ROBOTS
+        );
+        for n in &t.notes {
+            explanation.push(' ');
+            explanation.push_str(n);
+        }
+        sections.push(Section {
+            title: "Trajectories".into(),
+            intro: "Where the best robots go: paths on the ground, seen from above.".into(),
+            grid: false,
+            items: vec![figure_item(
+                "Trajectories of the best robots",
+                &explanation,
+                &figures_dir,
+                "trajectories",
+                out,
+            )],
         });
     }
 
@@ -468,7 +567,67 @@ fn figure_item(title: &str, explanation: &str, dir: &Path, stem: &str, out: &Pat
         explanation: explanation.to_string(),
         png,
         svg,
+        pictures: Vec::new(),
     }
+}
+
+/// The picture of a labelled scatter point with its values, drawn once per robot into `extremes/`
+/// (`drawn` remembers the files of those already drawn, `pictures` collects every file written).
+fn extreme_thumbnail(
+    dataset: &Dataset,
+    t: Trait,
+    e: &Extreme,
+    bodies: &Bodies,
+    out: &Path,
+    drawn: &mut std::collections::HashMap<(usize, i64), (String, String)>,
+    pictures: &mut Vec<PathBuf>,
+) -> Result<Thumbnail> {
+    let run = &dataset.runs[e.run];
+    let ends: Vec<&str> = e.ends.iter().map(|x| x.describe()).collect();
+    let caption = format!(
+        "#{} ({}): {}; {t} {}, midparent {}",
+        e.id,
+        run.label(),
+        ends.join(", "),
+        number(e.offspring),
+        number(e.midparent)
+    );
+    let files = match bodies.get(&run.source, e.id) {
+        Some(Ok(body)) => match drawn.get(&(e.run, e.id)) {
+            Some(files) => Some(files.clone()),
+            None => {
+                let dir = out.join("extremes");
+                std::fs::create_dir_all(&dir).map_err(|source| AnalysisError::Write {
+                    path: dir.clone(),
+                    source,
+                })?;
+                let scene = Scene::of_body(body);
+                let small = Render {
+                    size: 150,
+                    ..Render::default()
+                };
+                let stem = format!("run{}_id{}", e.run, e.id);
+                let mut rel = Vec::new();
+                for ext in ["png", "svg"] {
+                    let path = dir.join(format!("{stem}.{ext}"));
+                    render::write_picture(&scene, &small, &path)?;
+                    pictures.push(path);
+                    rel.push(format!("extremes/{stem}.{ext}"));
+                }
+                let files = (rel[0].clone(), rel[1].clone());
+                drawn.insert((e.run, e.id), files.clone());
+                Some(files)
+            }
+        },
+        Some(Err(why)) => {
+            return Ok(Thumbnail {
+                files: None,
+                caption: format!("{caption} (cannot be drawn: {why})"),
+            });
+        }
+        None => None,
+    };
+    Ok(Thumbnail { files, caption })
 }
 
 /// Notes on runs that are still being written or have failed evaluations.
@@ -560,6 +719,7 @@ fn scatter(row: &HeritabilityRow, colour: plotters::style::RGBColor) -> Scatter 
         line,
         fit_label,
         colour,
+        labels: Vec::new(),
     }
 }
 

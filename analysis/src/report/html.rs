@@ -20,6 +20,8 @@ figcaption { font-size: .9em; color: #444; }
 .wide { overflow-x: auto; }
 .preface { background: #f6f8fa; border: 1px solid #e1e4e8; padding: .6em 1em; }
 details { margin-bottom: 1.5em; }
+.thumbs { display: flex; flex-wrap: wrap; gap: .4em; margin-top: .4em; }
+.thumbs figure { width: 120px; margin: 0; } .thumbs figcaption { font-size: .75em; }
 details summary { cursor: pointer; color: #0550ae; }
 ";
 
@@ -96,16 +98,43 @@ pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
                     explanation,
                     png,
                     svg,
+                    pictures,
                 } => {
-                    let _ = writeln!(
+                    let _ = write!(
                         out,
-                        "<figure><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption><b>{}.</b> {} (<a href=\"{}\">SVG</a>)</figcaption></figure>",
+                        "<figure><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption><b>{}.</b> {} (<a href=\"{}\">SVG</a>)</figcaption>",
                         esc(png),
                         esc(title),
                         esc(title),
                         esc(explanation),
                         esc(svg)
                     );
+                    if !pictures.is_empty() {
+                        out.push_str("\n<div class=\"thumbs\">");
+                        for p in pictures {
+                            match &p.files {
+                                Some((png, svg)) => {
+                                    let _ = write!(
+                                        out,
+                                        "<figure><a href=\"{}\"><img src=\"{}\" alt=\"{}\" loading=\"lazy\"></a><figcaption>{}</figcaption></figure>",
+                                        esc(svg),
+                                        esc(png),
+                                        esc(&p.caption),
+                                        esc(&p.caption)
+                                    );
+                                }
+                                None => {
+                                    let _ = write!(
+                                        out,
+                                        "<figure><figcaption>{}</figcaption></figure>",
+                                        esc(&p.caption)
+                                    );
+                                }
+                            }
+                        }
+                        out.push_str("</div>");
+                    }
+                    out.push_str("</figure>\n");
                 }
             }
         }

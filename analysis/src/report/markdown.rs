@@ -32,11 +32,25 @@ pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
                     explanation,
                     png,
                     svg,
+                    pictures,
                 } => {
                     let _ = writeln!(
                         out,
                         "### {title}\n\n{explanation} ([SVG]({svg}))\n\n![{title}]({png})\n"
                     );
+                    for p in pictures {
+                        match &p.files {
+                            Some((png, _)) => {
+                                let _ = writeln!(out, "- ![{}]({png}) {}", p.caption, p.caption);
+                            }
+                            None => {
+                                let _ = writeln!(out, "- {}", p.caption);
+                            }
+                        }
+                    }
+                    if !pictures.is_empty() {
+                        out.push('\n');
+                    }
                 }
             }
         }

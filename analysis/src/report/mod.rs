@@ -36,7 +36,18 @@ pub enum Item {
         png: String,
         /// Path of the SVG, relative to the report directory.
         svg: String,
+        /// Robot pictures shown with it (the labelled points of a scatter plot).
+        pictures: Vec<Thumbnail>,
     },
+}
+
+/// A small robot picture shown with a figure.
+#[derive(Debug, Clone)]
+pub struct Thumbnail {
+    /// Path of the PNG and of the SVG, relative to the report directory; none when the robot cannot be drawn.
+    pub files: Option<(String, String)>,
+    /// Which robot it is and its values.
+    pub caption: String,
 }
 
 /// A section of the report.

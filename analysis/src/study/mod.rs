@@ -4,6 +4,7 @@
 //! everything after it) is left out, so an open run gives the same numbers as the finished run's prefix.
 
 pub mod breeder;
+pub mod extremes;
 pub mod first_generation;
 pub mod overall;
 pub mod pairs;

@@ -42,9 +42,15 @@ impl PairSet {
 /// The pairs of trait `t` whose offspring are in generation `offspring` of `run`; empty unless that
 /// generation is complete.
 pub fn offspring_pairs(run: &Run, t: Trait, offspring: usize) -> PairSet {
+    offspring_pairs_with_ids(run, t, offspring).0
+}
+
+/// [`offspring_pairs`] with the row id of each pair's offspring, in the order of the pairs.
+pub fn offspring_pairs_with_ids(run: &Run, t: Trait, offspring: usize) -> (PairSet, Vec<i64>) {
     let mut set = PairSet::default();
+    let mut ids = Vec::new();
     if offspring == 0 || offspring >= run.complete_generations() {
-        return set;
+        return (set, ids);
     }
     for child in &run.generations[offspring] {
         if child.parents.is_empty() {
@@ -61,15 +67,18 @@ pub fn offspring_pairs(run: &Run, t: Trait, offspring: usize) -> PairSet {
         }
         let values: Option<Vec<f64>> = parents.iter().map(|p| p.and_then(|p| p.get(t))).collect();
         match (child.get(t), values) {
-            (Some(offspring), Some(v)) => set.pairs.push(Pair {
-                // A single parent (a mutation-only child) is its own midparent.
-                midparent: v.iter().sum::<f64>() / v.len() as f64,
-                offspring,
-            }),
+            (Some(offspring), Some(v)) => {
+                set.pairs.push(Pair {
+                    // A single parent (a mutation-only child) is its own midparent.
+                    midparent: v.iter().sum::<f64>() / v.len() as f64,
+                    offspring,
+                });
+                ids.push(child.id);
+            }
             _ => set.left_out.missing += 1,
         }
     }
-    set
+    (set, ids)
 }
 
 /// The pairs of generation `offspring` pooled over every run of `encoding`.
