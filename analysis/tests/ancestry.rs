@@ -269,6 +269,17 @@ async fn an_inbred_ancestry_is_drawn_once_per_ancestor_and_undecodable_members_a
     // The PNG form draws too.
     let png = analysis::ancestry::png(&tree, &layout).unwrap();
     assert!(png.starts_with(b"\x89PNG"));
+
+    // A member of generation 0 has no ancestors: itself alone, said so.
+    let first = run.generations[0][0].id;
+    let database = analysis::db::Database::open(&db).await.unwrap();
+    let alone = analysis::ancestry::load(&database, first, 3).await.unwrap();
+    database.close().await;
+    assert_eq!(alone.nodes.keys().copied().collect::<Vec<_>>(), [first]);
+    assert!(alone.edges.is_empty());
+    let svg = analysis::ancestry::svg(&alone, &analysis::ancestry::layout(&alone, None));
+    assert_eq!(ids(&svg), [first]);
+    assert!(svg.contains("no ancestors"), "{}", alone.title());
 }
 
 fn names(dir: &Path) -> Vec<String> {

@@ -28,8 +28,14 @@ fn hex(c: RGBColor) -> String {
 
 /// The lines under a member's picture: id and generation, speed (or why there is none), fitness when it
 /// is not the speed.
-pub fn label_lines(n: &Node) -> Vec<String> {
-    let mut lines = vec![format!("#{} · generation {}", n.id, n.generation)];
+pub fn label_lines(n: &Node, layout: &Layout) -> Vec<String> {
+    // Small pictures get the short form, so that labels stay within their boxes.
+    let generation = if layout.cell >= 160 {
+        "generation"
+    } else {
+        "gen"
+    };
+    let mut lines = vec![format!("#{} · {generation} {}", n.id, n.generation)];
     match n.status {
         Status::Ok => {
             lines.push(match n.speed {
@@ -184,7 +190,7 @@ pub fn svg(tree: &FamilyTree, layout: &Layout) -> String {
                 }
             }
         }
-        for (k, l) in label_lines(n).iter().enumerate() {
+        for (k, l) in label_lines(n, layout).iter().enumerate() {
             let weight = if k == 0 { " font-weight=\"bold\"" } else { "" };
             let _ = writeln!(
                 out,
@@ -296,7 +302,7 @@ pub fn png(tree: &FamilyTree, layout: &Layout) -> std::result::Result<Vec<u8>, S
                     .map_err(e)?;
                 }
             }
-            for (k, l) in label_lines(n).iter().enumerate() {
+            for (k, l) in label_lines(n, layout).iter().enumerate() {
                 root.draw(&Text::new(
                     l.clone(),
                     at([x + cell / 2.0, y + cell + line * (k as f64 + 1.0)]),

@@ -24,15 +24,16 @@ pub struct Layout {
 }
 
 /// Height of the title line.
-pub const TITLE: f64 = 34.0;
+pub const TITLE: f64 = 48.0;
 /// Width of the column of generation labels.
 pub const GUTTER: f64 = 118.0;
 /// Margin on the other sides.
 pub const MARGIN: f64 = 12.0;
 
-/// The picture side for a widest row of `n` members: large for a few, down to 96 px for many.
+/// The picture side for a widest row of `n` members: large for a few, down to 96 px for many (about 2000 px
+/// of pictures a row).
 pub fn cell_for(n: usize) -> u32 {
-    (1600 / n.max(1) as u32).clamp(96, 220)
+    (2000 / n.max(1) as u32).clamp(96, 220)
 }
 
 /// Lays out `tree`, with pictures of side `cell` (by the widest row when `None`).
@@ -44,7 +45,7 @@ pub fn layout(tree: &FamilyTree, cell: Option<u32>) -> Layout {
     }
     let widest = rows.values().map(Vec::len).max().unwrap_or(1);
     let cell = cell.unwrap_or_else(|| cell_for(widest));
-    let font = (cell / 14).clamp(10, 14);
+    let font = (cell / 14).clamp(8, 14);
     let label = 3 * (f64::from(font) * 1.3).ceil() as u32 + 6;
     let gap_x = f64::from((cell / 6).max(12));
     let gap_y = f64::from((cell / 2).max(44));

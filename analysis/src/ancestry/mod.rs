@@ -157,12 +157,21 @@ impl FamilyTree {
     pub fn title(&self) -> String {
         let root = self.nodes.get(&self.root);
         let g = root.map_or(String::new(), |n| format!(" (generation {})", n.generation));
-        format!(
-            "Ancestry of #{}{g}, {} generation{} back: {} individuals, each drawn once",
-            self.root,
+        let back = format!(
+            "{} generation{} back",
             self.depth,
-            if self.depth == 1 { "" } else { "s" },
-            self.nodes.len()
-        )
+            if self.depth == 1 { "" } else { "s" }
+        );
+        match self.nodes.len().saturating_sub(1) {
+            0 => format!(
+                "Ancestry of #{}{g}, {back}: no ancestors (it has no parents)",
+                self.root
+            ),
+            1 => format!("Ancestry of #{}{g}, {back}: 1 ancestor", self.root),
+            n => format!(
+                "Ancestry of #{}{g}, {back}: {n} ancestors, each drawn once",
+                self.root
+            ),
+        }
     }
 }

@@ -486,6 +486,25 @@ pub fn write_report(
              speed of this simulation and the stored one, which differ only if the physics changed since.",
             crate::trajectory::MAX_ROBOTS
         );
+        let differ = t
+            .paths
+            .iter()
+            .filter(|p| p.stored_speed != Some(p.speed))
+            .count();
+        if !t.paths.is_empty() {
+            explanation.push_str(&if differ == 0 {
+                format!(
+                    " All {} speeds equal the stored ones.",
+                    t.paths.len()
+                )
+            } else {
+                format!(
+                    " {differ} of {} speeds differ from the stored ones: the physics changed since those \
+                     runs.",
+                    t.paths.len()
+                )
+            });
+        }
         for n in &t.notes {
             explanation.push(' ');
             explanation.push_str(n);
