@@ -146,7 +146,7 @@ impl FamilyTree {
         g
     }
 
-    /// The members with parents that are not drawn (beyond the depth).
+    /// Whether member `id` has parents that are not drawn (they are beyond the depth).
     pub fn has_hidden_parents(&self, id: i64) -> bool {
         self.nodes
             .get(&id)

@@ -603,8 +603,9 @@ fn extreme_thumbnail(
 ) -> Result<Thumbnail> {
     let run = &dataset.runs[e.run];
     let ends: Vec<&str> = e.ends.iter().map(|x| x.describe()).collect();
+    let unit = t.unit().map_or_else(String::new, |u| format!(" {u}"));
     let caption = format!(
-        "#{} ({}): {}; {t} {}, midparent {}",
+        "#{} ({}): {}; {t} {}{unit}, midparent {}{unit}",
         e.id,
         run.label(),
         ends.join(", "),
