@@ -24,11 +24,15 @@ pub struct Run {
 /// The controller sets targets at the control rate (held in between); every physics step, each servo
 /// sets its motor from its target and the hinge's current angle; poses are sampled at the sample
 /// rate, both ends included. Every step is checked, so a broken run stops at once with its reason.
+///
+/// `observe` is shown the world at the start of every step and at the end (with the simulated time); it
+/// can only read it, so a run is the same whoever watches it.
 pub fn run(
     world: &mut World,
     controller: &mut Controller,
     settings: &Settings,
     stop: &dyn Fn() -> bool,
+    observe: &mut dyn FnMut(f64, &World),
 ) -> Result<Run, SimFailure> {
     let dt = settings.timestep;
     // Validated settings bound duration / dt by 600 / 1e-4, so this fits easily.
@@ -46,6 +50,7 @@ pub fn run(
         if stop() {
             return Err(SimFailure::Stopped { t });
         }
+        observe(t, world);
         while due(next_sample, settings.sample_rate, t) {
             let pose = measure::core_pose(world, t);
             balance.add(&pose);
@@ -73,6 +78,7 @@ pub fn run(
     }
     let end = steps as f64 * dt;
     let last = measure::core_pose(world, end);
+    observe(end, world);
     while due(next_sample, settings.sample_rate, end) {
         balance.add(&last);
         if settings.record_trajectory {

@@ -6,14 +6,18 @@
 mod controller;
 mod episode;
 pub mod geometry;
+pub mod layout;
 mod measure;
 mod physics;
+mod record;
 pub mod schema;
 pub mod servo;
 mod settings;
 mod world;
 
+pub use layout::{Layout, PartPose, PlacedBox, PlacedHinge, Side};
 pub use physics::{JointModel, Physics};
+pub use record::{Recorded, RecordedFrame, Recording, record};
 pub use schema::{FitnessTrait, TRAITS, TraitDescriptor};
 pub use settings::{CpgOutput, Settings, SettingsError};
 
@@ -167,7 +171,13 @@ pub fn evaluate_until(
     settings: &Settings,
     stop: &dyn Fn() -> bool,
 ) -> Result<Evaluation, SimFailure> {
-    evaluate_inner(phenotype, settings, &Physics::default(), stop)
+    evaluate_inner(
+        phenotype,
+        settings,
+        &Physics::default(),
+        stop,
+        &mut |_, _| {},
+    )
 }
 
 /// [`evaluate`] with other engine parameters than the build's defaults: for the fidelity and speed studies.
@@ -176,7 +186,7 @@ pub fn evaluate_with(
     settings: &Settings,
     physics: &Physics,
 ) -> Result<Evaluation, SimFailure> {
-    evaluate_inner(phenotype, settings, physics, &|| false)
+    evaluate_inner(phenotype, settings, physics, &|| false, &mut |_, _| {})
 }
 
 fn evaluate_inner(
@@ -184,6 +194,7 @@ fn evaluate_inner(
     settings: &Settings,
     physics: &Physics,
     stop: &dyn Fn() -> bool,
+    observe: &mut dyn FnMut(f64, &world::World),
 ) -> Result<Evaluation, SimFailure> {
     settings.validate()?;
     physics.validate()?;
@@ -198,7 +209,7 @@ fn evaluate_inner(
     let mut world = world::build(body, settings.timestep, physics)
         .map_err(|e| SimFailure::InvalidBody { reason: e.0 })?;
 
-    let run = guarded_run(&mut world, &mut controller, settings, stop)?;
+    let run = guarded_run(&mut world, &mut controller, settings, stop, observe)?;
     let dx = run.last.position[0] - run.first.position[0];
     let dy = run.last.position[1] - run.first.position[1];
     Ok(Evaluation {
@@ -220,9 +231,10 @@ fn guarded_run(
     controller: &mut Controller,
     settings: &Settings,
     stop: &dyn Fn() -> bool,
+    observe: &mut dyn FnMut(f64, &world::World),
 ) -> Result<episode::Run, SimFailure> {
     match std::panic::catch_unwind(AssertUnwindSafe(|| {
-        episode::run(world, controller, settings, stop)
+        episode::run(world, controller, settings, stop, observe)
     })) {
         Ok(run) => run,
         Err(panic) => Err(SimFailure::Engine {
@@ -259,7 +271,14 @@ mod tests {
         world.physics.bodies[core].set_linvel(Vec3::new(f32::INFINITY, 0.0, 0.0), true);
         let brain = robot::Brain::Oscillators(reference_gait(1));
         let mut controller = Controller::new(&brain, 1, 0.125, CpgOutput::Clamp).unwrap();
-        let err = guarded_run(&mut world, &mut controller, &settings, &|| false).unwrap_err();
+        let err = guarded_run(
+            &mut world,
+            &mut controller,
+            &settings,
+            &|| false,
+            &mut |_, _| {},
+        )
+        .unwrap_err();
         assert!(
             matches!(
                 err,

@@ -5,13 +5,13 @@
 //! servo half to the child's. Contacts between the two bodies a hinge connects are disabled, so the halves
 //! of a bending joint never fight each other or the modules they touch.
 
-use crate::geometry::{self, LocalBox};
+use crate::geometry;
+use crate::layout::{Layout, PlacedBox, PlacedHinge, Side};
 use crate::physics::{JointModel, Physics};
 use crate::servo;
 use rapier3d::math::{Mat3, Pose, Real, Rotation, Vec3};
 use rapier3d::prelude::*;
-use robot::body::PlacedModule;
-use robot::{Body, Frame, ModuleKind};
+use robot::{Body, ModuleKind};
 
 /// A hinge of the world, in body joint order.
 #[derive(Debug, Clone, Copy)]
@@ -44,9 +44,8 @@ fn vec3(p: [f64; 3]) -> Vec3 {
     Vec3::new(p[0] as Real, p[1] as Real, p[2] as Real)
 }
 
-/// The rotation that takes a module's (forward, left, up) axes onto the world axes of its frame.
-fn frame_rotation(frame: Frame) -> Rotation {
-    let [f, l, u] = geometry::frame_axes(frame);
+/// The rotation that takes a box's (forward, left, up) axes onto its part's axes.
+fn axes_rotation([f, l, u]: [[f64; 3]; 3]) -> Rotation {
     Rotation::from_mat3(&Mat3::from_cols(vec3(f), vec3(l), vec3(u)))
 }
 
@@ -82,54 +81,37 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
     );
 
     let modules = body.modules();
+    if let Some(i) = (0..modules.len()).find(|&i| modules[i].parent.is_some_and(|(p, _)| p >= i)) {
+        return Err(BuildError(format!("module {i} placed before its parent")));
+    }
+    if modules.first().is_none_or(|m| m.kind != ModuleKind::Core) {
+        return Err(BuildError("body has no core".into()));
+    }
     let groups = robot_groups(physics);
-    let lift = geometry::START_CLEARANCE - lowest_point(modules);
+    let layout = Layout::of(body);
 
-    // Pre-order puts every parent before its children, so each module finds its parent's body built.
-    // `out_body[i]`: the body children of module i attach to (a joint's own child-side body).
-    let mut out_body: Vec<Option<(RigidBodyHandle, [f64; 3])>> = vec![None; modules.len()];
-    let mut parts = Vec::new();
+    // Boxes come module by module in pre-order, so every part is created (at its box's first use) before
+    // the boxes and hinges that hang on it; a hinge follows its joint's child-side box.
+    let mut parts: Vec<RigidBodyHandle> = Vec::with_capacity(layout.parts.len());
     let mut hinges = Vec::new();
-    let mut core = None;
-    for (i, m) in modules.iter().enumerate() {
-        let centre = geometry::cell_centre(m.cell);
-        let centre = [centre[0], centre[1], centre[2] + lift];
-        let (body_handle, origin) = match m.parent {
-            None => {
-                let h = world.insert_body(rigid_body(centre, physics));
-                parts.push(h);
-                core = Some(h);
-                (h, centre)
-            }
-            Some((parent, _)) => out_body[parent]
-                .ok_or_else(|| BuildError(format!("module {i} placed before its parent")))?,
-        };
-        let pieces = geometry::parts(m.kind);
-        attach(
-            &mut world,
-            (body_handle, origin),
-            m,
-            lift,
-            &pieces.parent_side,
-            groups,
-        );
-        out_body[i] = Some((body_handle, origin));
-        if let Some(child_side) = pieces.child_side {
-            // The child body's origin is the hinge point: the joint's cell centre.
-            let child = world.insert_body(rigid_body(centre, physics));
-            parts.push(child);
-            attach(&mut world, (child, centre), m, lift, &child_side, groups);
-            out_body[i] = Some((child, centre));
-            hinges.push(hinge(
-                &mut world,
-                physics,
-                m,
-                (body_handle, origin),
-                child,
-                centre,
-            )?);
+    let mut next_hinge = layout.hinges.iter();
+    for b in &layout.boxes {
+        if b.part == parts.len() {
+            parts.push(world.insert_body(rigid_body(layout.parts[b.part], physics)));
+        }
+        let body_handle = *parts
+            .get(b.part)
+            .ok_or_else(|| BuildError(format!("module {} placed before its part", b.module)))?;
+        attach(&mut world, body_handle, b, groups);
+        if b.side == Side::Child {
+            let h = next_hinge
+                .next()
+                .filter(|h| h.module == b.module)
+                .ok_or_else(|| BuildError(format!("joint {} has no hinge", b.module)))?;
+            hinges.push(hinge(&mut world, physics, h, parts[h.parent], body_handle)?);
         }
     }
+    let core = parts.first().copied();
     let core = core.ok_or_else(|| BuildError("body has no core".into()))?;
     if let Some(&Hinge::Multibody(h)) = hinges.first()
         && let Some((mb, _)) = world.multibody_joints.get_mut(h)
@@ -153,20 +135,6 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
         hinges,
         motor_damping: physics.motor_damping,
     })
-}
-
-/// Lowest point of the body at rest in its grid layout, before lifting (m).
-fn lowest_point(modules: &[PlacedModule]) -> f64 {
-    modules
-        .iter()
-        .flat_map(|m| {
-            let p = geometry::parts(m.kind);
-            [Some(p.parent_side), p.child_side]
-                .into_iter()
-                .flatten()
-                .map(move |b| geometry::lowest_point(m.frame, m.cell, &b))
-        })
-        .fold(f64::INFINITY, f64::min)
 }
 
 /// Degrees of freedom of a multibody's free-floating root, which come first in its coordinates.
@@ -195,44 +163,32 @@ fn rigid_body(origin: [f64; 3], physics: &Physics) -> RigidBodyBuilder {
         .soft_ccd_prediction(physics.soft_ccd as Real)
 }
 
-/// Adds the collider of one module piece to the body whose origin is at `origin` (world, at rest, lifted by `lift`).
+/// Adds the collider of box `b` to its part's rigid body.
 fn attach(
     world: &mut PhysicsWorld,
-    (body, origin): (RigidBodyHandle, [f64; 3]),
-    module: &PlacedModule,
-    lift: f64,
-    piece: &LocalBox,
+    body: RigidBodyHandle,
+    b: &PlacedBox,
     groups: InteractionGroups,
 ) {
-    let mut at = geometry::to_world(module.frame, module.cell, piece.centre);
-    at[2] += lift;
-    let offset = [0, 1, 2].map(|k| at[k] - origin[k]);
-    let collider = ColliderBuilder::cuboid(
-        piece.half[0] as Real,
-        piece.half[1] as Real,
-        piece.half[2] as Real,
-    )
-    .position(Pose::from_parts(vec3(offset), frame_rotation(module.frame)))
-    .mass(piece.mass as Real)
-    .friction(geometry::FRICTION as Real)
-    .collision_groups(groups);
+    let collider = ColliderBuilder::cuboid(b.half[0] as Real, b.half[1] as Real, b.half[2] as Real)
+        .position(Pose::from_parts(vec3(b.offset), axes_rotation(b.axes)))
+        .mass(b.mass as Real)
+        .friction(geometry::FRICTION as Real)
+        .collision_groups(groups);
     world.insert_collider(collider, Some(body));
 }
 
-/// The hinge of joint module `m` between its parent's body and its own child-side body.
+/// The hinge `h` between its parent's body and its own child-side body.
 fn hinge(
     world: &mut PhysicsWorld,
     physics: &Physics,
-    m: &PlacedModule,
-    (parent, parent_origin): (RigidBodyHandle, [f64; 3]),
+    h: &PlacedHinge,
+    parent: RigidBodyHandle,
     child: RigidBodyHandle,
-    centre: [f64; 3],
 ) -> Result<Hinge, BuildError> {
     // Bodies start unrotated, so world directions are also each body's local directions.
-    let axis = vec3(m.frame.left().to_array().map(f64::from));
-    let anchor1 = vec3([0, 1, 2].map(|k| centre[k] - parent_origin[k]));
-    let joint = RevoluteJointBuilder::new(axis)
-        .local_anchor1(anchor1)
+    let joint = RevoluteJointBuilder::new(vec3(h.axis))
+        .local_anchor1(vec3(h.anchor))
         .local_anchor2(Vec3::ZERO)
         .limits([
             -geometry::JOINT_RANGE as Real,
