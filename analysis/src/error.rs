@@ -59,6 +59,14 @@ pub enum AnalysisError {
         /// Why.
         reason: String,
     },
+    /// A stored individual that cannot be replayed.
+    #[error("cannot replay individual {id}: {reason}")]
+    Replay {
+        /// Its id.
+        id: i64,
+        /// Why.
+        reason: String,
+    },
     /// Nothing to analyse.
     #[error("no data: {0}")]
     NoData(String),

@@ -2,7 +2,7 @@
 //! complete generation, with their bodies decoded from the stored genotypes for pictures.
 
 use crate::dataset::Dataset;
-use crate::db::{Database, stored_genotypes};
+use crate::db::{Database, StoredGenotype, stored_genotypes};
 use crate::error::Result;
 use crate::traits::Trait;
 use robot::Body;
@@ -33,6 +33,8 @@ pub struct Entry {
     pub id: i64,
     /// Its body, decoded with its experiment's settings.
     pub body: Body,
+    /// Its stored genotype, settings and outcome (to simulate it again).
+    pub stored: StoredGenotype,
 }
 
 /// The robots of the gallery, run by run, best of each generation first, then the top of the last.
@@ -102,7 +104,7 @@ pub async fn load(dataset: &Dataset) -> Result<Gallery> {
         for (id, g) in stored {
             match g.body() {
                 Ok(body) => {
-                    bodies.insert((source.to_path_buf(), id), body);
+                    bodies.insert((source.to_path_buf(), id), (body, g));
                 }
                 Err(e) => notes.push(format!(
                     "The gallery leaves out a robot of {}: {e}",
@@ -115,13 +117,14 @@ pub async fn load(dataset: &Dataset) -> Result<Gallery> {
         .into_iter()
         .filter_map(|(run, generation, place, id)| {
             let key = (dataset.runs[run].source.clone(), id);
-            let body = bodies.get(&key)?.clone();
+            let (body, stored) = bodies.get(&key)?.clone();
             Some(Entry {
                 run,
                 generation,
                 place,
                 id,
                 body,
+                stored,
             })
         })
         .collect();

@@ -11,6 +11,7 @@ pub mod format;
 pub mod gallery;
 pub mod plots;
 pub mod render;
+pub mod replay;
 pub mod report;
 pub mod stats;
 pub mod study;

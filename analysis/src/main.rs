@@ -52,9 +52,12 @@ enum Command {
         /// Seed of the bootstrap (each estimate derives its own stream from it).
         #[arg(long, default_value_t = DEFAULT_SEED, value_name = "N")]
         seed: u64,
-        /// Leave out the gallery (pictures of the best robots of every generation).
+        /// Leave out the gallery (pictures of the best robots of every generation) and its replays.
         #[arg(long)]
         no_gallery: bool,
+        /// Keep the gallery's pictures but leave out its replay pages (which simulate every robot again).
+        #[arg(long)]
+        no_replays: bool,
     },
     /// Prints the ancestry of an individual as an indented tree with each ancestor's generation and fitness.
     ///
@@ -142,6 +145,57 @@ enum Command {
         )]
         elevation: f64,
     },
+    /// Simulates a robot's evaluation again and writes its gait as an animated GIF or one self-contained
+    /// HTML page (by the extension of --out), saying whether speed and balance equal the stored ones.
+    ///
+    /// The frames follow the core, with its path so far on the ground and the time and average speed in a
+    /// corner; the HTML page can play, pause, scrub and turn the camera (drag). A stored individual is
+    /// simulated with its experiment's settings; a body file gets the reference gait. An individual whose
+    /// evaluation failed is drawn as far as its simulation goes (its start pose at least) with the failure
+    /// stated; one not evaluated yet is refused.
+    ///
+    /// Example: analysis replay --db runs/quick-tree.sqlite --id 240 --out robot.gif
+    #[command(group(clap::ArgGroup::new("robot").required(true).args(["db", "body", "genome"])))]
+    Replay {
+        /// A run database; replays the individual --id with its experiment's settings.
+        #[arg(long, value_name = "FILE", requires = "id")]
+        db: Option<PathBuf>,
+        /// Row id of the individual in --db.
+        #[arg(long, value_name = "N")]
+        id: Option<i64>,
+        /// A body file (see bodies/), driven by the reference gait.
+        #[arg(long, value_name = "FILE")]
+        body: Option<PathBuf>,
+        /// A genome file, decoded and simulated with the default settings or --config's.
+        #[arg(long, value_name = "FILE")]
+        genome: Option<PathBuf>,
+        /// The experiment config whose decode and [sim] settings apply to --genome.
+        #[arg(long, value_name = "FILE", requires = "genome")]
+        config: Option<PathBuf>,
+        /// The replay to write: .gif or .html.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Frames per second of simulated time.
+        #[arg(long, default_value_t = analysis::replay::DEFAULT_FPS, value_name = "N")]
+        fps: f64,
+        /// Width and height in pixels.
+        #[arg(long, default_value_t = 400, value_name = "PX", value_parser = clap::value_parser!(u32).range(64..=2048))]
+        size: u32,
+        /// Parallel (isometric) or pinhole (perspective) projection.
+        #[arg(long, value_enum, default_value_t = render::Projection::Isometric)]
+        projection: render::Projection,
+        /// Camera angle about the vertical axis, in degrees from the front (+x) towards the left.
+        #[arg(long, default_value_t = -55.0, value_name = "DEG", allow_negative_numbers = true)]
+        azimuth: f64,
+        /// Camera angle above the ground, in degrees (90: straight down).
+        #[arg(
+            long,
+            default_value_t = 30.0,
+            value_name = "DEG",
+            allow_negative_numbers = true
+        )]
+        elevation: f64,
+    },
     /// Lists the trait names with their units.
     Traits,
 }
@@ -189,6 +243,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             bootstrap,
             seed,
             no_gallery,
+            no_replays,
         } => {
             let traits = parse_traits(&traits)?;
             let space = parse_traits(&space)?;
@@ -213,6 +268,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                     ..BootstrapConfig::default()
                 },
                 gallery,
+                replays: !no_replays,
                 ..ReportOptions::default()
             };
             let summary = match write_report(&dataset, &out, &options) {
@@ -283,6 +339,80 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             };
             render::write_picture(&render::Scene::of_body(&body), &render, &out)?;
             eprintln!("wrote {} ({} modules)", out.display(), body.size());
+        }
+        Command::Replay {
+            db,
+            id,
+            body,
+            genome,
+            config,
+            out,
+            fps,
+            size,
+            projection,
+            azimuth,
+            elevation,
+        } => {
+            use analysis::replay::{self, Replay, Verdict};
+            use render::source::{RobotSource, Simulated};
+            if !(azimuth.is_finite() && (-90.0..=90.0).contains(&elevation)) {
+                bail!("--azimuth must be finite and --elevation within -90 to 90 degrees");
+            }
+            if !(fps.is_finite() && fps > 0.0 && fps <= 120.0) {
+                bail!("--fps must be above 0 and at most 120");
+            }
+            // Refuse a name the writer would refuse before spending the simulation on it.
+            if replay::Format::of_path(&out).is_none() {
+                bail!(
+                    "cannot tell the replay format of {}: the name must end in .gif or .html",
+                    out.display()
+                );
+            }
+            let source = match (db, id, body, genome) {
+                (Some(db), Some(id), _, _) => RobotSource::Stored { db, id },
+                (_, _, Some(body), _) => RobotSource::Body(body),
+                (_, _, _, Some(genome)) => RobotSource::Genome { genome, config },
+                // clap's argument group makes one of them required.
+                _ => bail!("give --db FILE --id N, --body FILE or --genome FILE"),
+            };
+            let started = Instant::now();
+            let replay = match render::source::simulated(&source).await? {
+                Simulated::File {
+                    title,
+                    phenotype,
+                    settings,
+                } => Replay::simulate(title, &phenotype, &settings, fps, None),
+                Simulated::Stored(g) => {
+                    let RobotSource::Stored { db, .. } = &source else {
+                        bail!("a stored individual comes from a database");
+                    };
+                    Replay::of_stored(&g, db, fps)?
+                }
+            };
+            let simulated = started.elapsed();
+            let look = replay::Look {
+                camera: render::Camera {
+                    azimuth: azimuth.to_radians(),
+                    elevation: elevation.to_radians(),
+                    projection,
+                },
+                size,
+                ..replay::Look::default()
+            };
+            replay::write(&replay, &look, &out)?;
+            for line in replay.summary() {
+                println!("{line}");
+            }
+            let frames = replay.recording.frames.len().max(1);
+            println!(
+                "wrote {} ({frames} frames) in {:.2} s (simulating {:.2} s)",
+                out.display(),
+                started.elapsed().as_secs_f64(),
+                simulated.as_secs_f64()
+            );
+            if let Verdict::Differs = replay.verdict() {
+                eprintln!("warning: the replay does not reproduce the stored traits");
+            }
         }
         Command::Best { db, top, trait_ } => {
             let by: Trait = trait_.parse()?;

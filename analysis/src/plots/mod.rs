@@ -41,7 +41,7 @@ pub struct FigureFiles {
 }
 
 /// Registers the embedded font once; plotters panics when it draws text without one.
-fn ensure_font() -> Result<(), String> {
+pub(crate) fn ensure_font() -> Result<(), String> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {

@@ -122,6 +122,13 @@ impl View {
         view
     }
 
+    /// The same view with every pixel moved by `by` (right, down).
+    pub fn shifted(&self, by: [f64; 2]) -> View {
+        let mut v = self.clone();
+        v.offset = [v.offset[0] + by[0], v.offset[1] + by[1]];
+        v
+    }
+
     /// The picture's size in pixels.
     pub fn size(&self) -> [u32; 2] {
         self.size

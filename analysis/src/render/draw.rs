@@ -113,6 +113,21 @@ pub fn picture(scene: &Scene, render: &Render) -> Picture {
     }
 }
 
+/// The scene seen through `view` over `ground`, with `overlay`, drawn into pixels (a replay frame).
+pub fn picture_with(scene: &Scene, view: &View, ground: &Ground, overlay: &Overlay) -> Picture {
+    let [w, h] = view.size();
+    let mut rgb = vec![255u8; 3 * w as usize * h as usize];
+    {
+        let backend = BitMapBackend::with_buffer(&mut rgb, (w, h));
+        paint_with(backend, scene, view, ground, overlay);
+    }
+    Picture {
+        width: w,
+        height: h,
+        rgb,
+    }
+}
+
 /// The scene drawn as an SVG document.
 pub fn svg(scene: &Scene, render: &Render) -> String {
     let mut text = String::new();
@@ -158,7 +173,7 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 }
 
 /// Direction the light comes from (world, unit length): above, front right.
-const LIGHT: [f64; 3] = [0.3487, -0.4650, 0.8137];
+pub const LIGHT: [f64; 3] = [0.3487, -0.4650, 0.8137];
 /// Colour of the ground grid.
 const GRID: RGBColor = RGBColor(200, 200, 200);
 
@@ -211,15 +226,54 @@ pub fn view(scene: &Scene, render: &Render) -> View {
 }
 
 fn paint<DB: DrawingBackend>(backend: DB, scene: &Scene, render: &Render) {
+    let Layout { view, grid } = layout(scene, render);
+    paint_with(
+        backend,
+        scene,
+        &view,
+        &Ground {
+            grid,
+            visible: render.camera.elevation > 0.0,
+        },
+        &Overlay::default(),
+    );
+}
+
+/// The ground under a picture: the grid lines drawn, and whether the ground shows at all.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ground {
+    /// First and last grid line along x, then along y, in cell pitches from the origin.
+    pub grid: [i64; 4],
+    /// False when the ground is seen edge-on or from below.
+    pub visible: bool,
+}
+
+/// What a replay frame adds to a picture: a path on the ground and lines of text in the top left corner.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overlay {
+    /// Points on the ground (world, m), joined by a line under the robot.
+    pub path: Vec<[f64; 3]>,
+    /// Lines of text; the embedded font must be registered first (`plots::ensure_font`).
+    pub text: Vec<String>,
+}
+
+/// Colour of a replay's path.
+pub const PATH_COLOUR: [u8; 3] = [40, 150, 70];
+const PATH: RGBColor = RGBColor(PATH_COLOUR[0], PATH_COLOUR[1], PATH_COLOUR[2]);
+
+/// Draws `scene` seen through `view` over `ground`, with `overlay`, onto `backend`.
+pub fn paint_with<DB: DrawingBackend>(
+    backend: DB,
+    scene: &Scene,
+    view: &View,
+    ground: &Ground,
+    overlay: &Overlay,
+) {
     let root = backend.into_drawing_area();
     // Drawing into memory with in-range coordinates does not fail; a failure would only leave the
     // picture incomplete, never corrupt anything, so the results are ignored.
     let _ = root.fill(&WHITE);
-
-    let Layout {
-        view,
-        grid: [x0, x1, y0, y1],
-    } = layout(scene, render);
+    let [x0, x1, y0, y1] = ground.grid;
     let pitch = sim::geometry::PITCH;
     let grid_corner = |i: i64, j: i64| [i as f64 * pitch, j as f64 * pitch, 0.0];
     let px = |p: [f64; 3]| {
@@ -228,7 +282,7 @@ fn paint<DB: DrawingBackend>(backend: DB, scene: &Scene, render: &Render) {
     };
 
     // The ground grid, unless the ground is seen edge-on or from below.
-    if render.camera.elevation > 0.0 {
+    if ground.visible {
         for i in x0..=x1 {
             let _ = root.draw(&PathElement::new(
                 vec![px(grid_corner(i, y0)), px(grid_corner(i, y1))],
@@ -241,6 +295,13 @@ fn paint<DB: DrawingBackend>(backend: DB, scene: &Scene, render: &Render) {
                 GRID,
             ));
         }
+    }
+
+    if ground.visible && overlay.path.len() > 1 {
+        let _ = root.draw(&PathElement::new(
+            overlay.path.iter().map(|&p| px(p)).collect::<Vec<_>>(),
+            PATH.stroke_width(2),
+        ));
     }
 
     let mut faces = Vec::new();
@@ -287,6 +348,14 @@ fn paint<DB: DrawingBackend>(backend: DB, scene: &Scene, render: &Render) {
         let mut outline = f.pixels.clone();
         outline.push(f.pixels[0]);
         let _ = root.draw(&PathElement::new(outline, edge));
+    }
+    let style = (crate::plots::FONT, 14).into_font().color(&BLACK);
+    for (k, line) in overlay.text.iter().enumerate() {
+        let _ = root.draw(&Text::new(
+            line.clone(),
+            (8, 6 + 18 * k as i32),
+            style.clone(),
+        ));
     }
     let _ = root.present();
 }

@@ -11,5 +11,8 @@ pub mod scene;
 pub mod source;
 
 pub use camera::{Camera, Projection, View};
-pub use draw::{Image, Picture, Render, RenderError, picture, svg, view, write_picture};
+pub use draw::{
+    Ground, Image, Overlay, Picture, Render, RenderError, paint_with, picture, picture_with, svg,
+    view, write_picture,
+};
 pub use scene::{Part, Scene};

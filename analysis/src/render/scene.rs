@@ -1,7 +1,8 @@
-//! The boxes of a body in its start pose, in world coordinates (m), resting on the ground (z = 0).
+//! The boxes of a body in world coordinates (m): in its start pose, or in a recorded frame of a replay.
 
 use robot::{Body, ModuleKind};
-use sim::geometry::{self, LocalBox};
+use sim::geometry;
+use sim::{Layout, PartPose};
 
 /// What a box is part of, which decides its colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -66,39 +67,49 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// The body in its start pose: modules in their grid cells, lifted so the lowest point touches the
-    /// ground.
+    /// The body in its start pose, where the simulator starts it: modules in their grid cells, the lowest
+    /// point [`geometry::START_CLEARANCE`] above the ground (a millimetre, not visible).
     pub fn of_body(body: &Body) -> Scene {
-        let mut cuboids = Vec::new();
-        let mut axes = Vec::new();
-        for (i, m) in body.modules().iter().enumerate() {
-            let parts = geometry::parts(m.kind);
-            for b in std::iter::once(parts.parent_side).chain(parts.child_side) {
-                cuboids.push(Cuboid {
-                    part: Part::of(m.kind),
-                    module: i,
-                    corners: corners(m, &b),
-                });
-            }
-            if m.kind == ModuleKind::Joint {
-                // The hinge turns about the module's left axis through its cell centre; drawn a little
-                // longer than the joint is wide so that it shows on both sides.
-                let w = 0.65 * geometry::JOINT_WIDTH;
-                axes.push(Axis {
-                    ends: [-w, w].map(|l| geometry::to_world(m.frame, m.cell, [0.0, l, 0.0])),
-                });
-            }
-        }
-        let lowest = cuboids
+        let layout = Layout::of(body);
+        Scene::posed(&layout, &layout.rest())
+    }
+
+    /// The boxes of `layout` with its rigid parts at `poses` (in [`Layout::parts`] order, as a recorded
+    /// frame gives them); parts without a pose stay where they start.
+    pub fn posed(layout: &Layout, poses: &[PartPose]) -> Scene {
+        let pose = |part: usize| {
+            poses.get(part).copied().unwrap_or_else(|| {
+                PartPose::at(layout.parts.get(part).copied().unwrap_or([0.0; 3]))
+            })
+        };
+        let cuboids = layout
+            .boxes
             .iter()
-            .flat_map(|c| c.corners.iter().map(|p| p[2]))
-            .fold(f64::INFINITY, f64::min);
-        let lift = |p: &mut [f64; 3]| p[2] -= lowest;
-        cuboids
-            .iter_mut()
-            .for_each(|c| c.corners.iter_mut().for_each(lift));
-        axes.iter_mut()
-            .for_each(|a| a.ends.iter_mut().for_each(lift));
+            .map(|b| {
+                let p = pose(b.part);
+                Cuboid {
+                    part: Part::of(b.kind),
+                    module: b.module,
+                    corners: std::array::from_fn(|i| {
+                        let sign = |bit: usize| if i >> bit & 1 == 1 { 1.0 } else { -1.0 };
+                        p.apply(b.corner([sign(0), sign(1), sign(2)]))
+                    }),
+                }
+            })
+            .collect();
+        // The hinge turns about the joint's left axis through the hinge point (its servo half's origin);
+        // drawn a little longer than the joint is wide so that it shows on both sides.
+        let w = 0.65 * geometry::JOINT_WIDTH;
+        let axes = layout
+            .hinges
+            .iter()
+            .map(|h| {
+                let p = pose(h.child);
+                Axis {
+                    ends: [-w, w].map(|l| p.apply(h.axis.map(|a| a * l))),
+                }
+            })
+            .collect();
         Scene { cuboids, axes }
     }
 
@@ -114,15 +125,6 @@ impl Scene {
         }
         (lo, hi)
     }
-}
-
-/// The corners of box `b` of module `m`.
-fn corners(m: &robot::body::PlacedModule, b: &LocalBox) -> [[f64; 3]; 8] {
-    std::array::from_fn(|i| {
-        let sign = |bit: usize| if i >> bit & 1 == 1 { 1.0 } else { -1.0 };
-        let local = [0, 1, 2].map(|k| b.centre[k] + sign(k) * b.half[k]);
-        geometry::to_world(m.frame, m.cell, local)
-    })
 }
 
 /// The six faces of a cuboid as corner indices, counter-clockwise seen from outside.

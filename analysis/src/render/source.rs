@@ -1,10 +1,10 @@
 //! Where the robot to draw comes from: a body file, a genome file, or a run database.
 
-use crate::db::{Database, stored_genotype};
+use crate::db::{Database, StoredGenotype, stored_genotype};
 use crate::error::{AnalysisError, Result};
 use robot::encoding::ExperimentEncoding;
 use robot::genotype::DecodeSettings;
-use robot::{Body, Genotype};
+use robot::{Body, Genotype, Phenotype};
 use std::path::{Path, PathBuf};
 
 /// A robot to draw.
@@ -43,34 +43,107 @@ fn read(path: &Path) -> Result<String> {
 /// The body of the robot, placed on the grid.
 pub async fn body_of(source: &RobotSource) -> Result<Body> {
     match source {
-        RobotSource::Body(path) => {
-            let tree = robot::body::from_json(&read(path)?)
-                .map_err(|e| bad_file(path, format!("not a valid body file: {e}")))?;
-            Body::build(&tree).map_err(|e| bad_file(path, format!("not a valid body: {e}")))
-        }
+        RobotSource::Body(path) => read_body(path),
         RobotSource::Genome { genome, config } => {
-            let settings = match config {
-                None => DecodeSettings::default(),
-                Some(c) => {
-                    let e: ExperimentEncoding = toml::from_str(&read(c)?)
-                        .map_err(|e| bad_file(c, format!("not an experiment config: {e}")))?;
-                    e.params
-                        .validate()
-                        .map_err(|e| bad_file(c, format!("invalid: {e}")))?;
-                    e.encoding.build(&e.params).decode_settings()
-                }
-            };
-            let g = Genotype::from_json(&read(genome)?)
-                .map_err(|e| bad_file(genome, format!("not a valid genome file: {e}")))?;
+            let (g, settings, _) = read_genome(genome, config.as_deref())?;
             decode_body(&g, &settings).map_err(|reason| bad_file(genome, reason))
         }
-        RobotSource::Stored { db, id } => {
-            let database = Database::open(db).await?;
-            let stored = stored_genotype(&database, *id).await;
-            database.close().await;
-            stored?.body()
-        }
+        RobotSource::Stored { db, id } => stored(db, *id).await?.body(),
     }
+}
+
+/// A robot to simulate: its body and brain, and the simulation settings that apply.
+#[derive(Debug, Clone)]
+pub enum Simulated {
+    /// A body file with the reference gait, or a genome file, simulated with the default settings or
+    /// those of its experiment config.
+    File {
+        /// What it is, for people.
+        title: String,
+        /// Body and brain.
+        phenotype: Phenotype,
+        /// How it is simulated.
+        settings: sim::Settings,
+    },
+    /// A stored individual, with its experiment's settings and its stored outcome.
+    Stored(Box<StoredGenotype>),
+}
+
+/// The robot of `source`, ready to simulate: a body file gets the reference gait (as `worker eval --body`).
+pub async fn simulated(source: &RobotSource) -> Result<Simulated> {
+    match source {
+        RobotSource::Body(path) => {
+            let body = read_body(path)?;
+            let joints = body.joint_count();
+            Ok(Simulated::File {
+                title: format!("{} with the reference gait", path.display()),
+                phenotype: Phenotype {
+                    body,
+                    brain: robot::Brain::Oscillators(robot::brain::reference_gait(joints)),
+                },
+                settings: sim::Settings::default(),
+            })
+        }
+        RobotSource::Genome { genome, config } => {
+            let (g, decode, settings) = read_genome(genome, config.as_deref())?;
+            let phenotype = g
+                .decode(&decode)
+                .map_err(|e| bad_file(genome, format!("does not decode into a robot: {e}")))?;
+            Ok(Simulated::File {
+                title: genome.display().to_string(),
+                phenotype,
+                settings,
+            })
+        }
+        RobotSource::Stored { db, id } => Ok(Simulated::Stored(Box::new(stored(db, *id).await?))),
+    }
+}
+
+async fn stored(db: &Path, id: i64) -> Result<StoredGenotype> {
+    let database = Database::open(db).await?;
+    let stored = stored_genotype(&database, id).await;
+    database.close().await;
+    stored
+}
+
+fn read_body(path: &Path) -> Result<Body> {
+    let tree = robot::body::from_json(&read(path)?)
+        .map_err(|e| bad_file(path, format!("not a valid body file: {e}")))?;
+    Body::build(&tree).map_err(|e| bad_file(path, format!("not a valid body: {e}")))
+}
+
+/// The part of an experiment config that sets the simulation (other keys are ignored).
+#[derive(serde::Deserialize)]
+struct SimSection {
+    #[serde(default)]
+    sim: sim::Settings,
+}
+
+/// A genome file with the decode and simulation settings of `config` (the defaults without one).
+fn read_genome(
+    genome: &Path,
+    config: Option<&Path>,
+) -> Result<(Genotype, DecodeSettings, sim::Settings)> {
+    let (decode, settings) = match config {
+        None => (DecodeSettings::default(), sim::Settings::default()),
+        Some(c) => {
+            let text = read(c)?;
+            let e: ExperimentEncoding = toml::from_str(&text)
+                .map_err(|e| bad_file(c, format!("not an experiment config: {e}")))?;
+            e.params
+                .validate()
+                .map_err(|e| bad_file(c, format!("invalid: {e}")))?;
+            let s: SimSection = toml::from_str(&text)
+                .map_err(|e| bad_file(c, format!("its [sim] section does not parse: {e}")))?;
+            s.sim
+                .validate()
+                .map_err(|e| bad_file(c, format!("its [sim] section is invalid: {e}")))?;
+            (e.encoding.build(&e.params).decode_settings(), s.sim)
+        }
+    };
+    let g = Genotype::from_json(&read(genome)?)
+        .map_err(|e| bad_file(genome, format!("not a valid genome file: {e}")))?;
+    Ok((g, decode, settings))
 }
 
 /// The body a genotype decodes into.

@@ -32,6 +32,8 @@ pub struct ReportOptions {
     pub threads: usize,
     /// Robots to draw in the gallery section (none: no gallery).
     pub gallery: Option<Gallery>,
+    /// Whether every gallery robot gets a replay page (`replays/`), simulated on `threads` threads.
+    pub replays: bool,
 }
 
 impl Default for ReportOptions {
@@ -42,6 +44,7 @@ impl Default for ReportOptions {
             bootstrap: BootstrapConfig::default(),
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             gallery: None,
+            replays: true,
         }
     }
 }
@@ -59,6 +62,8 @@ pub struct ReportSummary {
     pub figures: Vec<FigureFiles>,
     /// Every gallery picture (PNG and SVG).
     pub pictures: Vec<PathBuf>,
+    /// Every replay page of the gallery.
+    pub replays: Vec<PathBuf>,
     /// Notes about the data (runs still being written, traits left out).
     pub notes: Vec<String>,
 }
@@ -347,8 +352,17 @@ pub fn write_report(
     // Gallery.
     const BALANCE: Trait = Trait::PAPER[5];
     let mut pictures = Vec::new();
+    let mut replays = Vec::new();
     if let Some(gallery) = &options.gallery {
         notes.extend(gallery.notes.iter().cloned());
+        let pages = if options.replays {
+            let (pages, replay_notes) = write_replays(dataset, gallery, out, options.threads)?;
+            notes.extend(replay_notes);
+            pages
+        } else {
+            std::collections::BTreeMap::new()
+        };
+        replays.extend(pages.values().map(|rel| out.join(rel)));
         let dir = out.join("gallery");
         std::fs::create_dir_all(&dir).map_err(|source| AnalysisError::Write {
             path: dir.clone(),
@@ -377,7 +391,7 @@ pub fn write_report(
                     .and_then(|i| i.get(t))
                     .map_or("-".to_string(), number)
             };
-            items.push(figure_item(
+            let mut item = figure_item(
                 &format!("{}, generation {}, {which}", run.label(), e.generation),
                 &format!(
                     "id {}, {} modules; fitness {}, speed {}, balance {}",
@@ -390,14 +404,20 @@ pub fn write_report(
                 &dir,
                 &stem,
                 out,
-            ));
+            );
+            if let (Some(page), Item::Figure { links, .. }) = (pages.get(&(e.run, e.id)), &mut item)
+            {
+                links.push(("replay".to_string(), page.clone()));
+            }
+            items.push(item);
         }
         sections.push(Section {
             title: "Gallery".into(),
             intro: format!(
                 "The fittest robot of every generation of every run, then the {} fittest of each run's last \
                  complete generation, in their start pose (core yellow, bricks blue, joints red with their \
-                 hinge axes in black; the ground grid is one cell wide).",
+                 hinge axes in black; the ground grid is one cell wide); \"replay\" opens the robot's \
+                 evaluation simulated again, frame by frame.",
                 crate::gallery::TOP_OF_LAST
             ),
             grid: true,
@@ -443,8 +463,79 @@ pub fn write_report(
         tables: table_files,
         figures: figure_files,
         pictures,
+        replays,
         notes,
     })
+}
+
+/// Simulates every robot of the gallery again (once each, on `threads` threads) and writes its replay page
+/// into `out/replays/`; gives each page's path relative to `out` by (run, id), and a note for each robot
+/// that cannot be replayed.
+fn write_replays(
+    dataset: &Dataset,
+    gallery: &Gallery,
+    out: &Path,
+    threads: usize,
+) -> Result<(
+    std::collections::BTreeMap<(usize, i64), String>,
+    Vec<String>,
+)> {
+    use crate::replay::{self, Look, Replay};
+    let dir = out.join("replays");
+    std::fs::create_dir_all(&dir).map_err(|source| AnalysisError::Write {
+        path: dir.clone(),
+        source,
+    })?;
+    let mut unique: Vec<&crate::gallery::Entry> = Vec::new();
+    for e in &gallery.entries {
+        if !unique.iter().any(|u| (u.run, u.id) == (e.run, e.id)) {
+            unique.push(e);
+        }
+    }
+    let look = Look {
+        threads: 1,
+        ..Look::default()
+    };
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: Vec<(usize, i64, Result<String>)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads.clamp(1, unique.len().max(1)))
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(e) = unique.get(k) else { break done };
+                        let name = format!("run{}_id{}.html", e.run, e.id);
+                        let written = Replay::of_stored(
+                            &e.stored,
+                            &dataset.runs[e.run].source,
+                            replay::DEFAULT_FPS,
+                        )
+                        .and_then(|r| replay::write(&r, &look, &dir.join(&name)))
+                        .map(|()| format!("replays/{name}"));
+                        done.push((e.run, e.id, written));
+                    }
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().unwrap_or_default())
+            .collect()
+    });
+    let mut pages = std::collections::BTreeMap::new();
+    let mut notes = Vec::new();
+    for (run, id, written) in results {
+        match written {
+            Ok(page) => {
+                pages.insert((run, id), page);
+            }
+            // A page that cannot be written is the report's failure, like any other file.
+            Err(e @ AnalysisError::Write { .. }) => return Err(e),
+            Err(e) => notes.push(format!("The gallery has no replay of individual {id}: {e}")),
+        }
+    }
+    Ok((pages, notes))
 }
 
 fn table_item(shown: &Table, explanation: &str, folded: bool) -> Item {
@@ -468,6 +559,7 @@ fn figure_item(title: &str, explanation: &str, dir: &Path, stem: &str, out: &Pat
         explanation: explanation.to_string(),
         png,
         svg,
+        links: Vec::new(),
     }
 }
 

@@ -96,10 +96,17 @@ pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
                     explanation,
                     png,
                     svg,
+                    links,
                 } => {
+                    let more: String = links
+                        .iter()
+                        .map(|(label, href)| {
+                            format!(", <a href=\"{}\">{}</a>", esc(href), esc(label))
+                        })
+                        .collect();
                     let _ = writeln!(
                         out,
-                        "<figure><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption><b>{}.</b> {} (<a href=\"{}\">SVG</a>)</figcaption></figure>",
+                        "<figure><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption><b>{}.</b> {} (<a href=\"{}\">SVG</a>{more})</figcaption></figure>",
                         esc(png),
                         esc(title),
                         esc(title),

@@ -32,10 +32,15 @@ pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
                     explanation,
                     png,
                     svg,
+                    links,
                 } => {
+                    let more: String = links
+                        .iter()
+                        .map(|(label, href)| format!(", [{label}]({href})"))
+                        .collect();
                     let _ = writeln!(
                         out,
-                        "### {title}\n\n{explanation} ([SVG]({svg}))\n\n![{title}]({png})\n"
+                        "### {title}\n\n{explanation} ([SVG]({svg}){more})\n\n![{title}]({png})\n"
                     );
                 }
             }

@@ -36,6 +36,8 @@ pub enum Item {
         png: String,
         /// Path of the SVG, relative to the report directory.
         svg: String,
+        /// More links shown after the SVG's (label, path relative to the report directory).
+        links: Vec<(String, String)>,
     },
 }
 

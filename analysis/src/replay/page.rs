@@ -1,0 +1,395 @@
+//! Replays as one self-contained HTML page: the recorded poses embedded as JSON and a small canvas-2D
+//! viewer written here (no network at view time) with play, pause, a scrub bar and camera orbit by dragging.
+//!
+//! The viewer draws what [`super::Film`] draws (the same boxes, colours, shading, ground grid, path and
+//! corner text), through the same camera model as [`crate::render::View`]. For scripts (the browser test) the
+//! page keeps its state on `<body>`: `data-frames` (the number of frames), `data-frame` (the one shown),
+//! `data-playing` (`1` or `0`), `data-verdict` ([`super::Verdict::code`]) and `data-ready="1"` once the
+//! first frame is drawn; the controls are `#play`, `#pause` and the range input `#scrub`.
+
+use super::{Look, Replay};
+use crate::render::{Part, Projection};
+use crate::table::html_escape as esc;
+use serde::Serialize;
+
+/// Rounds to `digits` decimals, to keep the page small (0.1 mm and 1e-4 of a quaternion are invisible).
+fn round(x: f64, digits: i32) -> f64 {
+    let f = 10f64.powi(digits);
+    let r = (x * f).round() / f;
+    // No "-0" in the page.
+    if r == 0.0 { 0.0 } else { r }
+}
+
+#[derive(Serialize)]
+struct BoxData {
+    /// Its rigid part.
+    p: usize,
+    /// 0 core, 1 brick, 2 joint.
+    k: usize,
+    /// Its eight corners in the part's frame, x y z each (bit 0 of the corner: +forward, 1: +left, 2: +up).
+    c: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct AxisData {
+    p: usize,
+    e: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct Data<'a> {
+    title: &'a str,
+    fps: f64,
+    size: u32,
+    azimuth: f64,
+    elevation: f64,
+    perspective: bool,
+    pitch: f64,
+    light: [f64; 3],
+    colours: Vec<[u8; 3]>,
+    path: [u8; 3],
+    radius: f64,
+    height: f64,
+    boxes: Vec<BoxData>,
+    axes: Vec<AxisData>,
+    t: Vec<f64>,
+    /// Per frame, 7 numbers per part: position x y z, quaternion x y z w.
+    poses: Vec<Vec<f64>>,
+    /// Per frame, where the camera looks (x, y): `Film::centre`.
+    cam: Vec<f64>,
+    notes: &'a [String],
+    verdict: &'static str,
+}
+
+/// The replay as one HTML page.
+pub fn html(replay: &Replay, look: &Look) -> String {
+    let film = super::Film::new(replay, look);
+    let layout = &replay.recording.layout;
+    let kind = |p: Part| Part::ALL.iter().position(|&q| q == p).unwrap_or(0);
+    let boxes = layout
+        .boxes
+        .iter()
+        .map(|b| BoxData {
+            p: b.part,
+            k: kind(Part::of(b.kind)),
+            c: (0..8)
+                .flat_map(|i| {
+                    let s = |bit: usize| if i >> bit & 1 == 1 { 1.0 } else { -1.0 };
+                    b.corner([s(0), s(1), s(2)])
+                })
+                .map(|x| round(x, 5))
+                .collect(),
+        })
+        .collect();
+    let w = 0.65 * sim::geometry::JOINT_WIDTH;
+    let axes = layout
+        .hinges
+        .iter()
+        .map(|h| AxisData {
+            p: h.child,
+            e: [-w, w]
+                .iter()
+                .flat_map(|l| h.axis.map(|a| round(a * l, 5)))
+                .collect(),
+        })
+        .collect();
+    let mut frames: Vec<(f64, Vec<sim::PartPose>)> = replay
+        .recording
+        .frames
+        .iter()
+        .map(|f| (f.t, f.parts.clone()))
+        .collect();
+    if frames.is_empty() {
+        frames.push((0.0, layout.rest()));
+    }
+    let data = Data {
+        title: &replay.title,
+        fps: replay.fps,
+        size: look.size,
+        azimuth: look.camera.azimuth.to_degrees(),
+        elevation: look.camera.elevation.to_degrees(),
+        perspective: look.camera.projection == Projection::Perspective,
+        pitch: sim::geometry::PITCH,
+        light: crate::render::draw::LIGHT,
+        colours: Part::ALL.iter().map(|p| p.colour()).collect(),
+        path: crate::render::draw::PATH_COLOUR,
+        radius: round(film.radius, 4),
+        height: round(film.height, 4),
+        boxes,
+        axes,
+        t: frames.iter().map(|(t, _)| round(*t, 3)).collect(),
+        poses: frames
+            .iter()
+            .map(|(_, parts)| {
+                parts
+                    .iter()
+                    .flat_map(|p| {
+                        p.position
+                            .map(|x| round(x, 4))
+                            .into_iter()
+                            .chain(p.rotation.map(|x| round(x, 4)))
+                    })
+                    .collect()
+            })
+            .collect(),
+        cam: film
+            .centre
+            .iter()
+            .flat_map(|c| c.map(|x| round(x, 4)))
+            .collect(),
+        notes: &film.notes,
+        verdict: replay.verdict().code(),
+    };
+    // Serialising plain numbers and strings cannot fail; "</" is escaped so no string ends the script.
+    let json = serde_json::to_string(&data)
+        .unwrap_or_else(|_| "{}".into())
+        .replace("</", "<\\/");
+    let mut out = String::with_capacity(json.len() + 8192);
+    out.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>");
+    out.push_str(&esc(&format!("Replay: {}", replay.title)));
+    out.push_str("</title>\n<style>");
+    out.push_str(STYLE);
+    out.push_str("</style>\n</head>\n<body data-ready=\"0\" data-frame=\"0\" data-frames=\"");
+    out.push_str(&frames.len().to_string());
+    out.push_str("\" data-playing=\"0\" data-verdict=\"");
+    out.push_str(replay.verdict().code());
+    out.push_str("\">\n<h1>");
+    out.push_str(&esc(&format!("Replay of {}", replay.title)));
+    out.push_str("</h1>\n<canvas id=\"view\" width=\"");
+    out.push_str(&look.size.to_string());
+    out.push_str("\" height=\"");
+    out.push_str(&look.size.to_string());
+    out.push_str("\"></canvas>\n<div class=\"controls\"><button id=\"play\" type=\"button\">Play</button> \
+                  <button id=\"pause\" type=\"button\">Pause</button> <input id=\"scrub\" type=\"range\" \
+                  min=\"0\" max=\"");
+    out.push_str(&(frames.len() - 1).to_string());
+    out.push_str(
+        "\" step=\"1\" value=\"0\" aria-label=\"frame\"> <span id=\"clock\"></span></div>\n",
+    );
+    out.push_str(
+        "<p class=\"hint\">Drag the picture to turn the camera.</p>\n<ul id=\"summary\">\n",
+    );
+    for line in replay.summary() {
+        out.push_str("<li>");
+        out.push_str(&esc(&line));
+        out.push_str("</li>\n");
+    }
+    out.push_str("</ul>\n<script type=\"application/json\" id=\"replay-data\">");
+    out.push_str(&json);
+    out.push_str("</script>\n<script>");
+    out.push_str(VIEWER);
+    out.push_str("</script>\n</body>\n</html>\n");
+    out
+}
+
+const STYLE: &str = "
+body { font-family: 'DejaVu Sans', Helvetica, Arial, sans-serif; margin: 1.5em auto; max-width: 820px;
+       padding: 0 1em; color: #222; }
+h1 { font-size: 1.3em; }
+canvas { border: 1px solid #ddd; cursor: grab; touch-action: none; max-width: 100%; }
+.controls { margin: .5em 0; display: flex; gap: .5em; align-items: center; }
+.controls input { flex: 1; }
+.hint { color: #666; font-size: .9em; margin: 0; }
+#summary { font-size: .9em; }
+";
+
+/// The viewer: the camera model of `render::View`, the drawing of `render::draw`, the controls.
+const VIEWER: &str = r##"
+(function () {
+  "use strict";
+  const D = JSON.parse(document.getElementById("replay-data").textContent);
+  const canvas = document.getElementById("view");
+  const ctx = canvas.getContext("2d");
+  const scrub = document.getElementById("scrub");
+  const clock = document.getElementById("clock");
+  const n = D.t.length;
+  const FACES = [[0, 4, 6, 2], [1, 3, 7, 5], [0, 1, 5, 4], [2, 6, 7, 3], [0, 2, 3, 1], [4, 5, 7, 6]];
+  let az = D.azimuth * Math.PI / 180, el = D.elevation * Math.PI / 180;
+  let frame = 0, playing = false, start = 0;
+
+  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const unit = (v) => { const l = Math.max(Math.sqrt(dot(v, v)), 1e-12); return [v[0] / l, v[1] / l, v[2] / l]; };
+
+  function pose(k, part) {
+    const p = D.poses[k], i = 7 * part;
+    return [p[i], p[i + 1], p[i + 2], p[i + 3], p[i + 4], p[i + 5], p[i + 6]];
+  }
+  // A point of a part's frame in the world: v' = v + 2w (q x v) + 2 q x (q x v), then the position.
+  function apply(ps, v) {
+    const q = [ps[3], ps[4], ps[5]], w = ps[6];
+    const c = cross(q, v), cc = cross(q, c);
+    return [0, 1, 2].map((k) => ps[k] + v[k] + 2 * (w * c[k] + cc[k]));
+  }
+
+  // The camera of render::View, fitted to the square around the core as the GIF's is.
+  function view(at) {
+    const se = Math.sin(el), ce = Math.cos(el), sa = Math.sin(az), ca = Math.cos(az);
+    const eye = [ce * ca, ce * sa, se], right = [-sa, ca, 0], up = cross(eye, right);
+    const r = D.radius, ext = [];
+    for (let i = 0; i < 8; i++) {
+      ext.push([at[0] + (i & 1 ? r : -r), at[1] + (i & 2 ? r : -r), i & 4 ? D.height : 0]);
+    }
+    const centre = [at[0], at[1], D.height / 2];
+    let radius = 1e-3;
+    for (const p of ext) radius = Math.max(radius, Math.sqrt(dot(sub(p, centre), sub(p, centre))));
+    const dist = D.perspective ? 5 * radius : 0;
+    const depth = (p) => dot(sub(p, centre), eye);
+    const plane = (p) => {
+      const d = sub(p, centre);
+      const x = dot(d, right), y = dot(d, up);
+      if (!dist) return [x, y];
+      const f = dist / Math.max(dist - depth(p), 1e-6);
+      return [x * f, y * f];
+    };
+    const lo = [Infinity, Infinity], hi = [-Infinity, -Infinity];
+    for (const p of ext) {
+      const q = plane(p);
+      for (let k = 0; k < 2; k++) { lo[k] = Math.min(lo[k], q[k]); hi[k] = Math.max(hi[k], q[k]); }
+    }
+    const usable = D.size * (1 - 2 * 0.06);
+    const scale = Math.min(usable / Math.max(hi[0] - lo[0], 1e-9), usable / Math.max(hi[1] - lo[1], 1e-9));
+    const off = [D.size / 2 - scale * (lo[0] + hi[0]) / 2, D.size / 2 + scale * (lo[1] + hi[1]) / 2];
+    const eyeAt = [0, 1, 2].map((k) => centre[k] + dist * eye[k]);
+    return {
+      pixel: (p) => { const q = plane(p); return [off[0] + scale * q[0], off[1] - scale * q[1]]; },
+      depth: depth,
+      facesEye: (p, nrm) => dot(nrm, dist ? sub(eyeAt, p) : eye) > 0,
+    };
+  }
+
+  const rgb = (c) => "rgb(" + c[0] + "," + c[1] + "," + c[2] + ")";
+
+  function draw(k) {
+    const core = [D.poses[k][0], D.poses[k][1], D.poses[k][2]];
+    const at = [D.cam[2 * k], D.cam[2 * k + 1]];
+    const v = view(at);
+    ctx.fillStyle = "#fff";
+    ctx.fillRect(0, 0, D.size, D.size);
+    const ground = el > 0;
+    if (ground) {
+      // The grid of Film::ground: the cells around the camera's centre.
+      const r = D.radius, pitch = D.pitch;
+      const cells = (c) => [Math.floor((c - r) / pitch) - 1, Math.ceil((c + r) / pitch) + 1];
+      const [x0, x1] = cells(at[0]), [y0, y1] = cells(at[1]);
+      ctx.strokeStyle = "rgb(200,200,200)";
+      ctx.lineWidth = 1;
+      ctx.beginPath();
+      for (let i = x0; i <= x1; i++) {
+        const a = v.pixel([i * pitch, y0 * pitch, 0]), b = v.pixel([i * pitch, y1 * pitch, 0]);
+        ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
+      }
+      for (let j = y0; j <= y1; j++) {
+        const a = v.pixel([x0 * pitch, j * pitch, 0]), b = v.pixel([x1 * pitch, j * pitch, 0]);
+        ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
+      }
+      ctx.stroke();
+      // The core's path so far.
+      if (k > 0) {
+        ctx.strokeStyle = rgb(D.path);
+        ctx.lineWidth = 2;
+        ctx.beginPath();
+        for (let f = 0; f <= k; f++) {
+          const q = v.pixel([D.poses[f][0], D.poses[f][1], 0]);
+          if (f === 0) ctx.moveTo(q[0], q[1]); else ctx.lineTo(q[0], q[1]);
+        }
+        ctx.stroke();
+      }
+    }
+    const faces = [];
+    for (const b of D.boxes) {
+      const ps = pose(k, b.p);
+      const c = [];
+      for (let i = 0; i < 8; i++) c.push(apply(ps, [b.c[3 * i], b.c[3 * i + 1], b.c[3 * i + 2]]));
+      const base = D.colours[b.k];
+      for (const f of FACES) {
+        const p = f.map((i) => c[i]);
+        const nrm = unit(cross(sub(p[1], p[0]), sub(p[3], p[0])));
+        const mid = [0, 1, 2].map((i) => (p[0][i] + p[1][i] + p[2][i] + p[3][i]) / 4);
+        if (!v.facesEye(mid, nrm)) continue;
+        const light = 0.5 + 0.5 * Math.max(dot(nrm, D.light), 0);
+        const col = base.map((x) => Math.round(x * light));
+        faces.push({ px: p.map(v.pixel), col: col, depth: v.depth(mid) });
+      }
+    }
+    for (const a of D.axes) {
+      const ps = pose(k, a.p);
+      const e0 = apply(ps, a.e.slice(0, 3)), e1 = apply(ps, a.e.slice(3, 6));
+      const mid = [0, 1, 2].map((i) => (e0[i] + e1[i]) / 2);
+      faces.push({ px: [v.pixel(e0), v.pixel(e1)], col: [0, 0, 0], depth: v.depth(mid) + 0.01 });
+    }
+    faces.sort((a, b) => a.depth - b.depth);
+    for (const f of faces) {
+      ctx.beginPath();
+      ctx.moveTo(f.px[0][0], f.px[0][1]);
+      for (let i = 1; i < f.px.length; i++) ctx.lineTo(f.px[i][0], f.px[i][1]);
+      if (f.px.length === 2) {
+        ctx.strokeStyle = "#000"; ctx.lineWidth = 2; ctx.stroke();
+        continue;
+      }
+      ctx.closePath();
+      ctx.fillStyle = rgb(f.col); ctx.fill();
+      ctx.strokeStyle = rgb(f.col.map((x) => Math.floor(x / 2))); ctx.lineWidth = 1; ctx.stroke();
+    }
+    // The corner text of Film::picture.
+    const t = D.t[k];
+    const c0 = D.poses[0];
+    const speed = t > 0 ? 100 * Math.hypot(core[0] - c0[0], core[1] - c0[1]) / t : null;
+    const lines = ["t = " + t.toFixed(1) + " s", speed === null ? "speed -" : "speed " + speed.toFixed(2) + " cm/s"]
+      .concat(D.notes);
+    ctx.fillStyle = "#000";
+    ctx.font = "14px 'DejaVu Sans', sans-serif";
+    ctx.textBaseline = "top";
+    lines.forEach((line, i) => ctx.fillText(line, 8, 6 + 18 * i));
+    clock.textContent = "frame " + (k + 1) + " of " + n + ", t = " + t.toFixed(2) + " s";
+    scrub.value = String(k);
+    document.body.dataset.frame = String(k);
+  }
+
+  function show(k) {
+    frame = Math.max(0, Math.min(n - 1, k));
+    draw(frame);
+  }
+  function setPlaying(p) {
+    playing = p;
+    document.body.dataset.playing = p ? "1" : "0";
+  }
+  function tick(now) {
+    if (!playing) return;
+    const t = (now - start) / 1000;
+    let k = frame;
+    while (k + 1 < n && D.t[k + 1] <= t) k++;
+    if (k !== frame) show(k);
+    if (frame >= n - 1) { setPlaying(false); return; }
+    requestAnimationFrame(tick);
+  }
+  document.getElementById("play").addEventListener("click", () => {
+    if (playing) return;
+    if (frame >= n - 1) show(0);
+    start = performance.now() - D.t[frame] * 1000;
+    setPlaying(true);
+    requestAnimationFrame(tick);
+  });
+  document.getElementById("pause").addEventListener("click", () => setPlaying(false));
+  scrub.addEventListener("input", () => { setPlaying(false); show(Number(scrub.value)); });
+
+  // Orbit: dragging turns the camera about the vertical axis and tilts it (never below the ground).
+  let drag = null;
+  canvas.addEventListener("pointerdown", (e) => { drag = [e.clientX, e.clientY]; canvas.setPointerCapture(e.pointerId); });
+  canvas.addEventListener("pointermove", (e) => {
+    if (!drag) return;
+    az -= (e.clientX - drag[0]) * 0.01;
+    el = Math.max(0.02, Math.min(Math.PI / 2 - 0.01, el + (e.clientY - drag[1]) * 0.01));
+    drag = [e.clientX, e.clientY];
+    draw(frame);
+  });
+  const stop = () => { drag = null; };
+  canvas.addEventListener("pointerup", stop);
+  canvas.addEventListener("pointercancel", stop);
+
+  document.body.dataset.frames = String(n);
+  show(0);
+  document.body.dataset.ready = "1";
+})();
+"##;
