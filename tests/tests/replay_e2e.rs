@@ -1,0 +1,205 @@
+//! Replays of a database the master really wrote (two local workers): every evaluated individual's replay
+//! reproduces its stored speed and balance bit for bit, with the experiment's own [sim] settings; the
+//! `analysis replay` command says so and writes the GIF and the page; a missing, pending or failed
+//! individual and an unwritable output get clear messages with nothing half-written.
+
+mod support;
+
+use analysis::db::{self, Database, StoredOutcome};
+use analysis::replay::{Replay, Verdict};
+use std::path::Path;
+use std::process::Command;
+use support::master;
+
+fn analysis(args: &[&str]) -> std::process::Output {
+    Command::new(support::binary("analysis"))
+        .args(args)
+        .output()
+        .expect("run analysis")
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_replay_reproduces_what_the_master_stored_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("replay.toml");
+    let db_path = dir.path().join("replay.sqlite");
+    // Settings away from the defaults, so a replay with the wrong ones could not match.
+    std::fs::write(
+        &cfg,
+        format!(
+            "name = \"e2e-replay\"\nencoding = \"tree\"\nseed = 9\npopulation_size = 6\ngenerations = 2\n\
+             database = \"{}\"\n[sim]\nduration = 2.5\ncontrol_rate = 10.0\nservo_speed_limit = 3.0\n",
+            db_path.display()
+        ),
+    )
+    .unwrap();
+    let out = master(&[
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--local-workers",
+        "2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let rows = support::db::individuals(&db_path);
+    assert_eq!(rows.len(), 12);
+    let (ids, stored): (Vec<i64>, Vec<_>) = support::db::block_on(async {
+        let database = Database::open(&db_path).await.unwrap();
+        let ids: Vec<i64> = rows.iter().map(|r| r.id).collect();
+        let stored = db::stored_genotypes(&database, &ids).await.unwrap();
+        database.close().await;
+        (
+            ids.clone(),
+            ids.iter().map(|id| stored[id].clone()).collect(),
+        )
+    });
+    let mut reproduced = 0;
+    let mut best: Option<(f64, i64)> = None;
+    for g in &stored {
+        let StoredOutcome::Evaluated(_) = g.outcome else {
+            continue;
+        };
+        assert_eq!(g.sim.duration, 2.5);
+        let r = Replay::of_stored(g, &db_path, 15.0).unwrap();
+        assert_eq!(
+            r.verdict(),
+            Verdict::Reproduced,
+            "#{}: {:?}",
+            g.id,
+            r.summary()
+        );
+        for c in r.comparisons() {
+            assert_eq!(
+                c.stored.map(f64::to_bits),
+                c.replayed.map(f64::to_bits),
+                "#{} {}",
+                g.id,
+                c.name
+            );
+        }
+        let speed = g.outcome.value("speed").unwrap();
+        if best.is_none_or(|(s, _)| speed > s) {
+            best = Some((speed, g.id));
+        }
+        reproduced += 1;
+    }
+    assert!(
+        reproduced >= 10,
+        "most robots evaluate: {reproduced} of {}",
+        ids.len()
+    );
+
+    // The command: the GIF and the page, and the verdict on stdout and in the page.
+    let (_, id) = best.unwrap();
+    let id = id.to_string();
+    let outputs = dir.path().join("out");
+    std::fs::create_dir(&outputs).unwrap();
+    for ext in ["gif", "html"] {
+        let file = outputs.join(format!("best.{ext}"));
+        let o = analysis(&[
+            "replay",
+            "--db",
+            db_path.to_str().unwrap(),
+            "--id",
+            &id,
+            "--out",
+            file.to_str().unwrap(),
+        ]);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            stdout.contains("The replay reproduces the stored speed and balance bit for bit."),
+            "{stdout}"
+        );
+        assert!(
+            stdout.contains("speed: stored") && stdout.contains("equal bit for bit"),
+            "{stdout}"
+        );
+        // 2.5 s at 15 frames a second, both ends included.
+        assert!(stdout.contains("(38 frames)"), "{stdout}");
+        let bytes = std::fs::read(&file).unwrap();
+        match ext {
+            "gif" => assert!(bytes.starts_with(b"GIF89a")),
+            _ => {
+                let page = String::from_utf8(bytes).unwrap();
+                assert!(page.contains("data-verdict=\"reproduced\""));
+                assert!(page.contains("bit for bit"));
+            }
+        }
+    }
+    assert_eq!(names(&outputs), ["best.gif", "best.html"]);
+
+    // A pending and a failed individual, in a copy of the database.
+    let edited = dir.path().join("edited.sqlite");
+    std::fs::copy(&db_path, &edited).unwrap();
+    let (pending, failed) = (ids[0], ids[1]);
+    support::db::block_on(lineage::testing::execute(
+        &edited,
+        &format!(
+            "UPDATE individuals SET status = 'pending', fitness = NULL WHERE id = {pending};
+             UPDATE individuals SET status = 'failed', fitness = NULL, failure_code = 'simulation',
+                 failure = 'simulation failed: runaway velocity 12.0 m/s at t = 1.000 s' WHERE id = {failed};"
+        ),
+    ))
+    .unwrap();
+    let bad = dir.path().join("bad");
+    std::fs::create_dir(&bad).unwrap();
+    let replay_of = |db: &Path, id: &str, out: &Path| {
+        analysis(&[
+            "replay",
+            "--db",
+            db.to_str().unwrap(),
+            "--id",
+            id,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let cases = [
+        (
+            replay_of(&edited, "99999", &bad.join("x.gif")),
+            "holds no individual with id 99999",
+        ),
+        (
+            replay_of(&edited, &pending.to_string(), &bad.join("x.gif")),
+            "is not evaluated yet (pending)",
+        ),
+        (
+            replay_of(&edited, &id, &bad.join("no/such/dir/x.html")),
+            "cannot write",
+        ),
+    ];
+    for (o, expected) in cases {
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{expected}: it succeeded");
+        assert!(err.contains(expected), "{expected}: {err}");
+        assert!(o.status.code() != Some(101), "panicked: {err}");
+        assert!(names(&bad).is_empty(), "{expected}: left {:?}", names(&bad));
+    }
+    // A failed individual: drawn, with the stored failure stated.
+    let still = bad.join("failed.html");
+    let o = replay_of(&edited, &failed.to_string(), &still);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        stdout.contains("The stored evaluation failed (simulation failed: runaway"),
+        "{stdout}"
+    );
+    let page = std::fs::read_to_string(&still).unwrap();
+    assert!(page.contains("data-verdict=\"stored-failure\""));
+    assert_eq!(names(&bad), ["failed.html"]);
+}
