@@ -355,21 +355,23 @@ const VIEWER: &str = r##"
     playing = p;
     document.body.dataset.playing = p ? "1" : "0";
   }
-  function tick(now) {
+  // Timers rather than animation frames, so that the replay also plays where no frames are painted (a
+  // background tab, a headless browser).
+  function tick() {
     if (!playing) return;
-    const t = (now - start) / 1000;
+    const t = (performance.now() - start) / 1000;
     let k = frame;
     while (k + 1 < n && D.t[k + 1] <= t) k++;
     if (k !== frame) show(k);
     if (frame >= n - 1) { setPlaying(false); return; }
-    requestAnimationFrame(tick);
+    setTimeout(tick, 500 / D.fps);
   }
   document.getElementById("play").addEventListener("click", () => {
     if (playing) return;
     if (frame >= n - 1) show(0);
     start = performance.now() - D.t[frame] * 1000;
     setPlaying(true);
-    requestAnimationFrame(tick);
+    setTimeout(tick, 500 / D.fps);
   });
   document.getElementById("pause").addEventListener("click", () => setPlaying(false));
   scrub.addEventListener("input", () => { setPlaying(false); show(Number(scrub.value)); });
