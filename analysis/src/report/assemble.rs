@@ -360,7 +360,7 @@ pub fn write_report(
             notes.extend(replay_notes);
             pages
         } else {
-            std::collections::BTreeMap::new()
+            ReplayPages::new()
         };
         replays.extend(pages.values().map(|rel| out.join(rel)));
         let dir = out.join("gallery");
@@ -468,6 +468,9 @@ pub fn write_report(
     })
 }
 
+/// The replay page of each gallery robot by (run, id), relative to the report directory.
+type ReplayPages = std::collections::BTreeMap<(usize, i64), String>;
+
 /// Simulates every robot of the gallery again (once each, on `threads` threads) and writes its replay page
 /// into `out/replays/`; gives each page's path relative to `out` by (run, id), and a note for each robot
 /// that cannot be replayed.
@@ -476,10 +479,7 @@ fn write_replays(
     gallery: &Gallery,
     out: &Path,
     threads: usize,
-) -> Result<(
-    std::collections::BTreeMap<(usize, i64), String>,
-    Vec<String>,
-)> {
+) -> Result<(ReplayPages, Vec<String>)> {
     use crate::replay::{self, Look, Replay};
     let dir = out.join("replays");
     std::fs::create_dir_all(&dir).map_err(|source| AnalysisError::Write {
@@ -523,7 +523,7 @@ fn write_replays(
             .flat_map(|w| w.join().unwrap_or_default())
             .collect()
     });
-    let mut pages = std::collections::BTreeMap::new();
+    let mut pages = ReplayPages::new();
     let mut notes = Vec::new();
     for (run, id, written) in results {
         match written {
