@@ -304,3 +304,47 @@ async fn every_gallery_robot_links_to_its_replay_page_and_no_replays_leaves_them
     let index = std::fs::read_to_string(&summary.index).unwrap();
     assert!(!index.contains(">replay</a>"));
 }
+
+#[tokio::test]
+async fn a_genome_file_with_its_config_replays_as_the_stored_individual_does() {
+    let dataset = analysis::db::load_all(&[schema1("tree")]).await.unwrap();
+    let gallery = analysis::gallery::load(&dataset).await.unwrap();
+    // A robot without a joint on a joint: genome files are decoded by the experiment's rules, as the worker
+    // does, and this old database's robots predate the rule.
+    let g = gallery
+        .entries
+        .iter()
+        .map(|e| &e.stored)
+        .find(|g| g.genotype.decode(&g.settings).is_ok())
+        .expect("a robot that keeps the rule");
+    let stored = Replay::of_stored(g, &schema1("tree"), 15.0).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let genome = dir.path().join("genome.json");
+    std::fs::write(&genome, g.genotype.to_json()).unwrap();
+    let config = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/schema1/tree.toml");
+    let out = dir.path().join("genome.html");
+    let o = analysis(&[
+        "replay",
+        "--genome",
+        genome.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The same robot with the same [sim] settings (2 s): the same traits, to the last digit.
+    assert!(
+        stdout.contains(&stored.summary()[1]),
+        "{stdout} vs {:?}",
+        stored.summary()
+    );
+    assert!(stdout.contains("(31 frames)"), "{stdout}");
+    assert!(stdout.contains("Nothing is stored to compare the replay with."));
+    assert!(
+        std::fs::read_to_string(&out)
+            .unwrap()
+            .contains("data-frames=\"31\"")
+    );
+}
