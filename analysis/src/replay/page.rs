@@ -12,6 +12,15 @@ use crate::render::{Part, Projection};
 use crate::table::html_escape as esc;
 use serde::Serialize;
 
+/// The step of the numbers that change every frame: 0.1 mm of a position, 1e-4 of a quaternion (invisible),
+/// written as integers to keep the page small.
+const UNIT: f64 = 1e-4;
+
+/// `x` in whole [`UNIT`]s.
+fn units(x: f64) -> i64 {
+    (x / UNIT).round() as i64
+}
+
 /// Rounds to `digits` decimals, to keep the page small (0.1 mm and 1e-4 of a quaternion are invisible).
 fn round(x: f64, digits: i32) -> f64 {
     let f = 10f64.powi(digits);
@@ -53,10 +62,12 @@ struct Data<'a> {
     boxes: Vec<BoxData>,
     axes: Vec<AxisData>,
     t: Vec<f64>,
-    /// Per frame, 7 numbers per part: position x y z, quaternion x y z w.
-    poses: Vec<Vec<f64>>,
-    /// Per frame, where the camera looks (x, y): `Film::centre`.
-    cam: Vec<f64>,
+    /// Per frame, 7 integers per part in units of [`UNIT`]: position x y z (so 0.1 mm), quaternion x y z w.
+    poses: Vec<Vec<i64>>,
+    /// Per frame, where the camera looks (x, y), in units of [`UNIT`]: `Film::centre`.
+    cam: Vec<i64>,
+    /// What one unit of `poses` and `cam` is.
+    unit: f64,
     notes: &'a [String],
     verdict: &'static str,
 }
@@ -125,18 +136,15 @@ pub fn html(replay: &Replay, look: &Look) -> String {
                     .iter()
                     .flat_map(|p| {
                         p.position
-                            .map(|x| round(x, 4))
+                            .map(units)
                             .into_iter()
-                            .chain(p.rotation.map(|x| round(x, 4)))
+                            .chain(p.rotation.map(units))
                     })
                     .collect()
             })
             .collect(),
-        cam: film
-            .centre
-            .iter()
-            .flat_map(|c| c.map(|x| round(x, 4)))
-            .collect(),
+        cam: film.centre.iter().flat_map(|c| c.map(units)).collect(),
+        unit: UNIT,
         notes: &film.notes,
         verdict: replay.verdict().code(),
     };
@@ -213,8 +221,8 @@ const VIEWER: &str = r##"
   const unit = (v) => { const l = Math.max(Math.sqrt(dot(v, v)), 1e-12); return [v[0] / l, v[1] / l, v[2] / l]; };
 
   function pose(k, part) {
-    const p = D.poses[k], i = 7 * part;
-    return [p[i], p[i + 1], p[i + 2], p[i + 3], p[i + 4], p[i + 5], p[i + 6]];
+    const p = D.poses[k], i = 7 * part, u = D.unit;
+    return [p[i] * u, p[i + 1] * u, p[i + 2] * u, p[i + 3] * u, p[i + 4] * u, p[i + 5] * u, p[i + 6] * u];
   }
   // A point of a part's frame in the world: v' = v + 2w (q x v) + 2 q x (q x v), then the position.
   function apply(ps, v) {
@@ -262,8 +270,8 @@ const VIEWER: &str = r##"
   const rgb = (c) => "rgb(" + c[0] + "," + c[1] + "," + c[2] + ")";
 
   function draw(k) {
-    const core = [D.poses[k][0], D.poses[k][1], D.poses[k][2]];
-    const at = [D.cam[2 * k], D.cam[2 * k + 1]];
+    const core = pose(k, 0);
+    const at = [D.cam[2 * k] * D.unit, D.cam[2 * k + 1] * D.unit];
     const v = view(at);
     ctx.fillStyle = "#fff";
     ctx.fillRect(0, 0, D.size, D.size);
@@ -291,7 +299,8 @@ const VIEWER: &str = r##"
         ctx.lineWidth = 2;
         ctx.beginPath();
         for (let f = 0; f <= k; f++) {
-          const q = v.pixel([D.poses[f][0], D.poses[f][1], 0]);
+          const c = pose(f, 0);
+          const q = v.pixel([c[0], c[1], 0]);
           if (f === 0) ctx.moveTo(q[0], q[1]); else ctx.lineTo(q[0], q[1]);
         }
         ctx.stroke();
@@ -334,7 +343,7 @@ const VIEWER: &str = r##"
     }
     // The corner text of Film::picture.
     const t = D.t[k];
-    const c0 = D.poses[0];
+    const c0 = pose(0, 0);
     const speed = t > 0 ? 100 * Math.hypot(core[0] - c0[0], core[1] - c0[1]) / t : null;
     const lines = ["t = " + t.toFixed(1) + " s", speed === null ? "speed -" : "speed " + speed.toFixed(2) + " cm/s"]
       .concat(D.notes);
