@@ -373,6 +373,8 @@ async fn the_report_shows_every_gallery_picture() {
     let options = analysis::report::ReportOptions {
         traits: Some(vec![analysis::Trait::SPEED]),
         gallery: Some(gallery),
+        // The replay pages are tried in tests/replay.rs.
+        replays: false,
         ..analysis::report::ReportOptions::default()
     };
     let summary = analysis::report::write_report(&dataset, dir.path(), &options).unwrap();
