@@ -128,11 +128,12 @@ impl Film {
         }
     }
 
-    /// Average speed from the start to frame `k` (cm/s): the speed trait at the last frame.
+    /// Average speed from the start to frame `k` (cm/s): the speed trait at the last frame. None during the
+    /// first [`SPEED_AFTER`], while settling on the ground dominates it.
     pub fn speed(&self, k: usize) -> Option<f64> {
         let t = self.times[k];
         let (a, b) = (self.core[0], self.core[k]);
-        (t > 0.0).then(|| 100.0 * (b[0] - a[0]).hypot(b[1] - a[1]) / t)
+        (t >= SPEED_AFTER).then(|| 100.0 * (b[0] - a[0]).hypot(b[1] - a[1]) / t)
     }
 
     /// Frame `k` drawn.
@@ -159,6 +160,9 @@ impl Film {
         picture_with(&self.scenes[k], &self.view(k), &self.ground(k), &overlay)
     }
 }
+
+/// From when on (s) a frame shows the average speed so far.
+pub const SPEED_AFTER: f64 = 1.0;
 
 /// How far either side of a frame (s) the camera averages the core's position.
 pub const CAMERA_SMOOTHING: f64 = 1.0;

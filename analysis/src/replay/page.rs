@@ -68,6 +68,8 @@ struct Data<'a> {
     cam: Vec<i64>,
     /// What one unit of `poses` and `cam` is.
     unit: f64,
+    /// `Film::speed`'s start.
+    speed_after: f64,
     notes: &'a [String],
     verdict: &'static str,
 }
@@ -145,6 +147,7 @@ pub fn html(replay: &Replay, look: &Look) -> String {
             .collect(),
         cam: film.centre.iter().flat_map(|c| c.map(units)).collect(),
         unit: UNIT,
+        speed_after: super::film::SPEED_AFTER,
         notes: &film.notes,
         verdict: replay.verdict().code(),
     };
@@ -344,7 +347,7 @@ const VIEWER: &str = r##"
     // The corner text of Film::picture.
     const t = D.t[k];
     const c0 = pose(0, 0);
-    const speed = t > 0 ? 100 * Math.hypot(core[0] - c0[0], core[1] - c0[1]) / t : null;
+    const speed = t >= D.speed_after ? 100 * Math.hypot(core[0] - c0[0], core[1] - c0[1]) / t : null;
     const lines = ["t = " + t.toFixed(1) + " s", speed === null ? "speed -" : "speed " + speed.toFixed(2) + " cm/s"]
       .concat(D.notes);
     ctx.fillStyle = "#000";
