@@ -62,6 +62,14 @@ pub enum AnalysisError {
     /// An argument outside the range it may take.
     #[error("{0}")]
     Argument(String),
+    /// A stored individual that cannot be replayed.
+    #[error("cannot replay individual {id}: {reason}")]
+    Replay {
+        /// Its id.
+        id: i64,
+        /// Why.
+        reason: String,
+    },
     /// Nothing to analyse.
     #[error("no data: {0}")]
     NoData(String),

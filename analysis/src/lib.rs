@@ -12,6 +12,7 @@ pub mod format;
 pub mod gallery;
 pub mod plots;
 pub mod render;
+pub mod replay;
 pub mod report;
 pub mod robots;
 pub mod stats;

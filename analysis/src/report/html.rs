@@ -99,10 +99,17 @@ pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
                     png,
                     svg,
                     pictures,
+                    links,
                 } => {
+                    let more: String = links
+                        .iter()
+                        .map(|(label, href)| {
+                            format!(", <a href=\"{}\">{}</a>", esc(href), esc(label))
+                        })
+                        .collect();
                     let _ = write!(
                         out,
-                        "<figure><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption><b>{}.</b> {} (<a href=\"{}\">SVG</a>)</figcaption>",
+                        "<figure><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption><b>{}.</b> {} (<a href=\"{}\">SVG</a>{more})</figcaption>",
                         esc(png),
                         esc(title),
                         esc(title),

@@ -33,10 +33,15 @@ pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
                     png,
                     svg,
                     pictures,
+                    links,
                 } => {
+                    let more: String = links
+                        .iter()
+                        .map(|(label, href)| format!(", [{label}]({href})"))
+                        .collect();
                     let _ = writeln!(
                         out,
-                        "### {title}\n\n{explanation} ([SVG]({svg}))\n\n![{title}]({png})\n"
+                        "### {title}\n\n{explanation} ([SVG]({svg}){more})\n\n![{title}]({png})\n"
                     );
                     for p in pictures {
                         match &p.files {

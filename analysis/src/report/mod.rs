@@ -38,6 +38,8 @@ pub enum Item {
         svg: String,
         /// Robot pictures shown with it (the labelled points of a scatter plot).
         pictures: Vec<Thumbnail>,
+        /// More links shown after the SVG's (label, path relative to the report directory).
+        links: Vec<(String, String)>,
     },
 }
 
