@@ -1,6 +1,7 @@
 //! Real processes for end-to-end tests: the workspace's binaries, started on loopback, killed on drop.
 #![allow(dead_code)]
 
+pub mod browser;
 pub mod certs;
 pub mod db;
 

@@ -1,0 +1,201 @@
+//! The report and a replay page opened in a real headless Chromium, as a reader opens them: every image of
+//! the report loads, and the replay advances when played, stops when paused and follows its scrub bar.
+//!
+//! Skipped (with a message) when no Chromium is installed, unless `HEREDITY_REQUIRE_BROWSER` is set, as
+//! `.ci/run` does after installing it.
+
+mod support;
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Duration;
+use support::browser::{self, Browser};
+use support::{binary, master};
+
+/// A short real run (two local workers) of this build, and its report with gallery and replays.
+fn run_and_report(dir: &Path) -> PathBuf {
+    let cfg = dir.join("browser.toml");
+    let db = dir.join("browser.sqlite");
+    std::fs::write(
+        &cfg,
+        format!(
+            "name = \"e2e-browser\"\nencoding = \"tree\"\nseed = 11\npopulation_size = 6\ngenerations = 2\n\
+             database = \"{}\"\n[sim]\nduration = 3.0\n",
+            db.display()
+        ),
+    )
+    .unwrap();
+    let out = master(&[
+        "run",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--local-workers",
+        "2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = dir.join("report");
+    let out = Command::new(binary("analysis"))
+        .args([
+            "report",
+            "--db",
+            db.to_str().unwrap(),
+            "--bootstrap",
+            "50",
+            "--out",
+        ])
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    report
+}
+
+/// Where the screenshots go, to be looked at after a run: target/browser-e2e/.
+fn screenshot_dir() -> PathBuf {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/browser-e2e");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Decodes a PNG screenshot and checks it shows something: its size, and more than a handful of colours.
+fn check_screenshot(png_bytes: &[u8], name: &str) {
+    std::fs::write(screenshot_dir().join(name), png_bytes).unwrap();
+    let decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
+    let mut reader = decoder.read_info().expect("the screenshot is a PNG");
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert!(
+        info.width >= 800 && info.height >= 600,
+        "{name}: {}x{}",
+        info.width,
+        info.height
+    );
+    let channels = info.color_type.samples();
+    let colours: std::collections::HashSet<&[u8]> =
+        buf[..info.buffer_size()].chunks(channels).collect();
+    assert!(
+        colours.len() > 50,
+        "{name} is nearly blank: {} colours",
+        colours.len()
+    );
+}
+
+/// Scrolls through the whole page (the report's images load lazily, as a reader scrolls) and returns the
+/// images that did not load, by source.
+fn images_that_failed(b: &mut Browser) -> Vec<String> {
+    b.eval(
+        "(async () => { const step = innerHeight / 2; \
+           for (let y = 0; y <= document.documentElement.scrollHeight; y += step) { \
+             scrollTo(0, y); await new Promise(r => setTimeout(r, 20)); } })()",
+    );
+    let settled = b.wait_for(
+        Duration::from_secs(60),
+        "Array.from(document.images).every(i => i.complete)",
+    );
+    assert!(
+        settled,
+        "the report's images did not finish loading in 60 s"
+    );
+    let failed = b.eval(
+        "Array.from(document.images).filter(i => i.naturalWidth === 0).map(i => i.getAttribute('src'))",
+    );
+    failed
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap_or("?").to_string())
+        .collect()
+}
+
+#[test]
+fn the_report_and_a_replay_show_in_a_real_browser() {
+    let Some(mut b) = browser::launch_or_skip() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let report = run_and_report(dir.path());
+    let index = report.join("index.html");
+
+    b.open(&index);
+    let html = std::fs::read_to_string(&index).unwrap();
+    let in_source = html.matches("<img ").count();
+    let in_page = b.eval("document.images.length").as_u64().unwrap() as usize;
+    assert_eq!(
+        in_page, in_source,
+        "the browser sees every <img> of index.html"
+    );
+    let gallery = b.eval("document.querySelectorAll('img[src^=\"gallery/\"]').length");
+    assert!(
+        gallery.as_u64().unwrap() >= 2,
+        "the gallery's pictures are in the page: {gallery}"
+    );
+    assert_eq!(
+        images_that_failed(&mut b),
+        Vec::<String>::new(),
+        "images that did not load"
+    );
+    b.eval("scrollTo(0, 0)");
+    check_screenshot(&b.screenshot(), "report.png");
+
+    // The first replay link of the gallery, as a reader would follow it.
+    let link =
+        b.eval("document.querySelector('a[href^=\"replays/\"]')?.getAttribute('href') ?? null");
+    let Value::String(link) = link else {
+        panic!("the gallery links no replay page");
+    };
+    b.open(&report.join(&link));
+    assert!(
+        b.wait_for(
+            Duration::from_secs(20),
+            "document.body.dataset.ready === '1'"
+        ),
+        "the replay page {link} never said it was drawn"
+    );
+    let frames = b
+        .eval("Number(document.body.dataset.frames)")
+        .as_u64()
+        .unwrap();
+    assert!(frames > 10, "{link} holds {frames} frames");
+    let frame = |b: &mut Browser| {
+        b.eval("Number(document.body.dataset.frame)")
+            .as_u64()
+            .unwrap()
+    };
+    assert_eq!(frame(&mut b), 0, "a replay opens at its first frame");
+    check_screenshot(&b.screenshot(), "replay-start.png");
+
+    b.eval("document.getElementById('play').click()");
+    assert!(
+        b.wait_for(
+            Duration::from_secs(10),
+            "Number(document.body.dataset.frame) >= 5"
+        ),
+        "the replay did not advance when played (frame {})",
+        frame(&mut b)
+    );
+    b.eval("document.getElementById('pause').click()");
+    let paused = frame(&mut b);
+    std::thread::sleep(Duration::from_millis(500));
+    assert_eq!(frame(&mut b), paused, "the replay kept moving after pause");
+
+    let last = frames - 1;
+    b.eval(&format!(
+        "(() => {{ const s = document.getElementById('scrub'); s.value = {last}; \
+           s.dispatchEvent(new Event('input', {{bubbles: true}})); }})()"
+    ));
+    assert_eq!(
+        frame(&mut b),
+        last,
+        "scrubbing to the end shows the last frame"
+    );
+    check_screenshot(&b.screenshot(), "replay-end.png");
+}
