@@ -222,10 +222,27 @@ async fn individuals(db: &std::path::Path) -> Vec<String> {
         .collect()
 }
 
+/// Waits until `db` holds at least `n` evaluated (or failed) individuals and returns how many it holds then.
+async fn wait_for_results(db: &std::path::Path, n: usize) -> usize {
+    loop {
+        let done = individuals(db)
+            .await
+            .iter()
+            .filter(|r| !r.contains(" pending "))
+            .count();
+        if done >= n {
+            return done;
+        }
+        tokio::time::sleep(Duration::from_millis(2)).await;
+    }
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stores() {
     let dir = tempfile::tempdir().unwrap();
-    let (cfg, text) = config(dir.path(), 10, 6);
+    const POPULATION: usize = 10;
+    const TOTAL: usize = 8 * POPULATION;
+    let (cfg, text) = config(dir.path(), POPULATION as u32, 8);
     let mut w = [
         start_worker().await,
         start_worker().await,
@@ -251,49 +268,68 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
     store.close().await.unwrap();
     drop(fixed);
 
-    // Behind a name whose addresses change every 80 ms, one worker killed along the way.
+    // Behind a name whose addresses change six times during the run, one worker killed along the way. The
+    // changes follow the run's progress, not a fixed clock, so that a fast machine cannot finish the run
+    // before them: the results of a generation are stored together, and each change comes a third of a
+    // generation (timed on generation 1) after the results of generation k + 1.
     let name = ManualResolver::new(vec![w[0].addr, w[1].addr]);
     let moving_db = dir.path().join("moving.sqlite");
     let store = lineage::Store::open(&moving_db).await.unwrap();
     let mut pool = pool_behind(&name).await;
     let (a, b, c) = (w[0].addr, w[1].addr, w[2].addr);
+    let (generation_tx, generation_rx) = tokio::sync::oneshot::channel();
     let changes = {
         let name = name.clone();
+        let db = moving_db.clone();
         tokio::spawn(async move {
-            for set in [
+            // Generation 0 also waits for the workers' first probes: time generation 1.
+            wait_for_results(&db, POPULATION).await;
+            let started = tokio::time::Instant::now();
+            wait_for_results(&db, 2 * POPULATION).await;
+            let g = started.elapsed();
+            generation_tx.send(g).unwrap();
+            let mut applied_at = Vec::new();
+            for (k, set) in [
                 vec![b, c],
                 vec![c],
                 vec![a, c],
                 vec![a, b, c],
                 vec![a, b],
                 vec![b, c],
-            ] {
-                tokio::time::sleep(Duration::from_millis(80)).await;
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                wait_for_results(&db, (k + 2) * POPULATION).await;
+                tokio::time::sleep(g / 3).await;
                 name.set(set);
+                applied_at.push(wait_for_results(&db, 0).await);
             }
+            applied_at
         })
     };
     let killer = async {
-        tokio::time::sleep(Duration::from_millis(250)).await;
-        // Worker 1 dies while the name still lists it (it is listed again at 320 and 400 ms).
+        // Worker 1 dies in generation 2 while the name lists it (from a third of a generation in); it is
+        // listed again later.
+        let g = generation_rx.await.unwrap();
+        tokio::time::sleep(g * 2 / 3).await;
         w[1].child.start_kill().unwrap();
     };
-    let t = std::time::Instant::now();
     let (done, ()) = tokio::join!(
         master::run::run_one(&store, &mut pool, &cfg, &text, 0, None),
         killer
     );
     done.unwrap();
+    let applied_at = changes.await.unwrap();
     assert!(
-        t.elapsed() > Duration::from_millis(600),
-        "the run ended before the workers changed ({:?})",
-        t.elapsed()
+        applied_at.iter().all(|&n| n < TOTAL) && applied_at.windows(2).all(|w| w[0] < w[1]),
+        "each change of the workers came in a generation of its own before the last (results stored at \
+         each: {applied_at:?})"
     );
-    changes.await.unwrap();
     store.close().await.unwrap();
 
     let (f, m) = (individuals(&fixed_db).await, individuals(&moving_db).await);
-    assert_eq!(f.len(), 60);
+    assert_eq!(f.len(), TOTAL);
     assert!(
         !m.iter()
             .any(|r| r.contains("GaveUp") || r.contains(" pending ")),
