@@ -19,8 +19,9 @@
 //! evolved fixture alone; median relative speed error < 15 % over robots faster than 0.5 cm/s at the
 //! reference; the spider with every joint in phase (a body and gait with four-fold symmetry, whose exact
 //! motion goes nowhere) drifts less than a tenth of its travelling-wave speed; and the reference bodies stay
-//! on the ground and finite. Reference speeds are kept in `target/fidelity-reference.tsv` so that candidate
-//! physics can be compared without re-running the reference (`--fresh` recomputes it).
+//! on the ground and finite. Reference speeds are kept in `benches/fixtures/fidelity-reference.tsv`
+//! (committed) so that candidate physics can be compared without re-running the reference (`--fresh`
+//! recomputes it; commit the file again after an engine change).
 
 mod common;
 
@@ -124,10 +125,10 @@ struct Cache {
 
 impl Cache {
     fn open(fresh: bool) -> Cache {
-        let dir = std::env::var_os("CARGO_TARGET_DIR")
-            .map(std::path::PathBuf::from)
-            .unwrap_or_else(|| format!("{}/../target", env!("CARGO_MANIFEST_DIR")).into());
-        let path = dir.join("fidelity-reference.tsv");
+        // Committed beside the other fixtures: the reference takes an hour and a half on two cores, and
+        // its keys (robot fingerprint, step, engine) keep a stale entry from ever being used.
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("benches/fixtures/fidelity-reference.tsv");
         let speeds = if fresh {
             HashMap::new()
         } else {
@@ -170,11 +171,14 @@ impl Cache {
 }
 
 /// The reference engine: rapier's multibody solved without approximation (the mass matrix assembled at
-/// every substep, 2 substeps of 4 sweeps per step); only the step makes it converge.
+/// every substep, 2 substeps of 4 sweeps per step, then rapier's one rigid sweep, always forwards); only
+/// the step makes it converge. Spelled out, so that a change of the defaults does not change it.
 fn reference_physics() -> Physics {
     Physics {
         solver_iterations: 2,
         pgs_iterations: 4,
+        stabilization_iterations: 1,
+        symmetric_sweeps: false,
         mass_matrix_every_substep: true,
         ..Physics::default()
     }
@@ -277,6 +281,16 @@ fn main() {
     let speeds: Vec<f64> = results.iter().map(|r| r.0).collect();
     let failed = speeds.iter().filter(|s| !s.is_finite()).count();
 
+    // The candidate again at a step 0.01 % longer: no physical model feels that, so whatever changes is
+    // the robots' own sensitivity, which bounds how well one evaluation can rank them against anything.
+    let nudged_settings = Settings {
+        timestep: candidate.timestep * 1.0001,
+        ..candidate.clone()
+    };
+    let nudged = par_map(robots.len(), threads, |i| {
+        run(&robots[i].phenotype, &nudged_settings, &physics).0
+    });
+
     let (halving, n) = rho(&reference, &halved, moving);
     let halving_errors: Vec<f64> = (0..robots.len())
         .filter(|&i| moving(i) && reference[i] > MOVING && halved[i].is_finite())
@@ -327,6 +341,21 @@ fn main() {
     println!(
         "  rank floor: the candidate's rho over the moving sample is {:.3} below the reference's own halving",
         halving - candidate_moving
+    );
+    let nudge_changes: Vec<f64> = (0..robots.len())
+        .filter(|&i| moving(i) && reference[i] > MOVING && speeds[i].is_finite())
+        .map(|i| (nudged[i] - speeds[i]).abs() / speeds[i].abs().max(f64::MIN_POSITIVE))
+        .collect();
+    let (self_moving, n) = rho(&speeds, &nudged, moving);
+    let (self_evolved, _) = rho(&speeds, &nudged, |i| {
+        matches!(robots[i].group, Group::EvolvedTree | Group::EvolvedLSystem)
+    });
+    let (self_gaits, _) = rho(&speeds, &nudged, |i| robots[i].group == Group::Gait);
+    println!(
+        "  one evaluation's own noise: rho(candidate, candidate at a step 0.01 % longer) = {self_moving:.3} over \
+         {n} moving robots (evolved {self_evolved:.3}, gaits {self_gaits:.3}), median relative speed change \
+         {:.1} %",
+        100.0 * median(&nudge_changes)
     );
     let (r, n) = rho(&speeds, &reference, |i| robots[i].group == Group::Random);
     println!("  rho vs reference, random generation 0 (apart)      {r:.3} over {n:3}");

@@ -49,6 +49,9 @@ pub struct Physics {
     /// Whether each substep assembles the multibody's mass matrix anew (rapier's default), or the substeps
     /// of a step reuse the one of its first substep.
     pub mass_matrix_every_substep: bool,
+    /// Whether every other sweep of a substep visits the robot's contact and motor constraints backwards
+    /// (a symmetric Gauss-Seidel), so that the answer does not lean towards the order they are listed in.
+    pub symmetric_sweeps: bool,
     /// Whether rapier may keep a contact pair's points while the pair moved less than a tenth of
     /// [`Physics::length_unit`] since they were computed, instead of computing them again.
     pub contact_recycling: bool,
@@ -75,6 +78,7 @@ impl Default for Physics {
             armature: crate::servo::ARMATURE,
             motor_damping: crate::servo::DAMPING,
             mass_matrix_every_substep: false,
+            symmetric_sweeps: false,
             contact_recycling: false,
             ground_stiffness_hz: 60.0,
             self_collisions: true,

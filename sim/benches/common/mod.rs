@@ -50,13 +50,16 @@ pub fn describe(physics: &Physics) -> String {
         physics.ground_stiffness_hz,
         physics.mass_matrix_every_substep,
     );
-    // Only a non-default count is named, so that reference speeds cached before the option existed
-    // keep their keys.
-    if physics.stabilization_iterations == 1 {
-        text
-    } else {
-        format!("{text}, rigid sweeps {}", physics.stabilization_iterations)
+    // Only options away from their first value are named, so that reference speeds cached before the
+    // options existed keep their keys.
+    let mut text = text;
+    if physics.stabilization_iterations != 1 {
+        text += &format!(", rigid sweeps {}", physics.stabilization_iterations);
     }
+    if physics.symmetric_sweeps {
+        text += ", symmetric sweeps";
+    }
+    text
 }
 
 /// Command-line options of a bench: `--key value` pairs after `cargo bench ... --`.
@@ -83,7 +86,8 @@ impl Options {
         )
     }
 
-    /// Engine options: `--joints impulse|multibody`, `--iters N`, `--pgs N`, `--rigid-sweeps N`, `--friction-in-bias true|false`,
+    /// Engine options: `--joints impulse|multibody`, `--iters N`, `--pgs N`, `--rigid-sweeps N`, `--symmetric-sweeps true|false`,
+    /// `--friction-in-bias true|false`,
     /// `--length-unit L`, `--prediction M`, `--soft-ccd M`, `--armature I`, `--self-collisions true|false`, `--sleep true|false`.
     pub fn physics(&self) -> Physics {
         let d = Physics::default();
@@ -112,6 +116,7 @@ impl Options {
             mass_matrix_every_substep: self
                 .get("mass-matrix-every-substep")
                 .unwrap_or(d.mass_matrix_every_substep),
+            symmetric_sweeps: self.get("symmetric-sweeps").unwrap_or(d.symmetric_sweeps),
             ground_stiffness_hz: self.get("ground-hz").unwrap_or(d.ground_stiffness_hz),
             self_collisions: self.get("self-collisions").unwrap_or(d.self_collisions),
             sleeping: self.get("sleep").unwrap_or(d.sleeping),
