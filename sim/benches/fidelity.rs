@@ -357,6 +357,13 @@ fn main() {
          {:.1} %",
         100.0 * median(&nudge_changes)
     );
+    // Noise in both runs attenuates a correlation by the square root of their reliabilities (Spearman's
+    // correction), so even a candidate that measured exactly what the reference does would show this.
+    println!(
+        "  so one evaluation can reach rho {:.3} against this reference at best (the square root of its own \
+         {self_moving:.3} times the reference's {halving:.3}); the candidate reaches {candidate_moving:.3}",
+        (self_moving * halving).sqrt()
+    );
     let (r, n) = rho(&speeds, &reference, |i| robots[i].group == Group::Random);
     println!("  rho vs reference, random generation 0 (apart)      {r:.3} over {n:3}");
 
