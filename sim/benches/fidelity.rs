@@ -15,6 +15,9 @@
 //!   (`benches/fixtures/`);
 //! - `--random` random generation-0 tree robots, reported apart (most hardly move).
 //!
+//! The candidate also runs at a step 0.01 % longer: what that changes is the robots' own sensitivity, one
+//! evaluation's noise, which bounds the rho any physics can reach against a reference that has noise too.
+//!
 //! The gate: rho >= 0.9 against the reference over the moving sample (gaits + evolved) and over the
 //! evolved fixture alone; median relative speed error < 15 % over robots faster than 0.5 cm/s at the
 //! reference; the spider with every joint in phase (a body and gait with four-fold symmetry, whose exact
