@@ -295,3 +295,46 @@ fn bad_genes_and_settings_are_errors_not_numbers() {
         "{err}"
     );
 }
+
+/// The spider has four-fold symmetry: with every joint in phase its exact motion cannot carry the core
+/// anywhere (it may turn it), so the speed it shows is the solver's bias. Symmetric sweeps with every sweep
+/// soft (no rigid sweep) keep that bias under a tenth of the wave's speed, where one-way sweeps do not
+/// (docs/performance.md, "Symmetric sweeps").
+#[test]
+fn symmetric_soft_sweeps_keep_a_symmetric_gait_from_drifting() {
+    let spider = reference_body("spider");
+    let in_phase = Phenotype {
+        brain: Brain::Oscillators(vec![
+            Oscillator {
+                period: 1.0,
+                phase: 0.0,
+                amplitude: 1.0,
+            };
+            spider.joint_count()
+        ]),
+        body: spider.clone(),
+    };
+    let wave = with_gait(spider);
+    let s = Settings::default();
+    let ratio = |physics: &Physics| {
+        let speed = |p: &Phenotype| evaluate_with(p, &s, physics).unwrap().traits.speed;
+        speed(&in_phase) / speed(&wave)
+    };
+    let symmetric = ratio(&Physics {
+        symmetric_sweeps: true,
+        stabilization_iterations: 0,
+        ..Physics::default()
+    });
+    let one_way = ratio(&Physics {
+        stabilization_iterations: 0,
+        ..Physics::default()
+    });
+    assert!(
+        symmetric < 0.1,
+        "symmetric sweeps: drift / wave = {symmetric:.3}"
+    );
+    assert!(
+        symmetric < one_way,
+        "{symmetric:.3} against one-way {one_way:.3}"
+    );
+}
