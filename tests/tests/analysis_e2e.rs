@@ -7,33 +7,16 @@ mod support;
 use analysis::db;
 use analysis::report::{ReportOptions, write_report};
 use analysis::stats::bootstrap::BootstrapConfig;
-use support::master;
+use support::run_two_workers;
 
 #[test]
 fn the_report_reads_what_the_master_wrote_with_its_fitness() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = dir.path().join("balance.toml");
-    let db = dir.path().join("balance.sqlite");
-    std::fs::write(
-        &cfg,
-        format!(
-            "name = \"e2e-balance\"\nencoding = \"tree\"\nseed = 5\npopulation_size = 8\ngenerations = 3\n\
-             fitness = \"balance\"\ndatabase = \"{}\"\n[sim]\nduration = 2.0\n",
-            db.display()
-        ),
-    )
-    .unwrap();
-    let out = master(&[
-        "run",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--local-workers",
-        "2",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let db = run_two_workers(
+        dir.path(),
+        "balance",
+        "encoding = \"tree\"\nseed = 5\npopulation_size = 8\ngenerations = 3\nfitness = \"balance\"\n\
+         [sim]\nduration = 2.0\n",
     );
 
     let rt = tokio::runtime::Builder::new_current_thread()

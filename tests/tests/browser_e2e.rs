@@ -11,32 +11,14 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Duration;
 use support::browser::{self, Browser};
-use support::{binary, master};
+use support::{binary, run_two_workers};
 
 /// A short real run (two local workers) of this build, and its report with gallery and replays.
 fn run_and_report(dir: &Path) -> PathBuf {
-    let cfg = dir.join("browser.toml");
-    let db = dir.join("browser.sqlite");
-    std::fs::write(
-        &cfg,
-        format!(
-            "name = \"e2e-browser\"\nencoding = \"tree\"\nseed = 11\npopulation_size = 6\ngenerations = 2\n\
-             database = \"{}\"\n[sim]\nduration = 3.0\n",
-            db.display()
-        ),
-    )
-    .unwrap();
-    let out = master(&[
-        "run",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--local-workers",
-        "2",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let db = run_two_workers(
+        dir,
+        "browser",
+        "encoding = \"tree\"\nseed = 11\npopulation_size = 6\ngenerations = 2\n[sim]\nduration = 3.0\n",
     );
     let report = dir.join("report");
     let out = Command::new(binary("analysis"))

@@ -9,7 +9,7 @@ use analysis::db::{self, Database, StoredOutcome};
 use analysis::replay::{Replay, Verdict};
 use std::path::Path;
 use std::process::Command;
-use support::master;
+use support::run_two_workers;
 
 fn analysis(args: &[&str]) -> std::process::Output {
     Command::new(support::binary("analysis"))
@@ -30,29 +30,12 @@ fn names(dir: &Path) -> Vec<String> {
 #[test]
 fn a_replay_reproduces_what_the_master_stored_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = dir.path().join("replay.toml");
-    let db_path = dir.path().join("replay.sqlite");
     // Settings away from the defaults, so a replay with the wrong ones could not match.
-    std::fs::write(
-        &cfg,
-        format!(
-            "name = \"e2e-replay\"\nencoding = \"tree\"\nseed = 9\npopulation_size = 6\ngenerations = 2\n\
-             database = \"{}\"\n[sim]\nduration = 2.5\ncontrol_rate = 10.0\nservo_speed_limit = 3.0\n",
-            db_path.display()
-        ),
-    )
-    .unwrap();
-    let out = master(&[
-        "run",
-        "--config",
-        cfg.to_str().unwrap(),
-        "--local-workers",
-        "2",
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let db_path = run_two_workers(
+        dir.path(),
+        "replay",
+        "encoding = \"tree\"\nseed = 9\npopulation_size = 6\ngenerations = 2\n\
+         [sim]\nduration = 2.5\ncontrol_rate = 10.0\nservo_speed_limit = 3.0\n",
     );
 
     let rows = support::db::individuals(&db_path);

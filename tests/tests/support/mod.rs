@@ -98,6 +98,27 @@ pub fn master(args: &[&str]) -> Output {
         .expect("run master")
 }
 
+/// Writes the config `NAME.toml` in `dir` (experiment `e2e-NAME`, database `NAME.sqlite` beside it, then the
+/// TOML `rest`), runs the master on two local workers to completion and returns the database's path; panics
+/// with the master's stderr if the run fails.
+pub fn run_two_workers(dir: &Path, name: &str, rest: &str) -> PathBuf {
+    let cfg = dir.join(format!("{name}.toml"));
+    let db = dir.join(format!("{name}.sqlite"));
+    let text = format!(
+        "name = \"e2e-{name}\"\ndatabase = \"{}\"\n{rest}",
+        db.display()
+    );
+    std::fs::write(&cfg, text).expect("write the config");
+    let cfg = cfg.to_str().expect("a UTF-8 temporary path");
+    let out = master(&["run", "--config", cfg, "--local-workers", "2"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    db
+}
+
 /// Starts the master in the background with `args`, its stderr captured to `log`.
 pub fn spawn_master(args: &[&str], log: &Path) -> Proc {
     let child = Command::new(binary("master"))
