@@ -1,6 +1,7 @@
 //! Fidelity gate: does the default physics rank and measure moving robots like a converged reference?
 //!
-//! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 2000 --random 50]`
+//! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 2000
+//! --reference-solve forward|symmetric --random 50]`
 //!
 //! The reference is the engine without approximation ([`reference_physics`]: the mass matrix at every
 //! substep, 2 substeps x 4 sweeps) at `--reference-hz` (2000 steps per second); it is converged when
@@ -173,15 +174,37 @@ impl Cache {
     }
 }
 
+/// How the reference sweeps its constraints (`--reference-solve`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ReferenceSolve {
+    /// Forwards only, then rapier's one rigid sweep (rapier's own solve).
+    Forward,
+    /// Every other sweep backwards and every sweep soft (`symmetric_sweeps`, no rigid sweep): the solve
+    /// whose symmetric gaits do not drift, so a candidate with it is judged against its own step-to-zero limit.
+    Symmetric,
+}
+
+impl std::str::FromStr for ReferenceSolve {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "forward" => Ok(ReferenceSolve::Forward),
+            "symmetric" => Ok(ReferenceSolve::Symmetric),
+            other => Err(format!("{other}: expected forward or symmetric")),
+        }
+    }
+}
+
 /// The reference engine: rapier's multibody solved without approximation (the mass matrix assembled at
-/// every substep, 2 substeps of 4 sweeps per step, then rapier's one rigid sweep, always forwards); only
-/// the step makes it converge. Spelled out, so that a change of the defaults does not change it.
-fn reference_physics() -> Physics {
+/// every substep, 2 substeps of 4 sweeps per step, and the sweeps of `solve`); only the step makes it
+/// converge. Spelled out, so that a change of the defaults does not change it.
+fn reference_physics(solve: ReferenceSolve) -> Physics {
+    let symmetric = solve == ReferenceSolve::Symmetric;
     Physics {
         solver_iterations: 2,
         pgs_iterations: 4,
-        stabilization_iterations: 1,
-        symmetric_sweeps: false,
+        stabilization_iterations: if symmetric { 0 } else { 1 },
+        symmetric_sweeps: symmetric,
         mass_matrix_every_substep: true,
         ..Physics::default()
     }
@@ -192,16 +215,15 @@ fn reference_physics() -> Physics {
 fn reference_speeds(
     robots: &[Robot],
     which: &[usize],
-    hz: f64,
+    (hz, physics): (f64, &Physics),
     threads: usize,
     cache: &mut Cache,
 ) -> Vec<f64> {
-    let physics = reference_physics();
     let settings = Settings {
         timestep: 1.0 / hz,
         ..Settings::default()
     };
-    let key = |i: usize| Cache::key(&robots[i], hz, &physics);
+    let key = |i: usize| Cache::key(&robots[i], hz, physics);
     let missing: Vec<usize> = which
         .iter()
         .copied()
@@ -210,7 +232,7 @@ fn reference_speeds(
     if !missing.is_empty() {
         let started = Instant::now();
         let speeds = par_map(missing.len(), threads, |k| {
-            run(&robots[missing[k]].phenotype, &settings, &physics).0
+            run(&robots[missing[k]].phenotype, &settings, physics).0
         });
         for (&i, s) in missing.iter().zip(speeds) {
             cache.speeds.insert(key(i), s);
@@ -249,6 +271,10 @@ fn main() {
     let threads: usize = opts.get("threads").unwrap_or(1);
     let reference_hz: f64 = opts.get("reference-hz").unwrap_or(2000.0);
     let random: usize = opts.get("random").unwrap_or(50);
+    let solve: ReferenceSolve = opts
+        .get("reference-solve")
+        .unwrap_or(ReferenceSolve::Forward);
+    let reference_engine = reference_physics(solve);
     let mut cache = Cache::open(opts.get("fresh").unwrap_or(false));
     let robots = sample(random);
     println!(
@@ -256,14 +282,20 @@ fn main() {
          robots, {} s each",
         describe(&physics),
         1.0 / candidate.timestep,
-        describe(&reference_physics()),
+        describe(&reference_engine),
         2.0 * reference_hz,
         robots.len(),
         candidate.duration
     );
 
     let all: Vec<usize> = (0..robots.len()).collect();
-    let reference = reference_speeds(&robots, &all, reference_hz, threads, &mut cache);
+    let reference = reference_speeds(
+        &robots,
+        &all,
+        (reference_hz, &reference_engine),
+        threads,
+        &mut cache,
+    );
     let moving = |i: usize| robots[i].group != Group::Random;
     // The halving check runs on every `--halving-every`-th robot of the moving sample (its cost is twice the
     // reference's); the others' entries stay NaN.
@@ -274,7 +306,13 @@ fn main() {
         .filter(|&i| moving(i))
         .step_by(every.max(1))
         .collect();
-    let halved = reference_speeds(&robots, &checked, 2.0 * reference_hz, threads, &mut cache);
+    let halved = reference_speeds(
+        &robots,
+        &checked,
+        (2.0 * reference_hz, &reference_engine),
+        threads,
+        &mut cache,
+    );
 
     let started = Instant::now();
     let results = par_map(robots.len(), threads, |i| {
@@ -367,6 +405,36 @@ fn main() {
          {self_moving:.3} times the reference's {halving:.3}); the candidate reaches {candidate_moving:.3}",
         (self_moving * halving).sqrt()
     );
+    // The other solve's reference where the cache has it: how much the way the contacts are swept moves
+    // the step-to-zero answer, which no step can fix.
+    let other = reference_physics(match solve {
+        ReferenceSolve::Forward => ReferenceSolve::Symmetric,
+        ReferenceSolve::Symmetric => ReferenceSolve::Forward,
+    });
+    let other_reference: Vec<f64> = robots
+        .iter()
+        .map(|r| {
+            let key = Cache::key(r, reference_hz, &other);
+            cache.speeds.get(&key).copied().unwrap_or(f64::NAN)
+        })
+        .collect();
+    let (cross, n) = rho(&reference, &other_reference, moving);
+    if n > 0 {
+        let (cand, _) = rho(&speeds, &other_reference, moving);
+        let (cross_evolved, _) = rho(&reference, &other_reference, |i| {
+            matches!(robots[i].group, Group::EvolvedTree | Group::EvolvedLSystem)
+        });
+        let changes: Vec<f64> = (0..robots.len())
+            .filter(|&i| moving(i) && reference[i] > MOVING && other_reference[i].is_finite())
+            .map(|i| (other_reference[i] - reference[i]).abs() / reference[i])
+            .collect();
+        println!(
+            "  the other solve's reference ({}): rho against this reference {cross:.3} over {n} moving robots \
+             (evolved {cross_evolved:.3}), median relative speed difference {:.1} %; the candidate against it {cand:.3}",
+            describe(&other),
+            100.0 * median(&changes)
+        );
+    }
     let (r, n) = rho(&speeds, &reference, |i| robots[i].group == Group::Random);
     println!("  rho vs reference, random generation 0 (apart)      {r:.3} over {n:3}");
 
