@@ -22,7 +22,7 @@ pub use rows::{
 pub use store::Store;
 
 /// The schema version this build writes; a database with a newer one is refused.
-pub const SCHEMA_VERSION: i64 = 2;
+pub const SCHEMA_VERSION: i64 = 3;
 
 /// The value of `meta.application` in every heredity database.
 pub const APPLICATION: &str = "heredity";

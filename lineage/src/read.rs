@@ -202,9 +202,10 @@ pub(crate) async fn experiment_rows(
     schema: i64,
 ) -> Result<Vec<ExperimentRow>> {
     let fitness = if schema >= 2 { "fitness" } else { "'speed'" };
+    let engine = if schema >= 3 { "engine" } else { "NULL" };
     let sql = format!(
         "SELECT id, name, encoding, run, runs, seed, population_size, generations, {fitness} AS fitness,
-                config, config_json, finished_at
+                config, config_json, finished_at, {engine} AS engine
          FROM experiments ORDER BY id"
     );
     let rows = sqlx::query(sqlx::AssertSqlSafe(sql))
@@ -238,6 +239,7 @@ fn experiment(path: &Path, r: &SqliteRow) -> Result<ExperimentRow> {
             .try_get::<Option<String>, _>("finished_at")
             .map_err(e)?
             .is_some(),
+        engine: r.try_get("engine").map_err(e)?,
     })
 }
 

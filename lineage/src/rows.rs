@@ -108,6 +108,8 @@ pub struct NewExperiment<'a> {
     pub config_text: &'a str,
     /// The config with every default filled in.
     pub config_json: &'a str,
+    /// The engine identity its evaluations come from (`sim::ENGINE`).
+    pub engine: &'a str,
 }
 
 /// An experiment run as stored.
@@ -137,6 +139,8 @@ pub struct ExperimentRow {
     pub config_json: String,
     /// Whether the run reached its last generation.
     pub finished: bool,
+    /// The engine identity its evaluations came from (`None` before schema 3: unknown).
+    pub engine: Option<String>,
 }
 
 /// An individual about to be written, before evaluation.

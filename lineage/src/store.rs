@@ -118,8 +118,8 @@ impl Store {
     pub async fn create_experiment(&self, e: &NewExperiment<'_>) -> Result<i64> {
         let id = sqlx::query(
             "INSERT INTO experiments (name, encoding, run, runs, seed, population_size, generations, fitness,
-                                      config, config_json, code_version, created_at)
-             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
+                                      config, config_json, code_version, engine, created_at)
+             VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
         )
         .bind(e.name)
         .bind(e.encoding)
@@ -133,11 +133,24 @@ impl Store {
         .bind(e.config_text)
         .bind(e.config_json)
         .bind(env!("CARGO_PKG_VERSION"))
+        .bind(e.engine)
         .execute(&self.pool)
         .await
         .map_err(self.err("cannot create the experiment"))?
         .last_insert_rowid();
         Ok(id)
+    }
+
+    /// Records that a run's evaluations from now on come from `engine` (a resume with another build, allowed
+    /// by the user).
+    pub async fn set_engine(&self, experiment_id: i64, engine: &str) -> Result<()> {
+        sqlx::query("UPDATE experiments SET engine = ? WHERE id = ?")
+            .bind(engine)
+            .bind(experiment_id)
+            .execute(&self.pool)
+            .await
+            .map_err(self.err("cannot record the run's engine"))?;
+        Ok(())
     }
 
     /// Marks a run finished.

@@ -26,6 +26,7 @@ fn experiment<'a>(name: &'a str, run: u32) -> NewExperiment<'a> {
         fitness: FitnessTrait::speed(),
         config_text: "name = 'x'",
         config_json: "{}",
+        engine: "test engine",
     }
 }
 
@@ -148,6 +149,7 @@ async fn generations_round_trip_with_parents_results_and_failure_codes() {
     let experiments = snap.experiments().await.unwrap();
     assert_eq!(experiments[0].fitness, "speed");
     assert_eq!(experiments[0].seed, u64::MAX - 3);
+    assert_eq!(experiments[0].engine.as_deref(), Some("test engine"));
     let ancestry = snap
         .ancestry(rows[3].id, 1, lineage::Column::Fitness)
         .await
@@ -263,6 +265,10 @@ async fn a_schema1_database_is_read_then_migrated_with_failure_codes() {
     reader.close().await;
     assert_eq!(hash(&path), before, "reading changes nothing");
     assert!(experiments.iter().all(|e| e.fitness == "speed"));
+    assert!(
+        experiments.iter().all(|e| e.engine.is_none()),
+        "a run older than schema 3 has no known engine"
+    );
     assert_eq!(old_rows.len(), 36);
 
     // A failure stored by a schema-1 build gets its code from its text when the master migrates the file.
@@ -273,7 +279,7 @@ async fn a_schema1_database_is_read_then_migrated_with_failure_codes() {
     .await;
     Store::open(&path).await.unwrap().close().await.unwrap();
     let reader = Reader::open(&path).await.unwrap();
-    assert_eq!(reader.schema(), 2);
+    assert_eq!(reader.schema(), lineage::SCHEMA_VERSION);
     let rows = reader
         .snapshot()
         .await
@@ -302,4 +308,14 @@ async fn a_directory_is_named_as_one() {
     ] {
         assert!(e.to_string().contains("is a directory"), "{e}");
     }
+}
+
+#[tokio::test]
+async fn a_resumed_run_records_the_engine_it_continues_with() {
+    let (_dir, store) = fresh().await;
+    let e = store.create_experiment(&experiment("x", 0)).await.unwrap();
+    store.set_engine(e, "another engine").await.unwrap();
+    let back = store.experiments().await.unwrap();
+    assert_eq!(back[0].engine.as_deref(), Some("another engine"));
+    store.close().await.unwrap();
 }

@@ -10,10 +10,14 @@ use master::run;
 use master::study::{self, Scale, StudyConfig};
 use std::path::PathBuf;
 
+/// The version line: the crate's version and the engine identity its workers must report.
+static VERSION: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| format!("{} (engine {})", env!("CARGO_PKG_VERSION"), sim::ENGINE));
+
 /// Evolve modular robots and record their lineage.
 #[derive(Parser)]
 #[command(
-    version,
+    version = VERSION.as_str(),
     about,
     long_about = None,
     after_help = "Remote workers (docs/remote.md):\n  master run --config C.toml --worker https://host-a:50051 --worker https://host-b:50051 --ca ca.pem --token-file token\n  master run --config C.toml --worker dns:///workers.lab.example:50051 --ca ca.pem --token-file token\nThe token may come from the HEREDITY_TOKEN environment variable instead, never from the command line."
@@ -103,6 +107,11 @@ struct WorkerArgs {
     local_workers: Option<u32>,
     #[command(flatten)]
     remote: RemoteArgs,
+    /// Go on with runs the database holds even though another engine (another build of the simulating
+    /// code, see --version) evaluated them; resumed runs then record this build's engine. Without it such a
+    /// database is refused, since its results would not be an uninterrupted run's.
+    #[arg(long)]
+    allow_engine_change: bool,
 }
 
 /// How the master reaches remote workers; each overrides the config's `[dispatch]` key of the same name.
@@ -150,6 +159,15 @@ impl RemoteArgs {
 }
 
 impl WorkerArgs {
+    /// What to do with runs another engine evaluated.
+    fn engine_change(&self) -> run::EngineChange {
+        if self.allow_engine_change {
+            run::EngineChange::Allow
+        } else {
+            run::EngineChange::Refuse
+        }
+    }
+
     /// The command line's workers override the config's.
     fn apply(self, dispatch: &mut master::config::Dispatch) {
         if !self.workers.is_empty() {
@@ -260,11 +278,12 @@ async fn study(
 ) -> anyhow::Result<()> {
     let plan = StudyConfig::load(path)?;
     let mut arms = plan.arms(path, scale, encodings, out)?;
+    let engine = args.engine_change();
     for a in &mut arms {
         args.clone().apply(&mut a.config.dispatch);
         a.config.validate()?;
     }
-    study::check_databases(&arms).await?;
+    study::check_databases(&arms, engine).await?;
     let (total, done) = study::generations(&arms).await?;
     tracing::info!(
         study = %plan.name,
@@ -289,11 +308,16 @@ async fn study(
 
 /// Checks the database, connects workers, then runs every run of the experiment.
 async fn execute(mut cfg: Config, text: String, args: WorkerArgs) -> anyhow::Result<()> {
+    let engine = args.engine_change();
     args.apply(&mut cfg.dispatch);
     cfg.validate()?;
     // Refuse a foreign database before starting anything or writing to it.
-    run::check_compatible(&Store::existing_experiments(&cfg.database).await?, &cfg)
-        .with_context(|| format!("cannot use {}", cfg.database.display()))?;
+    run::check_compatible(
+        &Store::existing_experiments(&cfg.database).await?,
+        &cfg,
+        engine,
+    )
+    .with_context(|| format!("cannot use {}", cfg.database.display()))?;
     let mut workers = Workers::start(&cfg.dispatch).await?;
     let pool = &mut workers.pool;
     let store = Store::open(&cfg.database).await?;

@@ -43,8 +43,23 @@ pub fn result_defining_json(config: &Config) -> anyhow::Result<String> {
     Ok(serde_json::to_string(&c)?)
 }
 
-/// Refuses a database that holds runs of a different experiment, before anything is written to it.
-pub fn check_compatible(existing: &[ExperimentRow], config: &Config) -> anyhow::Result<()> {
+/// Whether runs a database holds may go on with this build's engine when another one evaluated them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EngineChange {
+    /// Refuse: one experiment's results all come from one engine, as an uninterrupted run's do.
+    #[default]
+    Refuse,
+    /// Go on (`--allow-engine-change`); a resumed run then records this build's engine.
+    Allow,
+}
+
+/// Refuses a database that holds runs of a different experiment, or runs another engine evaluated (unless
+/// `engine` allows it), before anything is written to it.
+pub fn check_compatible(
+    existing: &[ExperimentRow],
+    config: &Config,
+    engine: EngineChange,
+) -> anyhow::Result<()> {
     let ours = result_defining_json(config)?;
     for e in existing {
         if e.name != config.name || e.config_json != ours {
@@ -56,6 +71,35 @@ pub fn check_compatible(existing: &[ExperimentRow], config: &Config) -> anyhow::
                 e.encoding
             );
         }
+    }
+    for e in existing {
+        let Some(theirs) = e.engine.as_deref().filter(|t| *t != sim::ENGINE) else {
+            continue;
+        };
+        match engine {
+            EngineChange::Refuse => bail!(
+                "run {} of {:?} was evaluated with engine {theirs:?}, but this build's is {:?}: going on would mix the \
+                 results of two simulators in one experiment, which an uninterrupted run never does; use the build \
+                 that made it, or pass --allow-engine-change to go on anyway (resumed runs then record the new engine)",
+                e.run,
+                e.name,
+                sim::ENGINE
+            ),
+            EngineChange::Allow => tracing::warn!(
+                run = e.run,
+                recorded = theirs,
+                engine = sim::ENGINE,
+                "going on with another engine than the one that evaluated this run (--allow-engine-change)"
+            ),
+        }
+    }
+    let unknown = existing.iter().filter(|e| e.engine.is_none()).count();
+    if unknown > 0 {
+        tracing::warn!(
+            runs = unknown,
+            engine = sim::ENGINE,
+            "runs written before schema 3 record no engine, so this build cannot check it simulates as they did"
+        );
     }
     Ok(())
 }
@@ -87,6 +131,10 @@ pub async fn run_one(
                 e.seed
             );
             tracing::info!(run, experiment = e.id, "resuming run");
+            // check_compatible refused a foreign engine unless the user allowed it: record who goes on.
+            if e.engine.as_deref().is_some_and(|t| t != sim::ENGINE) {
+                store.set_engine(e.id, sim::ENGINE).await?;
+            }
             e.id
         }
         None => {
@@ -103,6 +151,7 @@ pub async fn run_one(
                     fitness: config.fitness,
                     config_text,
                     config_json: &json,
+                    engine: sim::ENGINE,
                 })
                 .await?
         }

@@ -201,10 +201,11 @@ pub fn profiles(arms: &[Arm]) -> Vec<String> {
 }
 
 /// Refuses, before anything is written, an output folder whose databases belong to other experiments.
-pub async fn check_databases(arms: &[Arm]) -> anyhow::Result<()> {
+pub async fn check_databases(arms: &[Arm], engine: crate::run::EngineChange) -> anyhow::Result<()> {
     for a in arms {
         let db = &a.config.database;
-        crate::run::check_compatible(&lineage::Store::existing_experiments(db).await?, &a.config)
+        let existing = lineage::Store::existing_experiments(db).await?;
+        crate::run::check_compatible(&existing, &a.config, engine)
             .with_context(|| format!("arm {:?}: cannot use {}", a.name, db.display()))?;
     }
     Ok(())

@@ -63,6 +63,7 @@ fn config(dir: &std::path::Path, population: u32, generations: u32) -> (Config, 
 
 fn policy() -> Policy {
     Policy {
+        engine: sim::ENGINE.to_string(),
         deadline: Duration::from_secs(60),
         max_attempts: 3,
         connect_timeout: Duration::from_secs(5),

@@ -56,6 +56,12 @@ pub const DETERMINISM: Determinism = if cfg!(feature = "enhanced-determinism") {
     Determinism::SameBinary
 };
 
+/// This build's engine identity: the crate version, a hash of every source that decides a simulation's result
+/// (the decoder, this crate, the patched rapier, the lock file's dependency versions, the compiler) and the
+/// target, or `cross-platform` under [`Determinism::CrossPlatform`]. Builds with equal identities return
+/// bit-identical results; the master refuses workers of another one.
+pub const ENGINE: &str = env!("HEREDITY_ENGINE");
+
 /// Pose of the core at one sample time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {

@@ -4,12 +4,16 @@ use clap::{Args, Parser, Subcommand};
 use std::num::NonZeroUsize;
 use std::path::PathBuf;
 
+/// The version line: the crate's version and the engine identity the master checks.
+static VERSION: std::sync::LazyLock<String> =
+    std::sync::LazyLock::new(|| format!("{} (engine {})", env!("CARGO_PKG_VERSION"), sim::ENGINE));
+
 /// heredity's stateless evaluation worker: decodes genotypes, simulates the robots in rapier3d and
 /// returns their traits over gRPC (heredity.v1.Worker). With no subcommand it serves.
 #[derive(Debug, Parser)]
 #[command(
     name = "worker",
-    version,
+    version = VERSION.as_str(),
     args_conflicts_with_subcommands = true,
     after_help = "Examples:\n  worker --listen 0.0.0.0:50051 --tls-cert worker.pem --tls-key worker.key --token-file token\n  worker --listen 0.0.0.0:50051 --insecure     # trusted network only\n  worker serve --listen 127.0.0.1:0 --concurrency 2\n  worker eval --body bodies/spider.json --seed 7 --json\n  worker eval --genome best.json --config experiments/quick-lsystem.toml\n\nBeyond loopback a worker needs TLS or the shared token (--token-file FILE, or the HEREDITY_TOKEN environment variable), or --insecure; the health service answers without a token. See docs/remote.md.\nLogs go to stderr; set RUST_LOG (e.g. RUST_LOG=worker=debug) for one line per evaluation."
 )]

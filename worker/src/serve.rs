@@ -66,6 +66,7 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
         cores,
         concurrency,
         determinism = sim::DETERMINISM.describe(),
+        engine = sim::ENGINE,
         max_message_bytes = args.max_message_bytes,
         tls = tls.is_some(),
         mutual_tls = args.security.client_ca.is_some(),

@@ -177,6 +177,7 @@ impl Worker for WorkerService {
             determinism: determinism() as i32,
             arch: std::env::consts::ARCH.to_string(),
             encodings: ENCODINGS.iter().map(|k| k.name().to_string()).collect(),
+            engine: sim::ENGINE.to_string(),
         }))
     }
 }
@@ -211,6 +212,7 @@ mod tests {
         assert_eq!(info.arch, std::env::consts::ARCH);
         assert_eq!(info.encodings, ["tree", "lsystem", "hybrid"]);
         assert_ne!(info.determinism, v1::DeterminismMode::Unspecified as i32);
+        assert_eq!(info.engine, sim::ENGINE);
     }
 
     /// An Evaluate request for a lone core with `settings`.

@@ -177,6 +177,7 @@ impl SyntheticRun {
                 fitness: FitnessTrait::speed(),
                 config_text: "",
                 config_json: "{}",
+                engine: "synthetic",
             })
             .await
             .expect("experiment");

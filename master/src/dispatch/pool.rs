@@ -50,9 +50,12 @@ pub enum NoAnswer {
     GaveUp(String),
 }
 
-/// Retry and timing policy.
+/// Retry, timing and admission policy.
 #[derive(Debug, Clone)]
 pub struct Policy {
+    /// The engine identity a worker must report to take jobs: the master's own ([`sim::ENGINE`]), so that
+    /// every result of an experiment comes from the same simulating code.
+    pub engine: String,
     /// Deadline of one attempt.
     pub deadline: Duration,
     /// Attempts before an evaluation is stored as failed.
@@ -158,6 +161,25 @@ async fn info(
     }
 }
 
+/// Why a worker that answered Info may not take jobs: it simulates with another engine than `ours`.
+fn foreign_engine(url: &str, info: &InfoResponse, ours: &str) -> Option<String> {
+    if info.engine == ours {
+        return None;
+    }
+    let theirs = if info.engine.is_empty() {
+        "none (a build older than engine identities)".to_string()
+    } else {
+        format!("{:?}", info.engine)
+    };
+    Some(format!(
+        "{FOREIGN_ENGINE} {url} reports engine {theirs}, this master {ours:?}: its results would differ from what \
+         this master's build computes; run workers built from the master's source (`worker --version` prints the engine)"
+    ))
+}
+
+/// How every engine-mismatch message starts, so the start-up error adds no transport hint to it.
+const FOREIGN_ENGINE: &str = "refused worker";
+
 /// A status with the parts of its source chain that its message does not already say.
 fn describe(s: &Status) -> String {
     let mut m = format!("{:?}: {}", s.code(), s.message());
@@ -178,6 +200,9 @@ fn describe(s: &Status) -> String {
 
 /// What a failed first contact most likely means, for the start-up error.
 fn hint(url: &str, error: &str, security: &Security) -> &'static str {
+    if error.starts_with(FOREIGN_ENGINE) {
+        return "";
+    }
     if error.starts_with("Unauthenticated") {
         return if security.has_token() {
             "; the worker refused the token: give both sides the same one"
@@ -331,8 +356,16 @@ impl Pool {
             answers[i] = Some(r);
         }
         for (w, answer) in workers.iter_mut().zip(answers) {
-            match answer.unwrap_or_else(|| Err("no answer".into())) {
-                Ok(i) => w.join(&i),
+            let answer = answer
+                .unwrap_or_else(|| Err("no answer".into()))
+                .map(|i| (foreign_engine(&w.url, &i, &policy.engine), i));
+            match answer {
+                Ok((None, i)) => w.join(&i),
+                Ok((Some(e), _)) if w.name.is_none() => anyhow::bail!("{e}"),
+                Ok((Some(e), _)) => {
+                    tracing::warn!(worker = %w.url, error = %e, "worker behind the name refused");
+                    w.first_failure = Some(e);
+                }
                 Err(e) if w.name.is_none() => {
                     anyhow::bail!(
                         "worker {} is unreachable: {e}{}",
@@ -672,6 +705,17 @@ impl Pool {
         let worker = &mut self.workers[w];
         worker.probing = false;
         if worker.retired || worker.alive {
+            return;
+        }
+        let foreign = r
+            .as_ref()
+            .ok()
+            .and_then(|info| foreign_engine(&worker.url, info, &self.policy.engine));
+        if let Some(e) = foreign {
+            // Kept at the longest interval: it may be redeployed with the right build.
+            worker.backoff = MAX_BACKOFF;
+            worker.next_probe = Instant::now() + worker.backoff;
+            tracing::warn!(worker = %worker.url, error = %e, "worker refused");
             return;
         }
         match r {

@@ -18,6 +18,7 @@ impl Workers {
     /// core) when none is given; the local ones run this executable's hidden `local-worker` command.
     pub async fn start(dispatch: &Dispatch) -> anyhow::Result<Workers> {
         let policy = Policy {
+            engine: sim::ENGINE.to_string(),
             deadline: Duration::from_secs_f64(dispatch.deadline),
             max_attempts: dispatch.max_attempts,
             connect_timeout: Duration::from_secs(5),
