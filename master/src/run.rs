@@ -72,6 +72,17 @@ pub fn check_compatible(
             );
         }
     }
+    // Engines matter only where this command will evaluate: a run not yet finished, or one not yet begun
+    // (its results join the finished ones in the experiment). A finished experiment may always be re-read.
+    let work_left = (0..config.runs).any(|r| {
+        existing
+            .iter()
+            .find(|e| e.run == r)
+            .is_none_or(|e| !e.finished)
+    });
+    if !work_left {
+        return Ok(());
+    }
     for e in existing {
         let Some(theirs) = e.engine.as_deref().filter(|t| *t != sim::ENGINE) else {
             continue;

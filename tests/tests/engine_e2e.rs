@@ -1,6 +1,6 @@
 //! One experiment, one engine: a worker built from other simulating code is refused by name, a database whose
-//! runs another engine evaluated is refused with nothing written, and `--allow-engine-change` goes on and
-//! records the engine that did.
+//! runs another engine evaluated is refused with nothing written when there is work left, and
+//! `--allow-engine-change` goes on and records the engine that did.
 
 mod support;
 
@@ -116,6 +116,7 @@ fn runs_of_another_engine_are_refused_unless_allowed_and_the_engine_is_recorded(
         "the error names both engines and the way out: {err}"
     );
     assert_eq!(hash(&db), before, "a refused database is not changed");
+    // Nothing is left to evaluate in the finished run, so resuming it is a no-op, whatever the engine.
     let out = master(&[
         "resume",
         "--db",
@@ -123,8 +124,12 @@ fn runs_of_another_engine_are_refused_unless_allowed_and_the_engine_is_recorded(
         "--local-workers",
         "1",
     ]);
-    assert!(!out.status.success());
-    assert_eq!(hash(&db), before, "nor by resume");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(engines(&db), [Some(FOREIGN.to_string())]);
 
     let out = master(
         &[
