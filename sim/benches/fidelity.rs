@@ -179,8 +179,9 @@ impl Cache {
 enum ReferenceSolve {
     /// Forwards only, then rapier's one rigid sweep (rapier's own solve).
     Forward,
-    /// Every other sweep backwards and every sweep soft (`symmetric_sweeps`, no rigid sweep): the solve
-    /// whose symmetric gaits do not drift, so a candidate with it is judged against its own step-to-zero limit.
+    /// Every other sweep backwards and every sweep soft (`symmetric_sweeps`, no rigid sweep), so that a
+    /// candidate with that solve is judged against its own step-to-zero limit. It has none: without the
+    /// rigid sweep speeds keep changing as the step shrinks (docs/performance.md, "Symmetric sweeps").
     Symmetric,
 }
 
@@ -260,6 +261,15 @@ fn rho(a: &[f64], b: &[f64], keep: impl Fn(usize) -> bool) -> (f64, usize) {
     (spearman(&x, &y), x.len())
 }
 
+/// |other - reference| / reference for the robots `keep` takes that are faster than [`MOVING`] at the reference
+/// and finished in `other`.
+fn relative_changes(reference: &[f64], other: &[f64], keep: impl Fn(usize) -> bool) -> Vec<f64> {
+    (0..reference.len())
+        .filter(|&i| keep(i) && reference[i] > MOVING && other[i].is_finite())
+        .map(|i| (other[i] - reference[i]).abs() / reference[i])
+        .collect()
+}
+
 fn verdict(ok: bool) -> &'static str {
     if ok { "PASS" } else { "FAIL" }
 }
@@ -333,10 +343,7 @@ fn main() {
     });
 
     let (halving, n) = rho(&reference, &halved, moving);
-    let halving_errors: Vec<f64> = (0..robots.len())
-        .filter(|&i| moving(i) && reference[i] > MOVING && halved[i].is_finite())
-        .map(|i| (halved[i] - reference[i]).abs() / reference[i])
-        .collect();
+    let halving_errors = relative_changes(&reference, &halved, moving);
     println!(
         "  reference converged? rho(1/{reference_hz} s, 1/{} s) = {halving:.3}, median relative speed change \
          {:.1} %, over {n} moving robots (every {every}th)",
@@ -424,10 +431,7 @@ fn main() {
         let (cross_evolved, _) = rho(&reference, &other_reference, |i| {
             matches!(robots[i].group, Group::EvolvedTree | Group::EvolvedLSystem)
         });
-        let changes: Vec<f64> = (0..robots.len())
-            .filter(|&i| moving(i) && reference[i] > MOVING && other_reference[i].is_finite())
-            .map(|i| (other_reference[i] - reference[i]).abs() / reference[i])
-            .collect();
+        let changes = relative_changes(&reference, &other_reference, moving);
         println!(
             "  the other solve's reference ({}): rho against this reference {cross:.3} over {n} moving robots \
              (evolved {cross_evolved:.3}), median relative speed difference {:.1} %; the candidate against it {cand:.3}",
@@ -438,10 +442,7 @@ fn main() {
     let (r, n) = rho(&speeds, &reference, |i| robots[i].group == Group::Random);
     println!("  rho vs reference, random generation 0 (apart)      {r:.3} over {n:3}");
 
-    let errors: Vec<f64> = (0..robots.len())
-        .filter(|&i| moving(i) && reference[i] > MOVING && speeds[i].is_finite())
-        .map(|i| (speeds[i] - reference[i]).abs() / reference[i])
-        .collect();
+    let errors = relative_changes(&reference, &speeds, moving);
     let error = median(&errors);
     gate &= error < GATE_ERROR;
     println!(
