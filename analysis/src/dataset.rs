@@ -57,6 +57,9 @@ pub struct Run {
     pub generations_planned: u32,
     /// Whether the master marked the run finished.
     pub finished: bool,
+    /// The engine identity (`sim::ENGINE`) its evaluations came from; `None` when the database
+    /// predates its recording.
+    pub engine: Option<String>,
     /// Individuals by generation, each in position order; index = generation number.
     pub generations: Vec<Vec<Individual>>,
     by_id: HashMap<i64, (usize, usize)>,
@@ -100,6 +103,7 @@ impl Run {
             population_size,
             generations_planned,
             finished,
+            engine: None,
             generations,
             by_id,
         }

@@ -291,3 +291,33 @@ async fn a_database_without_runs_has_no_data() {
         "{e}"
     );
 }
+
+#[tokio::test]
+async fn the_runs_table_names_each_runs_engine_and_a_mix_of_engines_is_pointed_out() {
+    let dir = temp_dir();
+    let (a, b) = two_encodings(&dir).await;
+    let mut dataset = db::load_all(&[&a, &b]).await.unwrap();
+    assert!(
+        dataset
+            .runs
+            .iter()
+            .all(|r| r.engine.as_deref() == Some("synthetic"))
+    );
+    let out = path_in(&dir, "same");
+    let summary = write_report(&dataset, &out, &options()).unwrap();
+    let runs = read(&out.join("tables/runs.csv"));
+    assert!(runs.lines().next().unwrap().ends_with(",engine"), "{runs}");
+    assert!(runs.lines().skip(1).all(|l| l.ends_with(",synthetic")));
+    assert!(!read(&summary.markdown).contains("simulation engines"));
+
+    dataset.runs[0].engine = Some("sim 0.1.0 0123456789abcdef other".into());
+    let out = path_in(&dir, "mixed");
+    let summary = write_report(&dataset, &out, &options()).unwrap();
+    let md = read(&summary.markdown);
+    assert!(
+        md.contains(
+            "The runs come from 2 simulation engines (sim 0.1.0 0123456789abcdef other, synthetic"
+        ),
+        "{md}"
+    );
+}

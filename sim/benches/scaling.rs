@@ -7,11 +7,15 @@
 //! times; the median CPU time of this thread per body, then the median over the bodies of a size. Beside
 //! it, Revolve2 1.2.4 on MuJoCo (its 1-ms step, 20-Hz control, random CPG brain) on bodies of a quick-run
 //! database, measured on one core of this machine, interpolated linearly by size.
+//!
+//! `--size N` runs only the bodies of N modules. `--digest true` also prints a hash of every evaluation's traits (their exact bits), so that an engine
+//! change meant to change no result can be checked against the build before it.
 
 mod common;
 
 use common::{Options, cpu_timed, describe, fixture, median};
 use sim::evaluate_with;
+use std::hash::{DefaultHasher, Hash, Hasher};
 
 /// Revolve2 seconds per 30-s evaluation by module count, measured on this machine.
 const REVOLVE2: [(f64, f64); 6] = [
@@ -38,6 +42,9 @@ fn main() {
     let physics = opts.physics();
     let settings = opts.settings();
     let runs: usize = opts.get("runs").unwrap_or(3);
+    let digest_wanted: bool = opts.get("digest").unwrap_or(false);
+    // DefaultHasher::new() has fixed keys, so the digest is the same in every process of one toolchain.
+    let mut digest = DefaultHasher::new();
     println!(
         "scaling: {}, step 1/{:.0} s, {} s per evaluation, median of {runs} runs per body, one thread",
         describe(&physics),
@@ -48,6 +55,9 @@ fn main() {
     let mut sizes: Vec<usize> = robots.iter().map(|(_, p)| p.body.size()).collect();
     sizes.sort_unstable();
     sizes.dedup();
+    if let Some(only) = opts.get::<usize>("size") {
+        sizes.retain(|&s| s == only);
+    }
     println!("  modules  joints  s per evaluation (bodies)         Revolve2  ratio");
     for size in sizes {
         let bodies: Vec<_> = robots
@@ -59,8 +69,10 @@ fn main() {
             let mut times = Vec::new();
             for _ in 0..runs {
                 let (r, t) = cpu_timed(|| evaluate_with(p, &settings, &physics));
-                if let Err(e) = r {
-                    println!("    ({name} failed: {e})");
+                match r {
+                    // Debug prints each f64 in its shortest round-trip form, so equal text is equal bits.
+                    Ok(e) => format!("{:?}", e.traits).hash(&mut digest),
+                    Err(e) => println!("    ({name} failed: {e})"),
                 }
                 times.push(t);
             }
@@ -81,5 +93,8 @@ fn main() {
             "  {size:7}  {joints:6.1}  {m:.3} ({:24})  {rev}  {ratio}",
             list.join(" ")
         );
+    }
+    if digest_wanted {
+        println!("digest of every result: {:016x}", digest.finish());
     }
 }

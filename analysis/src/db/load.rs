@@ -36,7 +36,8 @@ pub async fn load(db: &Database) -> Result<Vec<Run>> {
     }
     let mut runs = Vec::with_capacity(experiments.len());
     for e in experiments {
-        runs.push(Run::new(
+        let engine = e.engine;
+        let mut run = Run::new(
             db.path().to_path_buf(),
             e.id,
             e.name,
@@ -48,7 +49,9 @@ pub async fn load(db: &Database) -> Result<Vec<Run>> {
             e.generations,
             e.finished,
             by_experiment.remove(&e.id).unwrap_or_default(),
-        ));
+        );
+        run.engine = engine;
+        runs.push(run);
     }
     if let Some(orphan) = by_experiment.keys().min() {
         return Err(AnalysisError::Database(lineage::Error::BadData {

@@ -760,6 +760,21 @@ fn data_notes(dataset: &Dataset) -> Vec<String> {
             ));
         }
     }
+    let mut engines: Vec<&str> = dataset
+        .runs
+        .iter()
+        .filter_map(|r| r.engine.as_deref())
+        .collect();
+    engines.sort_unstable();
+    engines.dedup();
+    if engines.len() > 1 {
+        notes.push(format!(
+            "The runs come from {} simulation engines ({}; see the runs table): their figures are \
+             comparable only as far as those builds simulate alike.",
+            engines.len(),
+            engines.join(", ")
+        ));
+    }
     notes
 }
 
@@ -781,6 +796,7 @@ fn runs_table(dataset: &Dataset) -> Table {
             "failed",
             "pending",
             "finished",
+            "engine",
         ],
     );
     for r in &dataset.runs {
@@ -799,6 +815,7 @@ fn runs_table(dataset: &Dataset) -> Table {
             Cell::int(failed as i64),
             Cell::int(pending as i64),
             Cell::text(if r.finished { "yes" } else { "no" }),
+            Cell::text(r.engine.as_deref().unwrap_or("unknown")),
         ]);
     }
     t
