@@ -293,7 +293,7 @@ async fn a_database_without_runs_has_no_data() {
 }
 
 #[tokio::test]
-async fn the_runs_table_names_each_runs_engine_and_a_mix_of_engines_is_pointed_out() {
+async fn the_engines_table_names_each_runs_engine_and_a_mix_of_engines_is_pointed_out() {
     let dir = temp_dir();
     let (a, b) = two_encodings(&dir).await;
     let mut dataset = db::load_all(&[&a, &b]).await.unwrap();
@@ -305,9 +305,14 @@ async fn the_runs_table_names_each_runs_engine_and_a_mix_of_engines_is_pointed_o
     );
     let out = path_in(&dir, "same");
     let summary = write_report(&dataset, &out, &options()).unwrap();
-    let runs = read(&out.join("tables/runs.csv"));
-    assert!(runs.lines().next().unwrap().ends_with(",engine"), "{runs}");
-    assert!(runs.lines().skip(1).all(|l| l.ends_with(",synthetic")));
+    let engines = read(&out.join("tables/engines.csv"));
+    assert_eq!(
+        engines.lines().next(),
+        Some("database,experiment,run,engine"),
+        "{engines}"
+    );
+    assert_eq!(engines.lines().count(), 1 + dataset.runs.len());
+    assert!(engines.lines().skip(1).all(|l| l.ends_with(",synthetic")));
     assert!(!read(&summary.markdown).contains("simulation engines"));
 
     dataset.runs[0].engine = Some("sim 0.1.0 0123456789abcdef other".into());

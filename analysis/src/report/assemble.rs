@@ -154,6 +154,20 @@ pub fn write_report(
              generations, ok, failed and pending count individuals.", false)],
     });
     tables.push((runs, None));
+    // Its own table, so that the runs table stays the one older builds wrote.
+    let engines = engines_table(dataset);
+    sections.push(Section {
+        title: "Simulation engines".into(),
+        intro: "The build that evaluated each run (`sim::ENGINE`: a hash of the simulating code, the compiler                 and the target); runs of different engines may not simulate alike."
+            .into(),
+        grid: false,
+        items: vec![table_item(
+            &engines,
+            "One row per run; unknown for databases written before the engine was recorded.",
+            false,
+        )],
+    });
+    tables.push((engines, None));
 
     // First generation.
     let b = &options.bootstrap;
@@ -769,7 +783,7 @@ fn data_notes(dataset: &Dataset) -> Vec<String> {
     engines.dedup();
     if engines.len() > 1 {
         notes.push(format!(
-            "The runs come from {} simulation engines ({}; see the runs table): their figures are \
+            "The runs come from {} simulation engines ({}; see the simulation engines table): their figures are \
              comparable only as far as those builds simulate alike.",
             engines.len(),
             engines.join(", ")
@@ -796,7 +810,6 @@ fn runs_table(dataset: &Dataset) -> Table {
             "failed",
             "pending",
             "finished",
-            "engine",
         ],
     );
     for r in &dataset.runs {
@@ -815,6 +828,22 @@ fn runs_table(dataset: &Dataset) -> Table {
             Cell::int(failed as i64),
             Cell::int(pending as i64),
             Cell::text(if r.finished { "yes" } else { "no" }),
+        ]);
+    }
+    t
+}
+
+fn engines_table(dataset: &Dataset) -> Table {
+    let mut t = Table::new(
+        "engines",
+        "Simulation engines",
+        &["database", "experiment", "run", "engine"],
+    );
+    for r in &dataset.runs {
+        t.push(vec![
+            Cell::text(r.source.display().to_string()),
+            Cell::text(&r.name),
+            Cell::int(r.run),
             Cell::text(r.engine.as_deref().unwrap_or("unknown")),
         ]);
     }
