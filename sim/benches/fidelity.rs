@@ -61,6 +61,13 @@ enum Group {
     Random,
 }
 
+impl Group {
+    /// One of the evolved fixture's two encodings.
+    fn is_evolved(self) -> bool {
+        matches!(self, Group::EvolvedTree | Group::EvolvedLSystem)
+    }
+}
+
 /// Which robots of the sample a figure is over.
 type Filter<'a> = Box<dyn Fn(usize) -> bool + 'a>;
 
@@ -354,7 +361,7 @@ fn main() {
         ("moving sample (gaits + evolved)", Box::new(moving)),
         (
             "evolved fixture (both encodings)",
-            Box::new(|i| matches!(robots[i].group, Group::EvolvedTree | Group::EvolvedLSystem)),
+            Box::new(|i| robots[i].group.is_evolved()),
         ),
         (
             "  evolved tree",
@@ -395,9 +402,7 @@ fn main() {
         .map(|i| (nudged[i] - speeds[i]).abs() / speeds[i].abs().max(f64::MIN_POSITIVE))
         .collect();
     let (self_moving, n) = rho(&speeds, &nudged, moving);
-    let (self_evolved, _) = rho(&speeds, &nudged, |i| {
-        matches!(robots[i].group, Group::EvolvedTree | Group::EvolvedLSystem)
-    });
+    let (self_evolved, _) = rho(&speeds, &nudged, |i| robots[i].group.is_evolved());
     let (self_gaits, _) = rho(&speeds, &nudged, |i| robots[i].group == Group::Gait);
     println!(
         "  one evaluation's own noise: rho(candidate, candidate at a step 0.01 % longer) = {self_moving:.3} over \
@@ -429,7 +434,7 @@ fn main() {
     if n > 0 {
         let (cand, _) = rho(&speeds, &other_reference, moving);
         let (cross_evolved, _) = rho(&reference, &other_reference, |i| {
-            matches!(robots[i].group, Group::EvolvedTree | Group::EvolvedLSystem)
+            robots[i].group.is_evolved()
         });
         let changes = relative_changes(&reference, &other_reference, moving);
         println!(
@@ -477,7 +482,7 @@ fn main() {
         );
     }
     let evolved_costs: Vec<f64> = (0..robots.len())
-        .filter(|&i| matches!(robots[i].group, Group::EvolvedTree | Group::EvolvedLSystem))
+        .filter(|&i| robots[i].group.is_evolved())
         .map(|i| results[i].1)
         .collect();
     println!(

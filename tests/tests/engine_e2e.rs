@@ -7,7 +7,7 @@ mod support;
 use proto::v1::worker_server::{Worker, WorkerServer};
 use proto::v1::{EvaluateRequest, EvaluateResponse, InfoRequest, InfoResponse};
 use std::path::Path;
-use support::{master, run_two_workers};
+use support::{master, master_ok, run_two_workers};
 use tonic::{Request, Response, Status};
 
 /// A worker that answers Info as a build of other simulating code would, and never evaluates.
@@ -39,7 +39,7 @@ impl Worker for Foreign {
     }
 }
 
-fn hash(path: &Path) -> Vec<u8> {
+fn bytes(path: &Path) -> Vec<u8> {
     std::fs::read(path).unwrap()
 }
 
@@ -105,7 +105,7 @@ fn runs_of_another_engine_are_refused_unless_allowed_and_the_engine_is_recorded(
         &format!("UPDATE experiments SET engine = '{FOREIGN}'"),
     ))
     .unwrap();
-    let before = hash(&db);
+    let before = bytes(&db);
     let cfg = dir.path().join("engine.toml");
     let more = ["run", "--config", cfg.to_str().unwrap(), "--runs", "2"];
     let out = master(&[&more[..], &["--local-workers", "2"]].concat());
@@ -115,33 +115,23 @@ fn runs_of_another_engine_are_refused_unless_allowed_and_the_engine_is_recorded(
         err.contains(FOREIGN) && err.contains(sim::ENGINE) && err.contains("--allow-engine-change"),
         "the error names both engines and the way out: {err}"
     );
-    assert_eq!(hash(&db), before, "a refused database is not changed");
+    assert_eq!(bytes(&db), before, "a refused database is not changed");
     // Nothing is left to evaluate in the finished run, so resuming it is a no-op, whatever the engine.
-    let out = master(&[
+    master_ok(&[
         "resume",
         "--db",
         db.to_str().unwrap(),
         "--local-workers",
         "1",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     assert_eq!(engines(&db), [Some(FOREIGN.to_string())]);
 
-    let out = master(
+    master_ok(
         &[
             &more[..],
             &["--local-workers", "2", "--allow-engine-change"],
         ]
         .concat(),
-    );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
     );
     // The finished run keeps the engine that made it; the new run records this build's.
     assert_eq!(

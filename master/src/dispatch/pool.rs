@@ -95,7 +95,7 @@ struct Worker {
     joined: bool,
     /// The DNS name it was found behind (an index into the pool's names), or none for a URL.
     name: Option<usize>,
-    /// Why it did not answer when the master started, for the start-up error.
+    /// Why it did not answer or was refused when the master started, with its hint: the start-up error.
     first_failure: Option<String>,
 }
 
@@ -172,13 +172,10 @@ fn foreign_engine(url: &str, info: &InfoResponse, ours: &str) -> Option<String> 
         format!("{:?}", info.engine)
     };
     Some(format!(
-        "{FOREIGN_ENGINE} {url} reports engine {theirs}, this master {ours:?}: its results would differ from what \
+        "refused worker {url} reports engine {theirs}, this master {ours:?}: its results would differ from what \
          this master's build computes; run workers built from the master's source (`worker --version` prints the engine)"
     ))
 }
-
-/// How every engine-mismatch message starts, so the start-up error adds no transport hint to it.
-const FOREIGN_ENGINE: &str = "refused worker";
 
 /// A status with the parts of its source chain that its message does not already say.
 fn describe(s: &Status) -> String {
@@ -200,9 +197,6 @@ fn describe(s: &Status) -> String {
 
 /// What a failed first contact most likely means, for the start-up error.
 fn hint(url: &str, error: &str, security: &Security) -> &'static str {
-    if error.starts_with(FOREIGN_ENGINE) {
-        return "";
-    }
     if error.starts_with("Unauthenticated") {
         return if security.has_token() {
             "; the worker refused the token: give both sides the same one"
@@ -375,7 +369,7 @@ impl Pool {
                 }
                 Err(e) => {
                     tracing::warn!(worker = %w.url, error = %e, "worker behind the name does not answer yet");
-                    w.first_failure = Some(e);
+                    w.first_failure = Some(format!("{e}{}", hint(&w.url, &e, &security)));
                 }
             }
         }
@@ -386,10 +380,9 @@ impl Pool {
                     .find_map(|w| w.first_failure.clone().map(|e| (w.url.clone(), e)))
                     .unwrap_or_default();
                 anyhow::bail!(
-                    "no worker behind dns:///{}:{} answers; {url}: {e}{}",
+                    "no worker behind dns:///{}:{} answers; {url}: {e}",
                     name.host,
-                    name.port,
-                    hint(&url, &e, &security)
+                    name.port
                 );
             }
         }

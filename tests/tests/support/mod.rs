@@ -98,6 +98,17 @@ pub fn master(args: &[&str]) -> Output {
         .expect("run master")
 }
 
+/// [`master`], panicking with the master's stderr unless it succeeds.
+pub fn master_ok(args: &[&str]) -> Output {
+    let out = master(args);
+    assert!(
+        out.status.success(),
+        "master {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// Writes the config `NAME.toml` in `dir` (experiment `e2e-NAME`, database `NAME.sqlite` beside it, then the
 /// TOML `rest`), runs the master on two local workers to completion and returns the database's path; panics
 /// with the master's stderr if the run fails.
@@ -110,12 +121,7 @@ pub fn run_two_workers(dir: &Path, name: &str, rest: &str) -> PathBuf {
     );
     std::fs::write(&cfg, text).expect("write the config");
     let cfg = cfg.to_str().expect("a UTF-8 temporary path");
-    let out = master(&["run", "--config", cfg, "--local-workers", "2"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    master_ok(&["run", "--config", cfg, "--local-workers", "2"]);
     db
 }
 
