@@ -214,6 +214,8 @@ fn reference_physics(solve: ReferenceSolve) -> Physics {
         stabilization_iterations: if symmetric { 0 } else { 1 },
         symmetric_sweeps: symmetric,
         mass_matrix_every_substep: true,
+        free_acceleration_every_substep: true,
+        implicit_coriolis: true,
         ..Physics::default()
     }
 }

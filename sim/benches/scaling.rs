@@ -8,6 +8,10 @@
 //! it, Revolve2 1.2.4 on MuJoCo (its 1-ms step, 20-Hz control, random CPG brain) on bodies of a quick-run
 //! database, measured on one core of this machine, interpolated linearly by size.
 //!
+//! `--export-bodies DIR` writes each body as a body file (`bodies/*.json`'s format, `DIR/<name>.json`, with
+//! its size and joint count in `DIR/index.tsv`) instead of timing, so that another simulator can be timed
+//! on the very same bodies (`docs/performance.md`, "Revolve2 on this host").
+//!
 //! `--size N` runs only the bodies of N modules. `--digest true` also prints a hash of every evaluation's traits (their exact bits), so that an engine
 //! change meant to change no result can be checked against the build before it.
 
@@ -52,6 +56,10 @@ fn main() {
         settings.duration
     );
     let robots = fixture("evolved-by-size.jsonl", "evolved");
+    if let Some(dir) = opts.get::<String>("export-bodies") {
+        export_bodies(&robots, std::path::Path::new(&dir));
+        return;
+    }
     let mut sizes: Vec<usize> = robots.iter().map(|(_, p)| p.body.size()).collect();
     sizes.sort_unstable();
     sizes.dedup();
@@ -97,4 +105,44 @@ fn main() {
     if digest_wanted {
         println!("digest of every result: {:016x}", digest.finish());
     }
+}
+
+/// Writes every robot's body as a body file in `dir`, and `dir/index.tsv` (name, modules, joints).
+fn export_bodies(robots: &[(String, robot::brain::Phenotype)], dir: &std::path::Path) {
+    std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let mut index = String::from("name\tmodules\tjoints\n");
+    for (name, p) in robots {
+        let modules = p.body.modules();
+        let text = serde_json::to_string_pretty(&subtree(modules, 0)).expect("a JSON value prints");
+        let path = dir.join(format!("{name}.json"));
+        std::fs::write(&path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        index += &format!("{name}\t{}\t{}\n", p.body.size(), p.body.joint_count());
+    }
+    let path = dir.join("index.tsv");
+    std::fs::write(&path, index).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    println!("wrote {} body files to {}", robots.len(), dir.display());
+}
+
+/// The body-file tree below module `at` of a placed body.
+fn subtree(modules: &[robot::body::PlacedModule], at: usize) -> serde_json::Value {
+    let m = &modules[at];
+    let mut node = serde_json::Map::new();
+    node.insert("module".into(), m.kind.name().into());
+    if at != 0 {
+        node.insert("rotation".into(), m.rotation.degrees().into());
+    }
+    let children: serde_json::Map<String, serde_json::Value> = modules
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| match c.parent {
+            Some((parent, slot)) if parent == at => {
+                Some((slot.name().to_string(), subtree(modules, i)))
+            }
+            _ => None,
+        })
+        .collect();
+    if !children.is_empty() {
+        node.insert("children".into(), children.into());
+    }
+    node.into()
 }

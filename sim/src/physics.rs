@@ -49,6 +49,13 @@ pub struct Physics {
     /// Whether each substep assembles the multibody's mass matrix anew (rapier's default), or the substeps
     /// of a step reuse the one of its first substep.
     pub mass_matrix_every_substep: bool,
+    /// Whether each substep computes the multibody's free acceleration (gravity, coriolis and the
+    /// joints' damping before any constraint) anew (rapier's default), or the substeps of a step reuse
+    /// the one of its first substep; the contacts and motors are still solved at every substep.
+    pub free_acceleration_every_substep: bool,
+    /// Whether the multibody's coriolis and gyroscopic forces are linearised implicitly (rapier's
+    /// default, a second, non-symmetric mass matrix), or explicit, as in MuJoCo's Euler integrator.
+    pub implicit_coriolis: bool,
     /// Whether every other sweep of a substep visits the robot's contact and motor constraints backwards
     /// (a symmetric Gauss-Seidel), so that the answer does not lean towards the order they are listed in.
     pub symmetric_sweeps: bool,
@@ -78,6 +85,8 @@ impl Default for Physics {
             armature: crate::servo::ARMATURE,
             motor_damping: crate::servo::DAMPING,
             mass_matrix_every_substep: false,
+            free_acceleration_every_substep: false,
+            implicit_coriolis: false,
             symmetric_sweeps: false,
             contact_recycling: false,
             ground_stiffness_hz: 60.0,

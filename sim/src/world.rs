@@ -66,6 +66,8 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
     p.normalized_prediction_distance = (physics.prediction_distance / physics.length_unit) as Real;
     p.contact_recycling = physics.contact_recycling;
     p.multibody_mass_matrix_every_substep = physics.mass_matrix_every_substep;
+    p.multibody_free_acceleration_every_substep = physics.free_acceleration_every_substep;
+    p.multibody_implicit_coriolis = physics.implicit_coriolis;
     p.symmetric_generic_sweeps = physics.symmetric_sweeps;
     p.static_contact_softness.natural_frequency = physics.ground_stiffness_hz as Real;
 

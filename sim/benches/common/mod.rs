@@ -59,6 +59,12 @@ pub fn describe(physics: &Physics) -> String {
     if physics.symmetric_sweeps {
         text += ", symmetric sweeps";
     }
+    if !physics.free_acceleration_every_substep {
+        text += ", free acceleration once per step";
+    }
+    if !physics.implicit_coriolis {
+        text += ", explicit coriolis";
+    }
     text
 }
 
@@ -87,7 +93,8 @@ impl Options {
     }
 
     /// Engine options: `--joints impulse|multibody`, `--iters N`, `--pgs N`, `--rigid-sweeps N`, `--symmetric-sweeps true|false`,
-    /// `--friction-in-bias true|false`,
+    /// `--friction-in-bias true|false`, `--mass-matrix-every-substep true|false`,
+    /// `--free-acceleration-every-substep true|false`, `--implicit-coriolis true|false`,
     /// `--length-unit L`, `--prediction M`, `--soft-ccd M`, `--armature I`, `--self-collisions true|false`, `--sleep true|false`.
     pub fn physics(&self) -> Physics {
         let d = Physics::default();
@@ -117,6 +124,10 @@ impl Options {
                 .get("mass-matrix-every-substep")
                 .unwrap_or(d.mass_matrix_every_substep),
             symmetric_sweeps: self.get("symmetric-sweeps").unwrap_or(d.symmetric_sweeps),
+            free_acceleration_every_substep: self
+                .get("free-acceleration-every-substep")
+                .unwrap_or(d.free_acceleration_every_substep),
+            implicit_coriolis: self.get("implicit-coriolis").unwrap_or(d.implicit_coriolis),
             ground_stiffness_hz: self.get("ground-hz").unwrap_or(d.ground_stiffness_hz),
             self_collisions: self.get("self-collisions").unwrap_or(d.self_collisions),
             sleeping: self.get("sleep").unwrap_or(d.sleeping),
