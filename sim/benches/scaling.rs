@@ -5,8 +5,10 @@
 //! Four evolved bodies of each size (5, 10, 20, 30, 40 and 50 modules, from the paper-setup runs of both
 //! encodings, `benches/fixtures/evolved-by-size.jsonl`), each driven by its own genes, evaluated `--runs`
 //! times; the median CPU time of this thread per body, then the median over the bodies of a size. Beside
-//! it, Revolve2 1.2.4 on MuJoCo (its 1-ms step, 20-Hz control, random CPG brain) on bodies of a quick-run
-//! database, measured on one core of this machine, interpolated linearly by size.
+//! it, Revolve2 1.2.4 on MuJoCo (its 1-ms RK4 step, 20-Hz control, random CPG brain) on the same bodies
+//! (`fixtures/revolve2-by-size.tsv`, from `benches/revolve2/revolve2_timing.py` on the bodies this bench's
+//! `--export-bodies` writes), the median over the bodies of a size, measured on one core of the host named
+//! in the header: the ratio only holds on that host.
 //!
 //! `--export-bodies DIR` writes each body as a body file (`bodies/*.json`'s format, `DIR/<name>.json`, with
 //! its size and joint count in `DIR/index.tsv`) instead of timing, so that another simulator can be timed
@@ -21,24 +23,32 @@ use common::{Options, cpu_timed, describe, fixture, median};
 use sim::evaluate_with;
 use std::hash::{DefaultHasher, Hash, Hasher};
 
-/// Revolve2 seconds per 30-s evaluation by module count, measured on this machine.
-const REVOLVE2: [(f64, f64); 6] = [
-    (10.0, 0.88),
-    (16.0, 1.52),
-    (20.0, 1.56),
-    (23.0, 2.31),
-    (30.0, 3.25),
-    (32.0, 4.16),
-];
-
-/// Revolve2's cost at `size` modules, interpolated (None outside the measured sizes).
-fn revolve2(size: f64) -> Option<f64> {
-    REVOLVE2.windows(2).find_map(|w| {
-        let ((a, ta), (b, tb)) = (w[0], w[1]);
-        (a..=b)
-            .contains(&size)
-            .then(|| ta + (tb - ta) * (size - a) / (b - a))
-    })
+/// Revolve2 1.2.4's CPU seconds per 30-s evaluation of each fixture body, by name
+/// (`fixtures/revolve2-by-size.tsv`, written by `benches/revolve2/revolve2_timing.py`).
+fn revolve2_times() -> std::collections::HashMap<String, f64> {
+    let path = format!(
+        "{}/benches/fixtures/revolve2-by-size.tsv",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split('\t').collect();
+    let column = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{path}: no {name} column"))
+    };
+    let (name, cpu) = (column("name"), column("cpu_s"));
+    lines
+        .map(|line| {
+            let fields: Vec<&str> = line.split('\t').collect();
+            let seconds = fields[cpu]
+                .parse()
+                .unwrap_or_else(|e| panic!("{path}: {line}: {e}"));
+            (fields[name].to_string(), seconds)
+        })
+        .collect()
 }
 
 fn main() {
@@ -66,6 +76,11 @@ fn main() {
     if let Some(only) = opts.get::<usize>("size") {
         sizes.retain(|&s| s == only);
     }
+    let revolve2 = revolve2_times();
+    println!(
+        "  (Revolve2: the same bodies on MuJoCo, its standard 1-ms RK4 step, 20-Hz control, random CPG brain,\n   \
+         measured 2026-12-16 on one core of an \"Intel Xeon Processor @ 2.00GHz\" host; the ratio holds on that host)"
+    );
     println!("  modules  joints  s per evaluation (bodies)         Revolve2  ratio");
     for size in sizes {
         let bodies: Vec<_> = robots
@@ -93,9 +108,15 @@ fn main() {
             / bodies.len() as f64;
         let m = median(&per_body);
         let list: Vec<String> = per_body.iter().map(|t| format!("{t:.3}")).collect();
-        let (rev, ratio) = match revolve2(size as f64) {
-            Some(r) => (format!("{r:6.2} s"), format!("{:5.1}x", r / m)),
-            None => ("      -".into(), "    -".into()),
+        let theirs: Vec<f64> = bodies
+            .iter()
+            .filter_map(|(name, _)| revolve2.get(name.as_str()).copied())
+            .collect();
+        let (rev, ratio) = if theirs.len() == bodies.len() {
+            let r = median(&theirs);
+            (format!("{r:6.2} s"), format!("{:5.1}x", r / m))
+        } else {
+            ("      -".into(), "    -".into())
         };
         println!(
             "  {size:7}  {joints:6.1}  {m:.3} ({:24})  {rev}  {ratio}",
