@@ -158,7 +158,7 @@ pub fn write_report(
     let engines = engines_table(dataset);
     sections.push(Section {
         title: "Simulation engines".into(),
-        intro: "The build that evaluated each run (`sim::ENGINE`: a hash of the simulating code, the compiler                 and the target); runs of different engines may not simulate alike."
+        intro: "The build that evaluated each run (`sim::ENGINE`: a hash of the simulating code, the compiler and the target); runs of different engines may not simulate alike."
             .into(),
         grid: false,
         items: vec![table_item(
