@@ -134,7 +134,7 @@ fn export_bodies(robots: &[(String, robot::brain::Phenotype)], dir: &std::path::
     let mut index = String::from("name\tmodules\tjoints\n");
     for (name, p) in robots {
         let modules = p.body.modules();
-        let text = serde_json::to_string_pretty(&subtree(modules, 0)).expect("a JSON value prints");
+        let text = robot::body::to_json(&subtree(modules, 0));
         let path = dir.join(format!("{name}.json"));
         std::fs::write(&path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         index += &format!("{name}\t{}\t{}\n", p.body.size(), p.body.joint_count());
@@ -144,26 +144,15 @@ fn export_bodies(robots: &[(String, robot::brain::Phenotype)], dir: &std::path::
     println!("wrote {} body files to {}", robots.len(), dir.display());
 }
 
-/// The body-file tree below module `at` of a placed body.
-fn subtree(modules: &[robot::body::PlacedModule], at: usize) -> serde_json::Value {
-    let m = &modules[at];
-    let mut node = serde_json::Map::new();
-    node.insert("module".into(), m.kind.name().into());
-    if at != 0 {
-        node.insert("rotation".into(), m.rotation.degrees().into());
+/// The tree below module `at` of a placed body.
+fn subtree(modules: &[robot::body::PlacedModule], at: usize) -> robot::body::BodyTree {
+    let mut node = robot::body::Node::new(modules[at].kind, modules[at].rotation, ());
+    for (i, m) in modules.iter().enumerate() {
+        if let Some((parent, slot)) = m.parent
+            && parent == at
+        {
+            node.set_child(slot, subtree(modules, i));
+        }
     }
-    let children: serde_json::Map<String, serde_json::Value> = modules
-        .iter()
-        .enumerate()
-        .filter_map(|(i, c)| match c.parent {
-            Some((parent, slot)) if parent == at => {
-                Some((slot.name().to_string(), subtree(modules, i)))
-            }
-            _ => None,
-        })
-        .collect();
-    if !children.is_empty() {
-        node.insert("children".into(), children.into());
-    }
-    node.into()
+    node
 }
