@@ -18,16 +18,32 @@ fn main() {
         describe(&physics),
         1.0 / settings.timestep
     );
+    let settings = sim::Settings {
+        record_trajectory: true,
+        ..settings
+    };
     let gait = |name: &str| GAITS.iter().find(|g| g.name == name).expect("known gait");
     for body in REFERENCE_BODIES {
-        let speed = |g: &str| {
-            evaluate_with(&with_gait(body, gait(g)), &settings, &physics)
-                .map_or(f64::NAN, |e| e.traits.speed)
-        };
-        let (drift, wave) = (speed("in-phase"), speed("wave"));
+        let run = |g: &str| evaluate_with(&with_gait(body, gait(g)), &settings, &physics).ok();
+        let speed =
+            |run: &Option<sim::Evaluation>| run.as_ref().map_or(f64::NAN, |e| e.traits.speed);
+        let (in_phase, wave) = (run("in-phase"), run("wave"));
+        let (drift, wave) = (speed(&in_phase), speed(&wave));
+        // Where the in-phase run ended and how far it turned, so a bias shows its direction.
+        let (moved, turned) = in_phase
+            .as_ref()
+            .and_then(|e| Some((e.trajectory.first()?, e.trajectory.last()?)))
+            .map_or(([f64::NAN; 2], f64::NAN), |(a, b)| {
+                (
+                    [b.position[0] - a.position[0], b.position[1] - a.position[1]],
+                    (b.rpy[2] - a.rpy[2]).to_degrees(),
+                )
+            });
         println!(
-            "  {body:7} in phase {drift:.4} cm/s, wave {wave:.4} cm/s, ratio {:.3}",
-            drift / wave
+            "  {body:7} in phase {drift:.4} cm/s, wave {wave:.4} cm/s, ratio {:.3}; in phase moved ({:+.2}, {:+.2}) mm, turned {turned:+.1} deg",
+            drift / wave,
+            moved[0] * 1e3,
+            moved[1] * 1e3,
         );
     }
 }
