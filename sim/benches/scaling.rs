@@ -10,7 +10,8 @@
 //! `--export-bodies` writes), the median over the bodies of a size, measured on one core of the host named
 //! in the header: the ratio only holds on that host.
 //!
-//! `--export-bodies DIR` writes each body as a body file (`bodies/*.json`'s format, `DIR/<name>.json`, with
+//! `--export-bodies DIR [--export-evolved tree|lsystem]` writes each body (of the fidelity gate's evolved
+//! fixture of that encoding, if given) as a body file (`bodies/*.json`'s format, `DIR/<name>.json`, with
 //! its size and joint count in `DIR/index.tsv`) instead of timing, so that another simulator can be timed
 //! on the very same bodies (`docs/performance.md`, "Revolve2 on this host").
 //!
@@ -65,11 +66,17 @@ fn main() {
         1.0 / settings.timestep,
         settings.duration
     );
-    let robots = fixture("evolved-by-size.jsonl", "evolved");
     if let Some(dir) = opts.get::<String>("export-bodies") {
+        // `--export-evolved tree|lsystem` exports the fidelity gate's evolved fixture of that encoding
+        // instead, so that another simulator can be checked on the same bodies.
+        let robots = match opts.get::<String>("export-evolved") {
+            Some(encoding) => common::evolved(&encoding),
+            None => fixture("evolved-by-size.jsonl", "evolved"),
+        };
         export_bodies(&robots, std::path::Path::new(&dir));
         return;
     }
+    let robots = fixture("evolved-by-size.jsonl", "evolved");
     let mut sizes: Vec<usize> = robots.iter().map(|(_, p)| p.body.size()).collect();
     sizes.sort_unstable();
     sizes.dedup();

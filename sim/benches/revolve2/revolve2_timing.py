@@ -253,7 +253,7 @@ class Evaluation:
     displacement_m: float
 
 
-def evaluate(body: Body, seed: int) -> Evaluation:
+def evaluate(body: Body, seed: int, timestep: float | None = None) -> Evaluation:
     """One 30-s evaluation of ``body`` on flat ground, timed."""
     brain = CountingBrain(BrainCpgNetworkNeighborRandom(body, np.random.default_rng(seed)))
     robot = ModularRobot(body, brain)
@@ -261,6 +261,8 @@ def evaluate(body: Body, seed: int) -> Evaluation:
     scene.add_robot(robot)
     simulator = LocalSimulator(headless=True, num_simulators=1)
     parameters = make_standard_batch_parameters(simulation_time=SIMULATION_TIME_S)
+    if timestep is not None:
+        parameters.simulation_timestep = timestep
 
     with BuildTimer() as build:
         own0, children0 = cpu_seconds()
@@ -302,6 +304,8 @@ def main() -> int:
     parser.add_argument("--large", type=int, default=40, help="module count from which --runs-large applies")
     parser.add_argument("--only", nargs="*", default=None, help="evaluate only these body names")
     parser.add_argument("--output", type=Path, default=Path("/tmp/revolve2-results.tsv"))
+    parser.add_argument("--timestep", type=float, default=None,
+                        help="MuJoCo step (s) instead of the standard 1 ms, to check how the displacements converge")
     parser.add_argument("--no-step-check", action="store_true",
                         help="skip the untimed mj_step count on the first body")
     args = parser.parse_args()
@@ -339,7 +343,7 @@ def main() -> int:
         runs = args.runs
         if args.runs_large is not None and modules >= args.large:
             runs = args.runs_large
-        evaluations = [evaluate(converted.body, seed) for _ in range(runs)]
+        evaluations = [evaluate(converted.body, seed, args.timestep) for _ in range(runs)]
 
         def median(field: str) -> float:
             return statistics.median(getattr(e, field) for e in evaluations)
