@@ -1,7 +1,7 @@
 //! Fidelity gate: does the default physics rank and measure moving robots like a converged reference?
 //!
 //! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 2000
-//! --reference-solve forward|symmetric --random 50]`
+//! --reference-solve forward|symmetric --random 50 --dump FILE]` (`--dump` writes every robot's speeds as TSV)
 //!
 //! The reference is the engine without approximation ([`reference_physics`]: the mass matrix at every
 //! substep, 2 substeps x 4 sweeps) at `--reference-hz` (2000 steps per second); it is converged when
@@ -283,6 +283,21 @@ fn verdict(ok: bool) -> &'static str {
     if ok { "PASS" } else { "FAIL" }
 }
 
+/// Writes every robot's speeds (cm/s; NaN where not simulated) as TSV, so that other figures can be
+/// computed from them: the reference, at half its step, the candidate, and the candidate nudged.
+fn dump(path: &str, robots: &[Robot], [reference, halved, candidate, nudged]: [&[f64]; 4]) {
+    let mut text =
+        String::from("name\tgroup\treference\treference_halved\tcandidate\tcandidate_nudged\n");
+    for (i, r) in robots.iter().enumerate() {
+        text += &format!(
+            "{}\t{:?}\t{}\t{}\t{}\t{}\n",
+            r.name, r.group, reference[i], halved[i], candidate[i], nudged[i]
+        );
+    }
+    std::fs::write(path, text).unwrap_or_else(|e| panic!("{path}: {e}"));
+    println!("  wrote every robot's speeds to {path}");
+}
+
 fn main() {
     let opts = Options::from_env();
     let physics = opts.physics();
@@ -350,6 +365,10 @@ fn main() {
     let nudged = par_map(robots.len(), threads, |i| {
         run(&robots[i].phenotype, &nudged_settings, &physics).0
     });
+
+    if let Some(path) = opts.get::<String>("dump") {
+        dump(&path, &robots, [&reference, &halved, &speeds, &nudged]);
+    }
 
     let (halving, n) = rho(&reference, &halved, moving);
     let halving_errors = relative_changes(&reference, &halved, moving);

@@ -135,13 +135,31 @@ fn main() {
     }
 }
 
-/// Writes every robot's body as a body file in `dir`, and `dir/index.tsv` (name, modules, joints).
+/// Writes every robot's body as a body file in `dir`, and `dir/index.tsv` (name, modules, joints). A robot
+/// driven by one oscillator per joint keeps its genes: each joint's node carries its `oscillator` (period
+/// s, phase as a fraction of the period, amplitude as a share of the joint's range), so that another
+/// simulator can drive the body as heredity does.
 fn export_bodies(robots: &[(String, robot::brain::Phenotype)], dir: &std::path::Path) {
     std::fs::create_dir_all(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
     let mut index = String::from("name\tmodules\tjoints\n");
     for (name, p) in robots {
         let modules = p.body.modules();
-        let text = robot::body::to_json(&subtree(modules, 0));
+        let mut oscillators = vec![None; modules.len()];
+        if let robot::Brain::Oscillators(genes) = &p.brain {
+            for (joint, module) in p.body.joint_indices().enumerate() {
+                oscillators[module] = genes.get(joint).copied();
+            }
+        }
+        let tree = subtree(modules, &oscillators, 0);
+        let value = robot::body::write_tree(&tree, &mut |node, map| {
+            if let Some(o) = node.payload {
+                map.insert(
+                    "oscillator".into(),
+                    serde_json::json!({"period": o.period, "phase": o.phase, "amplitude": o.amplitude}),
+                );
+            }
+        });
+        let text = serde_json::to_string_pretty(&value).expect("a body tree serialises");
         let path = dir.join(format!("{name}.json"));
         std::fs::write(&path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         index += &format!("{name}\t{}\t{}\n", p.body.size(), p.body.joint_count());
@@ -151,14 +169,18 @@ fn export_bodies(robots: &[(String, robot::brain::Phenotype)], dir: &std::path::
     println!("wrote {} body files to {}", robots.len(), dir.display());
 }
 
-/// The tree below module `at` of a placed body.
-fn subtree(modules: &[robot::body::PlacedModule], at: usize) -> robot::body::BodyTree {
-    let mut node = robot::body::Node::new(modules[at].kind, modules[at].rotation, ());
+/// The tree below module `at` of a placed body, each module carrying its oscillator (joints driven by one).
+fn subtree(
+    modules: &[robot::body::PlacedModule],
+    oscillators: &[Option<robot::brain::Oscillator>],
+    at: usize,
+) -> robot::Node<Option<robot::brain::Oscillator>> {
+    let mut node = robot::Node::new(modules[at].kind, modules[at].rotation, oscillators[at]);
     for (i, m) in modules.iter().enumerate() {
         if let Some((parent, slot)) = m.parent
             && parent == at
         {
-            node.set_child(slot, subtree(modules, i));
+            node.set_child(slot, subtree(modules, oscillators, i));
         }
     }
     node

@@ -106,6 +106,7 @@ class ConvertedBody:
     modules: int
     joints: int
     grid_collisions: list[str]
+    genes: list  # (hinge, oscillator dict) for each joint whose node carries heredity's oscillator genes
 
 
 def convert_body(tree: dict) -> ConvertedBody:
@@ -121,6 +122,7 @@ def convert_body(tree: dict) -> ConvertedBody:
     occupied = {(0, 0, 0): "core"}
     collisions: list[str] = []
     counts = {"modules": 1, "joints": 0}
+    genes: list = []
 
     def make(node: dict):
         rotation = ROTATIONS[node.get("rotation", 0) % 360]
@@ -129,7 +131,10 @@ def convert_body(tree: dict) -> ConvertedBody:
             return BrickV2(rotation)
         if kind == "joint":
             counts["joints"] += 1
-            return ActiveHingeV2(rotation)
+            hinge = ActiveHingeV2(rotation)
+            if "oscillator" in node:
+                genes.append((hinge, node["oscillator"]))
+            return hinge
         raise ValueError(f"unexpected module kind {kind!r} below the core")
 
     def attach(parent, kind: str, slot: str, child_node: dict):
@@ -164,7 +169,7 @@ def convert_body(tree: dict) -> ConvertedBody:
             walk(child_node, child, child_pos, child_forward, child_up, child_path)
 
     walk(tree, body.core_v2, np.zeros(3, dtype=int), np.array([1, 0, 0]), np.array([0, 0, 1]), "core")
-    return ConvertedBody(body, counts["modules"], counts["joints"], collisions)
+    return ConvertedBody(body, counts["modules"], counts["joints"], collisions, genes)
 
 
 # ---------------------------------------------------------------------------------
@@ -219,6 +224,29 @@ class CountingBrain(Brain):
         return Instance()
 
 
+class OscillatorBrain(Brain):
+    """Drives each hinge by heredity's oscillator genes, as heredity does: at every control tick the target
+    is amplitude * sin(2 pi (t / period - phase)) * pi/4 rad (``robot::brain::Oscillator``)."""
+
+    def __init__(self, genes: list) -> None:
+        self.genes = genes
+
+    def make_instance(self) -> BrainInstance:
+        genes = self.genes
+
+        class Instance(BrainInstance):
+            def __init__(self) -> None:
+                self.t = 0.0
+
+            def control(self, dt, sensor_state, control_interface) -> None:
+                for hinge, o in genes:
+                    phase = 2 * math.pi * (self.t / o["period"] - o["phase"])
+                    control_interface.set_active_hinge_target(hinge, o["amplitude"] * math.sin(phase) * math.pi / 4)
+                self.t += dt
+
+        return Instance()
+
+
 def count_mj_steps(body: Body, seed: int) -> int:
     """Untimed check: run one evaluation counting ``mujoco.mj_step`` calls."""
     original = mujoco.mj_step
@@ -253,9 +281,11 @@ class Evaluation:
     displacement_m: float
 
 
-def evaluate(body: Body, seed: int, timestep: float | None = None) -> Evaluation:
-    """One 30-s evaluation of ``body`` on flat ground, timed."""
-    brain = CountingBrain(BrainCpgNetworkNeighborRandom(body, np.random.default_rng(seed)))
+def evaluate(body: Body, seed: int, timestep: float | None = None, genes: list | None = None) -> Evaluation:
+    """One 30-s evaluation of ``body`` on flat ground, timed; driven by ``genes`` if given, else by a
+    random CPG network seeded with ``seed``."""
+    inner = OscillatorBrain(genes) if genes else BrainCpgNetworkNeighborRandom(body, np.random.default_rng(seed))
+    brain = CountingBrain(inner)
     robot = ModularRobot(body, brain)
     scene = ModularRobotScene(terrain=terrains.flat())
     scene.add_robot(robot)
@@ -306,6 +336,9 @@ def main() -> int:
     parser.add_argument("--output", type=Path, default=Path("/tmp/revolve2-results.tsv"))
     parser.add_argument("--timestep", type=float, default=None,
                         help="MuJoCo step (s) instead of the standard 1 ms, to check how the displacements converge")
+    parser.add_argument("--brain", choices=("random", "genes"), default="random",
+                        help="random: Revolve2's seeded random CPG network; genes: the body files' own "
+                             "oscillator genes (every joint must carry one)")
     parser.add_argument("--no-step-check", action="store_true",
                         help="skip the untimed mj_step count on the first body")
     args = parser.parse_args()
@@ -343,7 +376,12 @@ def main() -> int:
         runs = args.runs
         if args.runs_large is not None and modules >= args.large:
             runs = args.runs_large
-        evaluations = [evaluate(converted.body, seed, args.timestep) for _ in range(runs)]
+        genes = None
+        if args.brain == "genes":
+            if len(converted.genes) != converted.joints:
+                raise ValueError(f"{name}: {converted.joints} joints but {len(converted.genes)} carry oscillator genes")
+            genes = converted.genes
+        evaluations = [evaluate(converted.body, seed, args.timestep, genes) for _ in range(runs)]
 
         def median(field: str) -> float:
             return statistics.median(getattr(e, field) for e in evaluations)
