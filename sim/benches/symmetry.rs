@@ -32,11 +32,11 @@ fn main() {
         // Where the in-phase run ended and how far it turned, so a bias shows its direction.
         let (moved, turned) = in_phase
             .as_ref()
-            .and_then(|e| Some((e.trajectory.first()?, e.trajectory.last()?)))
-            .map_or(([f64::NAN; 2], f64::NAN), |(a, b)| {
+            .and_then(|e| Some((e.trajectory.first()?, e.trajectory.last()?, &e.trajectory)))
+            .map_or(([f64::NAN; 2], f64::NAN), |(a, b, poses)| {
                 (
                     [b.position[0] - a.position[0], b.position[1] - a.position[1]],
-                    (b.rpy[2] - a.rpy[2]).to_degrees(),
+                    total_turn(poses).to_degrees(),
                 )
             });
         println!(
@@ -46,4 +46,13 @@ fn main() {
             moved[1] * 1e3,
         );
     }
+}
+
+/// The core's yaw change over the run (rad), unwrapped sample by sample, so whole turns count.
+fn total_turn(poses: &[sim::Pose]) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    poses
+        .windows(2)
+        .map(|w| (w[1].rpy[2] - w[0].rpy[2] + PI).rem_euclid(TAU) - PI)
+        .sum()
 }
