@@ -251,11 +251,15 @@ fn main() -> anyhow::Result<()> {
 
 /// Waits `seconds` (or until ctrl-c or SIGTERM) while the metrics endpoint keeps serving.
 async fn hold_metrics(seconds: u64) {
+    // Listening before saying so: a SIGTERM sent on reading the line below must end the hold, not the
+    // process (the signal's default action).
+    #[cfg(unix)]
+    let mut term_signal =
+        tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()).ok();
     tracing::info!(seconds, "serving the final metrics before exiting");
     let term = async {
         #[cfg(unix)]
-        if let Ok(mut s) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate())
-        {
+        if let Some(s) = term_signal.as_mut() {
             s.recv().await;
             return;
         }

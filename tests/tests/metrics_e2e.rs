@@ -169,8 +169,20 @@ fn master(dir: &Path, config: &Path, urls: &[String]) -> Announced {
     announced(cmd, &["metrics on "])
 }
 
-/// SIGTERM ends the master's hold at once, and it exits cleanly.
-fn stop_master(master: &mut Announced) {
+/// SIGTERM ends the master's hold at once, and it exits cleanly. The signal is sent once the master says
+/// (in `dir/master.log`) that it holds: the run is stored before the master reaches its hold, and a SIGTERM in
+/// between ends the master as any process, which is not what this checks.
+fn stop_master(master: &mut Announced, dir: &Path) {
+    let holding = Instant::now() + Duration::from_secs(60);
+    while !std::fs::read_to_string(dir.join("master.log"))
+        .is_ok_and(|log| log.contains("serving the final metrics before exiting"))
+    {
+        assert!(
+            Instant::now() < holding,
+            "the master never started its metrics hold"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
     rustix::process::kill_process(
         rustix::process::Pid::from_child(&master.child),
         rustix::process::Signal::TERM,
@@ -325,7 +337,7 @@ fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
         assert!((ws - ms).abs() <= 1e-9 * ms.max(1.0), "{ws} vs {ms}");
     }
 
-    stop_master(&mut master);
+    stop_master(&mut master, dir.path());
 }
 
 #[test]
@@ -399,7 +411,7 @@ fn a_worker_killed_mid_run_shows_as_retries_and_one_worker_alive() {
     );
     // The victim finished at most its 2 slots' worth after its last scrape.
     assert!(survivor >= total - victim_before - 2.0, "{survivor}");
-    stop_master(&mut master);
+    stop_master(&mut master, dir.path());
 }
 
 fn wait_finished(db: &Path, timeout: Duration) -> bool {
