@@ -30,15 +30,13 @@ fn main() {
         let (in_phase, wave) = (run("in-phase"), run("wave"));
         let (drift, wave) = (speed(&in_phase), speed(&wave));
         // Where the in-phase run ended and how far it turned, so a bias shows its direction.
-        let (moved, turned) = in_phase
-            .as_ref()
-            .and_then(|e| Some((e.trajectory.first()?, e.trajectory.last()?, &e.trajectory)))
-            .map_or(([f64::NAN; 2], f64::NAN), |(a, b, poses)| {
-                (
-                    [b.position[0] - a.position[0], b.position[1] - a.position[1]],
-                    total_turn(poses).to_degrees(),
-                )
-            });
+        let (moved, turned) = match in_phase.as_ref().map(|e| e.trajectory.as_slice()) {
+            Some(poses @ [a, .., b]) => (
+                [b.position[0] - a.position[0], b.position[1] - a.position[1]],
+                total_turn(poses).to_degrees(),
+            ),
+            _ => ([f64::NAN; 2], f64::NAN),
+        };
         println!(
             "  {body:7} in phase {drift:.4} cm/s, wave {wave:.4} cm/s, ratio {:.3}; in phase moved ({:+.2}, {:+.2}) mm, turned {turned:+.1} deg",
             drift / wave,

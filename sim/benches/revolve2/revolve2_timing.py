@@ -247,7 +247,7 @@ class OscillatorBrain(Brain):
         return Instance()
 
 
-def count_mj_steps(body: Body, seed: int) -> int:
+def count_mj_steps(body: Body, seed: int, timestep: float | None = None, genes: list | None = None) -> int:
     """Untimed check: run one evaluation counting ``mujoco.mj_step`` calls."""
     original = mujoco.mj_step
     steps = 0
@@ -259,7 +259,7 @@ def count_mj_steps(body: Body, seed: int) -> int:
 
     mujoco.mj_step = counting
     try:
-        evaluate(body, seed)
+        evaluate(body, seed, timestep, genes)
     finally:
         mujoco.mj_step = original
     return steps
@@ -368,19 +368,19 @@ def main() -> int:
         for collision in converted.grid_collisions:
             print(f"# grid collision in {name}: {collision}", flush=True)
         seed = zlib.crc32(name.encode())
-
-        if position == 0 and not args.no_step_check:
-            steps = count_mj_steps(converted.body, seed)
-            print(f"# step check ({name}, untimed): {steps} mj_step calls for {SIMULATION_TIME_S} s", flush=True)
-
-        runs = args.runs
-        if args.runs_large is not None and modules >= args.large:
-            runs = args.runs_large
         genes = None
         if args.brain == "genes":
             if len(converted.genes) != converted.joints:
                 raise ValueError(f"{name}: {converted.joints} joints but {len(converted.genes)} carry oscillator genes")
             genes = converted.genes
+
+        if position == 0 and not args.no_step_check:
+            steps = count_mj_steps(converted.body, seed, args.timestep, genes)
+            print(f"# step check ({name}, untimed): {steps} mj_step calls for {SIMULATION_TIME_S} s", flush=True)
+
+        runs = args.runs
+        if args.runs_large is not None and modules >= args.large:
+            runs = args.runs_large
         evaluations = [evaluate(converted.body, seed, args.timestep, genes) for _ in range(runs)]
 
         def median(field: str) -> float:
