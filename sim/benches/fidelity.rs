@@ -1,7 +1,8 @@
 //! Fidelity gate: does the default physics rank and measure moving robots like a converged reference?
 //!
 //! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 2000
-//! --reference-solve forward|symmetric --random 50 --dump FILE]` (`--dump` writes every robot's speeds as TSV)
+//! --reference-solve forward|symmetric --reference-repeats 2 --random 50 --dump FILE]` (`--dump` writes
+//! every robot's speeds as TSV)
 //!
 //! The reference is the engine without approximation ([`reference_physics`]: the mass matrix at every
 //! substep, 2 substeps x 4 sweeps) at `--reference-hz` (2000 steps per second); it is converged when
@@ -18,6 +19,10 @@
 //!
 //! The candidate also runs at a step 0.01 % longer: what that changes is the robots' own sensitivity, one
 //! evaluation's noise, which bounds the rho any physics can reach against a reference that has noise too.
+//! The reference has that noise as well: `--reference-repeats K` (2) also runs the moving sample's
+//! reference at steps 0.01 %, 0.02 %, ... longer, measures the reference's own noise, and judges the
+//! candidate against the mean of the K reference evaluations, a better estimate of what the robot does than
+//! any one of them (`--reference-repeats 1`: against the reference alone, as before 2026-12-17).
 //!
 //! The gate: rho >= 0.9 against the reference over the moving sample (gaits + evolved) and over the
 //! evolved fixture alone; median relative speed error < 15 % over robots faster than 0.5 cm/s at the
@@ -279,20 +284,87 @@ fn relative_changes(reference: &[f64], other: &[f64], keep: impl Fn(usize) -> bo
         .collect()
 }
 
+/// Every robot's speed under the four runs the noise correction needs.
+struct Runs<'a> {
+    candidate: &'a [f64],
+    candidate_nudged: &'a [f64],
+    reference: &'a [f64],
+    reference_nudged: &'a [f64],
+    /// The mean of the reference's `evaluations` evaluations, which the candidate is judged against.
+    judged: &'a [f64],
+    evaluations: usize,
+}
+
+impl Runs<'_> {
+    /// rho(candidate, judged) divided by the square root of both reliabilities: the candidate's from its
+    /// nudged run, the mean reference's from the reference's nudged run by Spearman-Brown. `sample` may
+    /// repeat robots (a bootstrap resample).
+    fn noise_corrected(&self, sample: &[usize]) -> f64 {
+        let pick = |v: &[f64]| -> Vec<f64> { sample.iter().map(|&i| v[i]).collect() };
+        let r = |a: &[f64], b: &[f64]| rho(&pick(a), &pick(b), |_| true).0;
+        let candidate = r(self.candidate, self.candidate_nudged);
+        let single = r(self.reference, self.reference_nudged);
+        let k = self.evaluations as f64;
+        let of_mean = k * single / (1.0 + (k - 1.0) * single);
+        r(self.candidate, self.judged) / (candidate * of_mean).sqrt()
+    }
+}
+
+/// The 2.5 and 97.5 percentiles of `statistic` over 1,000 resamples of `which` with replacement (a fixed
+/// xorshift stream, so the interval is the same on every run).
+fn bootstrap(which: &[usize], statistic: impl Fn(&[usize]) -> f64) -> (f64, f64) {
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut values: Vec<f64> = (0..1000)
+        .map(|_| {
+            let sample: Vec<usize> = (0..which.len())
+                .map(|_| which[(next() % which.len() as u64) as usize])
+                .collect();
+            statistic(&sample)
+        })
+        .filter(|v| v.is_finite())
+        .collect();
+    values.sort_by(f64::total_cmp);
+    if values.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
+    (at(0.025), at(0.975))
+}
+
 fn verdict(ok: bool) -> &'static str {
     if ok { "PASS" } else { "FAIL" }
 }
 
 /// Writes every robot's speeds (cm/s; NaN where not simulated) as TSV, so that other figures can be
-/// computed from them: the reference, at half its step, the candidate, and the candidate nudged.
-fn dump(path: &str, robots: &[Robot], [reference, halved, candidate, nudged]: [&[f64]; 4]) {
+/// computed from them: the reference, at half its step, the candidate, the candidate nudged, and the
+/// reference's repeats at nudged steps.
+fn dump(
+    path: &str,
+    robots: &[Robot],
+    [reference, halved, candidate, nudged]: [&[f64]; 4],
+    repeats: &[Vec<f64>],
+) {
     let mut text =
-        String::from("name\tgroup\treference\treference_halved\tcandidate\tcandidate_nudged\n");
+        String::from("name\tgroup\treference\treference_halved\tcandidate\tcandidate_nudged");
+    for k in 1..=repeats.len() {
+        text += &format!("\treference_nudged_{k}");
+    }
+    text += "\n";
     for (i, r) in robots.iter().enumerate() {
         text += &format!(
-            "{}\t{:?}\t{}\t{}\t{}\t{}\n",
+            "{}\t{:?}\t{}\t{}\t{}\t{}",
             r.name, r.group, reference[i], halved[i], candidate[i], nudged[i]
         );
+        for repeat in repeats {
+            text += &format!("\t{}", repeat[i]);
+        }
+        text += "\n";
     }
     std::fs::write(path, text).unwrap_or_else(|e| panic!("{path}: {e}"));
     println!("  wrote every robot's speeds to {path}");
@@ -348,6 +420,32 @@ fn main() {
         &mut cache,
     );
 
+    // The reference's own noise: the moving sample again at steps 0.01 %, 0.02 %, ... longer (random
+    // generation-0 robots repeat exactly, so they are left out); the candidate is judged against the mean.
+    let repeat_count: usize = opts.get("reference-repeats").unwrap_or(2);
+    let moving_robots: Vec<usize> = all.iter().copied().filter(|&i| moving(i)).collect();
+    let mut repeats = Vec::new();
+    for k in 1..repeat_count.max(1) {
+        let hz = reference_hz / (1.0 + 1e-4 * k as f64);
+        repeats.push(reference_speeds(
+            &robots,
+            &moving_robots,
+            (hz, &reference_engine),
+            threads,
+            &mut cache,
+        ));
+    }
+    let judged: Vec<f64> = (0..robots.len())
+        .map(|i| {
+            if moving(i) {
+                let sum: f64 = repeats.iter().map(|r| r[i]).sum();
+                (reference[i] + sum) / (repeats.len() + 1) as f64
+            } else {
+                reference[i]
+            }
+        })
+        .collect();
+
     let started = Instant::now();
     let results = par_map(robots.len(), threads, |i| {
         run(&robots[i].phenotype, &candidate, &physics)
@@ -367,7 +465,12 @@ fn main() {
     });
 
     if let Some(path) = opts.get::<String>("dump") {
-        dump(&path, &robots, [&reference, &halved, &speeds, &nudged]);
+        dump(
+            &path,
+            &robots,
+            [&reference, &halved, &speeds, &nudged],
+            &repeats,
+        );
     }
 
     let (halving, n) = rho(&reference, &halved, moving);
@@ -378,6 +481,25 @@ fn main() {
         2.0 * reference_hz,
         100.0 * median(&halving_errors)
     );
+    // How well one reference evaluation repeats, and so how reliable the mean of the repeats is
+    // (Spearman-Brown: the mean of K evaluations of reliability r has reliability K r / (1 + (K-1) r)).
+    let reliability = if let Some(first) = repeats.first() {
+        let (r, n) = rho(&reference, first, moving);
+        let (r_evolved, _) = rho(&reference, first, |i| robots[i].group.is_evolved());
+        let (r_gaits, _) = rho(&reference, first, |i| robots[i].group == Group::Gait);
+        let changes = relative_changes(&reference, first, moving);
+        let k = (repeats.len() + 1) as f64;
+        let of_mean = k * r / (1.0 + (k - 1.0) * r);
+        println!(
+            "  the reference's own noise: rho(1/{reference_hz} s, a step 0.01 % longer) = {r:.3} over {n} moving \
+             robots (evolved {r_evolved:.3}, gaits {r_gaits:.3}), median relative speed change {:.1} %; the \
+             candidate is judged against the mean of {k} reference evaluations (reliability {of_mean:.3})",
+            100.0 * median(&changes)
+        );
+        Some((r, of_mean))
+    } else {
+        None
+    };
     let groups: [(&str, Filter); 5] = [
         ("moving sample (gaits + evolved)", Box::new(moving)),
         (
@@ -399,7 +521,7 @@ fn main() {
     ];
     let mut gate = true;
     for (k, (label, keep)) in groups.iter().enumerate() {
-        let (r, n) = rho(&speeds, &reference, keep);
+        let (r, n) = rho(&speeds, &judged, keep);
         let (rh, nh) = rho(&halved, &reference, keep);
         let gated = k < 2;
         gate &= !gated || r >= GATE_RHO;
@@ -413,7 +535,7 @@ fn main() {
         );
     }
     // The reference against itself at half its step bounds what any candidate can reach.
-    let (candidate_moving, _) = rho(&speeds, &reference, moving);
+    let (candidate_moving, _) = rho(&speeds, &judged, moving);
     println!(
         "  rank floor: the candidate's rho over the moving sample is {:.3} below the reference's own halving",
         halving - candidate_moving
@@ -433,11 +555,57 @@ fn main() {
     );
     // Noise in both runs attenuates a correlation by the square root of their reliabilities (Spearman's
     // correction), so even a candidate that measured exactly what the reference does would show this.
-    println!(
-        "  so one evaluation can reach rho {:.3} against this reference at best (the square root of its own \
-         {self_moving:.3} times the reference's {halving:.3}); the candidate reaches {candidate_moving:.3}",
-        (self_moving * halving).sqrt()
-    );
+    match reliability {
+        None => println!(
+            "  so one evaluation can reach rho {:.3} against this reference at best (the square root of its own \
+             {self_moving:.3} times the reference's {halving:.3}); the candidate reaches {candidate_moving:.3}",
+            (self_moving * halving).sqrt()
+        ),
+        // With the reference's noise measured the same way as the candidate's, the correction also says
+        // how well the two physics agree once neither is measured with noise.
+        Some((single, of_mean)) => {
+            let (candidate_single, _) = rho(&speeds, &reference, moving);
+            println!(
+                "  so one evaluation can reach rho {:.3} against the mean reference at best (the square root of \
+                 its own {self_moving:.3} times the mean's {of_mean:.3}) and {:.3} against one reference \
+                 evaluation; the candidate reaches {candidate_moving:.3} and {candidate_single:.3}",
+                (self_moving * of_mean).sqrt(),
+                (self_moving * single).sqrt(),
+            );
+            let runs = Runs {
+                candidate: &speeds,
+                candidate_nudged: &nudged,
+                reference: &reference,
+                reference_nudged: &repeats[0],
+                judged: &judged,
+                evaluations: repeats.len() + 1,
+            };
+            let evolved = |i: usize| robots[i].group.is_evolved();
+            for (label, keep) in [
+                ("moving sample", &moving as &dyn Fn(usize) -> bool),
+                ("evolved fixture", &evolved),
+            ] {
+                let which: Vec<usize> = (0..robots.len()).filter(|&i| keep(i)).collect();
+                let (lo, hi) = bootstrap(&which, |sample| runs.noise_corrected(sample));
+                println!(
+                    "  corrected for both noises (Spearman's correction), the candidate's ranks agree with the \
+                     reference's to {:.3} over the {label} (95 % bootstrap interval {lo:.3}-{hi:.3})",
+                    runs.noise_corrected(&which)
+                );
+            }
+            // Converged in the issue's sense: halving the step changes the ranks no more than a step 0.01 %
+            // longer does, on the same robots.
+            let (nudge_checked, n) = rho(&reference, &repeats[0], |i| halved[i].is_finite());
+            let nudge_errors = relative_changes(&reference, &repeats[0], |i| halved[i].is_finite());
+            println!(
+                "  on the {n} robots of the halving check, the reference at a step 0.01 % longer gives rho \
+                 {nudge_checked:.3} and a median relative speed change of {:.1} % (its halving: {halving:.3}, \
+                 {:.1} %)",
+                100.0 * median(&nudge_errors),
+                100.0 * median(&halving_errors)
+            );
+        }
+    }
     // The other solve's reference where the cache has it: how much the way the contacts are swept moves
     // the step-to-zero answer, which no step can fix.
     let other = reference_physics(match solve {
@@ -465,10 +633,10 @@ fn main() {
             100.0 * median(&changes)
         );
     }
-    let (r, n) = rho(&speeds, &reference, |i| robots[i].group == Group::Random);
+    let (r, n) = rho(&speeds, &judged, |i| robots[i].group == Group::Random);
     println!("  rho vs reference, random generation 0 (apart)      {r:.3} over {n:3}");
 
-    let errors = relative_changes(&reference, &speeds, moving);
+    let errors = relative_changes(&judged, &speeds, moving);
     let error = median(&errors);
     gate &= error < GATE_ERROR;
     println!(
@@ -490,7 +658,7 @@ fn main() {
 
     let mut worst: Vec<usize> = (0..robots.len()).filter(|&i| moving(i)).collect();
     worst.sort_by(|&a, &b| {
-        let d = |i: usize| (speeds[i] - reference[i]).abs();
+        let d = |i: usize| (speeds[i] - judged[i]).abs();
         d(b).total_cmp(&d(a))
     });
     for &i in worst.iter().take(5) {
@@ -499,7 +667,7 @@ fn main() {
             robots[i].name,
             robots[i].phenotype.body.size(),
             speeds[i],
-            reference[i]
+            judged[i]
         );
     }
     let evolved_costs: Vec<f64> = (0..robots.len())
