@@ -24,7 +24,7 @@
 //! candidate against the mean of the K reference evaluations, a better estimate of what the robot does than
 //! any one of them (`--reference-repeats 1`: against the reference alone, as before 2026-12-17).
 //!
-//! The gate: rho >= 0.9 against the reference over the moving sample (gaits + evolved) and over the
+//! The gate: rho >= 0.9 against the (mean) reference over the moving sample (gaits + evolved) and over the
 //! evolved fixture alone; median relative speed error < 15 % over robots faster than 0.5 cm/s at the
 //! reference; the spider with every joint in phase (a body and gait with four-fold symmetry, whose exact
 //! motion goes nowhere) drifts less than a tenth of its travelling-wave speed; and the reference bodies stay
