@@ -249,6 +249,21 @@ fn decode_stored(p: &StoredIndividual, breeder: &Breeder) -> anyhow::Result<Geno
         .with_context(|| format!("genotype of individual {} is invalid", p.id))
 }
 
+/// What an evaluation of `genotype` is expected to cost, in modules: simulation time grows about linearly
+/// with the body's size (docs/performance.md, "Cost by body size"). A genotype that does not decode costs
+/// nothing here; its worker reports why.
+fn expected_cost(genotype: &Genotype, decode: &robot::DecodeSettings) -> usize {
+    genotype.decode(decode).map_or(0, |p| p.body.size())
+}
+
+/// Orders a generation's jobs largest body first, ties by database id, so that the last evaluations to
+/// start are small ones and the workers finish the generation together instead of one waiting on a
+/// large body that started last. Results do not depend on the order (each individual's random stream
+/// comes from its own seed), only the generation's wall time does.
+fn longest_first(jobs: &mut [(usize, Job)]) {
+    jobs.sort_by_key(|(cost, job)| (std::cmp::Reverse(*cost), job.individual_id));
+}
+
 async fn write_generation(
     store: &Store,
     breeder: &Breeder,
@@ -305,21 +320,27 @@ async fn evaluate_generation(
         }
     };
     let started = Instant::now();
-    let jobs = pending
+    let decode = breeder.decode_settings();
+    let mut jobs = pending
         .iter()
         .map(|i| {
-            Ok(Job {
+            let genotype = decode_stored(i, breeder)?;
+            let cost = expected_cost(&genotype, &decode);
+            let job = Job {
                 individual_id: i.id,
                 request: convert::evaluate_request(&EvaluateJob {
                     individual_id: i.id as u64,
                     seed: i.eval_seed,
-                    genotype: decode_stored(i, breeder)?,
-                    decode: breeder.decode_settings(),
+                    genotype,
+                    decode,
                     settings: config.sim.clone(),
                 }),
-            })
+            };
+            Ok((cost, job))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
+    longest_first(&mut jobs);
+    let jobs: Vec<Job> = jobs.into_iter().map(|(_, job)| job).collect();
     let progress =
         GenerationProgress::new(run, generation, config.generations, pending.len(), study);
     let (tx, mut rx) = mpsc::unbounded_channel::<JobResult>();
@@ -440,5 +461,31 @@ fn to_record(r: JobResult) -> EvalRecord {
         attempts: r.attempts,
         worker: r.worker,
         wall_seconds: wall,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn job(id: i64) -> Job {
+        Job {
+            individual_id: id,
+            request: Default::default(),
+        }
+    }
+
+    #[test]
+    fn a_generation_starts_with_its_largest_bodies_and_breaks_ties_by_id() {
+        let mut jobs = vec![
+            (3, job(1)),
+            (10, job(2)),
+            (3, job(0)),
+            (0, job(5)),
+            (10, job(4)),
+        ];
+        longest_first(&mut jobs);
+        let order: Vec<i64> = jobs.iter().map(|(_, j)| j.individual_id).collect();
+        assert_eq!(order, [2, 4, 0, 1, 5]);
     }
 }
