@@ -304,10 +304,16 @@ impl Runs<'_> {
         let r = |a: &[f64], b: &[f64]| rho(&pick(a), &pick(b), |_| true).0;
         let candidate = r(self.candidate, self.candidate_nudged);
         let single = r(self.reference, self.reference_nudged);
-        let k = self.evaluations as f64;
-        let of_mean = k * single / (1.0 + (k - 1.0) * single);
+        let of_mean = spearman_brown(single, self.evaluations);
         r(self.candidate, self.judged) / (candidate * of_mean).sqrt()
     }
+}
+
+/// The reliability of the mean of `k` evaluations that each repeat with reliability `r` (Spearman-Brown:
+/// `k r / (1 + (k - 1) r)`).
+fn spearman_brown(r: f64, k: usize) -> f64 {
+    let k = k as f64;
+    k * r / (1.0 + (k - 1.0) * r)
 }
 
 /// The 2.5 and 97.5 percentiles of `statistic` over 1,000 resamples of `which` with replacement (a fixed
@@ -481,15 +487,14 @@ fn main() {
         2.0 * reference_hz,
         100.0 * median(&halving_errors)
     );
-    // How well one reference evaluation repeats, and so how reliable the mean of the repeats is
-    // (Spearman-Brown: the mean of K evaluations of reliability r has reliability K r / (1 + (K-1) r)).
+    // How well one reference evaluation repeats, and so how reliable the mean of the repeats is.
     let reliability = if let Some(first) = repeats.first() {
         let (r, n) = rho(&reference, first, moving);
         let (r_evolved, _) = rho(&reference, first, |i| robots[i].group.is_evolved());
         let (r_gaits, _) = rho(&reference, first, |i| robots[i].group == Group::Gait);
         let changes = relative_changes(&reference, first, moving);
-        let k = (repeats.len() + 1) as f64;
-        let of_mean = k * r / (1.0 + (k - 1.0) * r);
+        let k = repeats.len() + 1;
+        let of_mean = spearman_brown(r, k);
         println!(
             "  the reference's own noise: rho(1/{reference_hz} s, a step 0.01 % longer) = {r:.3} over {n} moving \
              robots (evolved {r_evolved:.3}, gaits {r_gaits:.3}), median relative speed change {:.1} %; the \
