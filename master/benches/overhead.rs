@@ -1,8 +1,9 @@
 //! The master's own cost per generation (variation + database writes) against the generation's wall time,
 //! and the speed-up from one to two local workers, on the quick config or another.
 //!
-//! `cargo bench -p master --bench overhead [-- --config master/benches/late-workload.toml]` (runs the
-//! experiment twice, with one and with two local workers; a few minutes).
+//! `cargo bench -p master --bench overhead [-- --config master/benches/late-workload.toml] [--pairs N]`
+//! (runs the experiment with one and with two local workers, N times each in alternating order; a few
+//! minutes per pair).
 
 use std::process::Command;
 use std::time::Instant;
@@ -52,12 +53,23 @@ fn run(workers: u32, config: &str) -> Figures {
     Figures { total_s, gens }
 }
 
+/// The value after `flag` on the command line, if any.
+fn arg<'a>(args: &'a [String], flag: &str) -> Option<&'a str> {
+    args.iter()
+        .position(|a| a == flag)
+        .and_then(|i| args.get(i + 1))
+        .map(String::as_str)
+}
+
+fn sums(f: &Figures) -> (f64, f64) {
+    f.gens
+        .iter()
+        .fold((0.0, 0.0), |(w, m), g| (w + g.1, m + g.2))
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let config = args
-        .iter()
-        .position(|a| a == "--config")
-        .and_then(|i| args.get(i + 1))
+    let config = arg(&args, "--config")
         .map(|p| {
             // cargo runs benches in the package directory; a relative path means the workspace's.
             let path = std::path::Path::new(p);
@@ -73,35 +85,72 @@ fn main() {
             concat!(env!("CARGO_MANIFEST_DIR"), "/../experiments/quick.toml").into()
         });
     let config = config.to_str().expect("UTF-8 config path");
-    let one = run(1, config);
-    let two = run(2, config);
-    println!("{config}: {} generations", one.gens.len());
-    println!("gen | 1 worker: wall s, master s, master % | 2 workers: wall s, master s, master %");
-    for ((g, w1, m1), (_, w2, m2)) in one.gens.iter().zip(&two.gens) {
+    // This host's speed drifts between minutes, so one pass of each is a ratio of two different machines.
+    // Pairs alternate their order (1 then 2 workers, then 2 then 1, ...) so that a steady drift biases
+    // every other pair the other way, and the median pair is the figure.
+    let pairs: usize = arg(&args, "--pairs")
+        .map(|p| p.parse().expect("--pairs N: a whole number"))
+        .unwrap_or(1)
+        .max(1);
+    let mut ratios = Vec::with_capacity(pairs);
+    for pair in 0..pairs {
+        let (one, two) = if pair % 2 == 0 {
+            let one = run(1, config);
+            (one, run(2, config))
+        } else {
+            let two = run(2, config);
+            (run(1, config), two)
+        };
         println!(
-            "{g:3} | {w1:7.3} {m1:7.4} {:5.2}% | {w2:7.3} {m2:7.4} {:5.2}%",
+            "pair {} of {pairs} ({}): {} generations",
+            pair + 1,
+            if pair % 2 == 0 {
+                "1 worker first"
+            } else {
+                "2 workers first"
+            },
+            one.gens.len()
+        );
+        println!(
+            "gen | 1 worker: wall s, master s, master % | 2 workers: wall s, master s, master %"
+        );
+        for ((g, w1, m1), (_, w2, m2)) in one.gens.iter().zip(&two.gens) {
+            println!(
+                "{g:3} | {w1:7.3} {m1:7.4} {:5.2}% | {w2:7.3} {m2:7.4} {:5.2}%",
+                100.0 * m1 / w1,
+                100.0 * m2 / w2
+            );
+        }
+        let ((w1, m1), (w2, m2)) = (sums(&one), sums(&two));
+        println!(
+            "master overhead: {:.2}% of generation wall time with 1 worker, {:.2}% with 2",
             100.0 * m1 / w1,
             100.0 * m2 / w2
         );
+        println!(
+            "generation wall time: 1 worker {w1:.2} s, 2 workers {w2:.2} s, speed-up {:.2}x",
+            w1 / w2
+        );
+        println!(
+            "whole command (incl. start-up): 1 worker {:.2} s, 2 workers {:.2} s",
+            one.total_s, two.total_s
+        );
+        ratios.push(w1 / w2);
     }
-    let sum = |f: &Figures, i: usize| {
-        f.gens
-            .iter()
-            .map(|g| if i == 1 { g.1 } else { g.2 })
-            .sum::<f64>()
-    };
-    let (w1, m1, w2, m2) = (sum(&one, 1), sum(&one, 2), sum(&two, 1), sum(&two, 2));
-    println!(
-        "master overhead: {:.2}% of generation wall time with 1 worker, {:.2}% with 2",
-        100.0 * m1 / w1,
-        100.0 * m2 / w2
-    );
-    println!(
-        "generation wall time: 1 worker {w1:.2} s, 2 workers {w2:.2} s, speed-up {:.2}x",
-        w1 / w2
-    );
-    println!(
-        "whole command (incl. start-up): 1 worker {:.2} s, 2 workers {:.2} s",
-        one.total_s, two.total_s
-    );
+    if pairs > 1 {
+        let mut sorted = ratios.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = if pairs % 2 == 1 {
+            sorted[pairs / 2]
+        } else {
+            0.5 * (sorted[pairs / 2 - 1] + sorted[pairs / 2])
+        };
+        let list: Vec<String> = ratios.iter().map(|r| format!("{r:.2}")).collect();
+        println!(
+            "speed-up over {pairs} pairs: {} (median {median:.2}x, range {:.2}-{:.2}x)",
+            list.join(", "),
+            sorted[0],
+            sorted[pairs - 1]
+        );
+    }
 }
