@@ -1,8 +1,8 @@
 //! Fidelity gate: does the default physics rank and measure moving robots like a converged reference?
 //!
 //! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 2000
-//! --reference-solve forward|symmetric --reference-repeats 2 --random 50 --dump FILE]` (`--dump` writes
-//! every robot's speeds as TSV)
+//! --reference-solve forward|symmetric --reference-repeats 2 --candidate-repeats 2 --random 50 --dump FILE]`
+//! (`--dump` writes every robot's speeds as TSV)
 //!
 //! The reference is the engine without approximation ([`reference_physics`]: the mass matrix at every
 //! substep, 2 substeps x 4 sweeps) at `--reference-hz` (2000 steps per second); it is converged when
@@ -23,6 +23,9 @@
 //! reference at steps 0.01 %, 0.02 %, ... longer, measures the reference's own noise, and judges the
 //! candidate against the mean of the K reference evaluations, a better estimate of what the robot does than
 //! any one of them (`--reference-repeats 1`: against the reference alone, as before 2026-12-17).
+//! `--candidate-repeats K` (2) also prints the mean of K candidate evaluations (steps 0.01 %, 0.02 %, ...
+//! longer; the second is the nudged run) against it: what averaging evaluations would buy, at K times the
+//! cost. The gate itself judges one evaluation, which is what a study runs.
 //!
 //! The gate: rho >= 0.9 against the (mean) reference over the moving sample (gaits + evolved) and over the
 //! evolved fixture alone; median relative speed error < 15 % over robots faster than 0.5 cm/s at the
@@ -469,6 +472,26 @@ fn main() {
     let nudged = par_map(robots.len(), threads, |i| {
         run(&robots[i].phenotype, &nudged_settings, &physics).0
     });
+    // `--candidate-repeats K` (2): the mean of K candidate evaluations, at steps 0 %, 0.01 %, 0.02 %, ...
+    // longer (the second is the nudged run above), which is what averaging evaluations buys a researcher.
+    let candidate_repeats: usize = opts.get("candidate-repeats").unwrap_or(2).max(1);
+    let mut candidate_runs = vec![speeds.clone()];
+    for j in 1..candidate_repeats {
+        candidate_runs.push(if j == 1 {
+            nudged.clone()
+        } else {
+            let settings = Settings {
+                timestep: candidate.timestep * (1.0 + 1e-4 * j as f64),
+                ..candidate.clone()
+            };
+            par_map(robots.len(), threads, |i| {
+                run(&robots[i].phenotype, &settings, &physics).0
+            })
+        });
+    }
+    let candidate_mean: Vec<f64> = (0..robots.len())
+        .map(|i| candidate_runs.iter().map(|r| r[i]).sum::<f64>() / candidate_runs.len() as f64)
+        .collect();
 
     if let Some(path) = opts.get::<String>("dump") {
         dump(
@@ -598,6 +621,14 @@ fn main() {
                     runs.noise_corrected(&which)
                 );
             }
+            averaged_candidate(
+                &runs,
+                &candidate_mean,
+                candidate_runs.len(),
+                &moving,
+                &evolved,
+                (self_moving, of_mean),
+            );
             // Converged in the issue's sense: halving the step changes the ranks no more than a step 0.01 %
             // longer does, on the same robots.
             let (nudge_checked, n) = rho(&reference, &repeats[0], |i| halved[i].is_finite());
@@ -688,6 +719,48 @@ fn main() {
     let bodies_ok = reference_bodies_stay_down(&candidate, &physics);
     gate &= bodies_ok;
     println!("  fidelity gate: {}", verdict(gate));
+}
+
+/// What averaging `k` candidate evaluations (`mean`) gives against the mean reference, beside what Spearman's
+/// attenuation predicts from the corrected agreement and the two reliabilities (`self_moving`, one candidate
+/// evaluation's; `of_mean`, the mean reference's), and how many evaluations rho >= [`GATE_RHO`] would need.
+fn averaged_candidate(
+    runs: &Runs,
+    mean: &[f64],
+    k: usize,
+    moving: &dyn Fn(usize) -> bool,
+    evolved: &dyn Fn(usize) -> bool,
+    (self_moving, of_mean): (f64, f64),
+) {
+    let which: Vec<usize> = (0..mean.len()).filter(|&i| moving(i)).collect();
+    let corrected = runs.noise_corrected(&which);
+    let predicted = |k: usize| corrected * (spearman_brown(self_moving, k) * of_mean).sqrt();
+    if k >= 2 {
+        let (r, _) = rho(mean, runs.judged, moving);
+        let (r_evolved, _) = rho(mean, runs.judged, evolved);
+        let errors = relative_changes(runs.judged, mean, moving);
+        println!(
+            "  the mean of {k} candidate evaluations (steps up to {:.2} % longer; {k}x the cost) against the mean \
+             reference: rho {r:.3} moving, {r_evolved:.3} evolved, median error {:.1} % (attenuation predicts \
+             {:.3} moving) -> would {}",
+            1e-2 * (k - 1) as f64,
+            100.0 * median(&errors),
+            predicted(k),
+            verdict(r >= GATE_RHO && r_evolved >= GATE_RHO)
+        );
+    }
+    // The limit of many candidate evaluations is `corrected * sqrt(of_mean)`; below the gate no count does.
+    match (1..=16).find(|&k| predicted(k) >= GATE_RHO) {
+        Some(needed) => println!(
+            "  by attenuation, rho >= {GATE_RHO} over the moving sample needs the mean of {needed} candidate \
+             evaluations against this mean reference"
+        ),
+        None => println!(
+            "  by attenuation, no mean of up to 16 candidate evaluations reaches rho >= {GATE_RHO} over the \
+             moving sample against this mean reference (the limit is {:.3})",
+            corrected * of_mean.sqrt()
+        ),
+    }
 }
 
 /// The reference bodies with the fixed gait at the candidate physics: no failure, all numbers finite, the
