@@ -312,6 +312,11 @@ impl Runs<'_> {
     }
 }
 
+/// Robot `i`'s mean speed over `runs`.
+fn mean_of(runs: &[&[f64]], i: usize) -> f64 {
+    runs.iter().map(|r| r[i]).sum::<f64>() / runs.len() as f64
+}
+
 /// The reliability of the mean of `k` evaluations that each repeat with reliability `r` (Spearman-Brown:
 /// `k r / (1 + (k - 1) r)`).
 fn spearman_brown(r: f64, k: usize) -> f64 {
@@ -444,11 +449,13 @@ fn main() {
             &mut cache,
         ));
     }
+    let reference_runs: Vec<&[f64]> = std::iter::once(&reference[..])
+        .chain(repeats.iter().map(Vec::as_slice))
+        .collect();
     let judged: Vec<f64> = (0..robots.len())
         .map(|i| {
             if moving(i) {
-                let sum: f64 = repeats.iter().map(|r| r[i]).sum();
-                (reference[i] + sum) / (repeats.len() + 1) as f64
+                mean_of(&reference_runs, i)
             } else {
                 reference[i]
             }
@@ -475,11 +482,8 @@ fn main() {
     // `--candidate-repeats K` (2): the mean of K candidate evaluations, at steps 0 %, 0.01 %, 0.02 %, ...
     // longer (the second is the nudged run above), which is what averaging evaluations buys a researcher.
     let candidate_repeats: usize = opts.get("candidate-repeats").unwrap_or(2).max(1);
-    let mut candidate_runs = vec![speeds.clone()];
-    for j in 1..candidate_repeats {
-        candidate_runs.push(if j == 1 {
-            nudged.clone()
-        } else {
+    let more_runs: Vec<Vec<f64>> = (2..candidate_repeats)
+        .map(|j| {
             let settings = Settings {
                 timestep: candidate.timestep * (1.0 + 1e-4 * j as f64),
                 ..candidate.clone()
@@ -487,10 +491,15 @@ fn main() {
             par_map(robots.len(), threads, |i| {
                 run(&robots[i].phenotype, &settings, &physics).0
             })
-        });
-    }
+        })
+        .collect();
+    let candidate_runs: Vec<&[f64]> = [&speeds[..], &nudged[..]]
+        .into_iter()
+        .take(candidate_repeats)
+        .chain(more_runs.iter().map(Vec::as_slice))
+        .collect();
     let candidate_mean: Vec<f64> = (0..robots.len())
-        .map(|i| candidate_runs.iter().map(|r| r[i]).sum::<f64>() / candidate_runs.len() as f64)
+        .map(|i| mean_of(&candidate_runs, i))
         .collect();
 
     if let Some(path) = opts.get::<String>("dump") {
