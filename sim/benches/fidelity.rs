@@ -4,7 +4,7 @@
 //! --reference-solve forward|symmetric --reference-repeats 2 --candidate-repeats 2 --random 50 --dump FILE]`
 //! (`--dump` writes every robot's speeds as TSV)
 //!
-//! The reference is the engine without approximation ([`reference_physics`]: the mass matrix at every
+//! The reference is the engine without approximation ([`common::reference_physics`]: the mass matrix at every
 //! substep, 2 substeps x 4 sweeps) at `--reference-hz` (2000 steps per second); it is converged when
 //! halving its step no longer changes the ranks, which the gate measures (Spearman's rho between the
 //! reference and half its step, on every `--halving-every`-th (7th) robot of the moving sample, since
@@ -38,8 +38,8 @@
 mod common;
 
 use common::{
-    GAITS, Options, REFERENCE_BODIES, describe, evolved, median, par_map, random_individual,
-    reference, spearman, with_gait,
+    GAITS, Options, REFERENCE_BODIES, ReferenceSolve, bootstrap, describe, evolved, fingerprint,
+    median, par_map, random_individual, reference, reference_physics, spearman, with_gait,
 };
 use robot::TreeParams;
 use robot::brain::Phenotype;
@@ -126,16 +126,6 @@ fn run(p: &Phenotype, settings: &Settings, physics: &Physics) -> (f64, f64) {
     (speed, t.elapsed().as_secs_f64())
 }
 
-/// A fingerprint of a robot's body and brain (FNV-1a over its debug form), so that a cached reference
-/// speed is never used for another robot of the same name (random robots change with the growth rules).
-fn fingerprint(p: &Phenotype) -> u64 {
-    format!("{p:?}")
-        .bytes()
-        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        })
-}
-
 /// Reference speeds computed earlier, keyed by robot (name and fingerprint), step and engine description.
 struct Cache {
     path: std::path::PathBuf,
@@ -186,45 +176,6 @@ impl Cache {
                 self.path.display()
             );
         }
-    }
-}
-
-/// How the reference sweeps its constraints (`--reference-solve`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum ReferenceSolve {
-    /// Forwards only, then rapier's one rigid sweep (rapier's own solve).
-    Forward,
-    /// Every other sweep backwards and every sweep soft (`symmetric_sweeps`, no rigid sweep), so that a
-    /// candidate with that solve is judged against its own step-to-zero limit. It has none: without the
-    /// rigid sweep speeds keep changing as the step shrinks (docs/performance.md, "Symmetric sweeps").
-    Symmetric,
-}
-
-impl std::str::FromStr for ReferenceSolve {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "forward" => Ok(ReferenceSolve::Forward),
-            "symmetric" => Ok(ReferenceSolve::Symmetric),
-            other => Err(format!("{other}: expected forward or symmetric")),
-        }
-    }
-}
-
-/// The reference engine: rapier's multibody solved without approximation (the mass matrix assembled at
-/// every substep, 2 substeps of 4 sweeps per step, and the sweeps of `solve`); only the step makes it
-/// converge. Spelled out, so that a change of the defaults does not change it.
-fn reference_physics(solve: ReferenceSolve) -> Physics {
-    let symmetric = solve == ReferenceSolve::Symmetric;
-    Physics {
-        solver_iterations: 2,
-        pgs_iterations: 4,
-        stabilization_iterations: if symmetric { 0 } else { 1 },
-        symmetric_sweeps: symmetric,
-        mass_matrix_every_substep: true,
-        free_acceleration_every_substep: true,
-        implicit_coriolis: true,
-        ..Physics::default()
     }
 }
 
@@ -322,33 +273,6 @@ fn mean_of(runs: &[&[f64]], i: usize) -> f64 {
 fn spearman_brown(r: f64, k: usize) -> f64 {
     let k = k as f64;
     k * r / (1.0 + (k - 1.0) * r)
-}
-
-/// The 2.5 and 97.5 percentiles of `statistic` over 1,000 resamples of `which` with replacement (a fixed
-/// xorshift stream, so the interval is the same on every run).
-fn bootstrap(which: &[usize], statistic: impl Fn(&[usize]) -> f64) -> (f64, f64) {
-    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-    let mut next = || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    };
-    let mut values: Vec<f64> = (0..1000)
-        .map(|_| {
-            let sample: Vec<usize> = (0..which.len())
-                .map(|_| which[(next() % which.len() as u64) as usize])
-                .collect();
-            statistic(&sample)
-        })
-        .filter(|v| v.is_finite())
-        .collect();
-    values.sort_by(f64::total_cmp);
-    if values.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
-    (at(0.025), at(0.975))
 }
 
 fn verdict(ok: bool) -> &'static str {

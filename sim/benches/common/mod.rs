@@ -227,8 +227,6 @@ pub fn evolved(encoding: &str) -> Vec<(String, Phenotype)> {
 /// The robots of one fixture file of `benches/fixtures/`: JSON lines with `id` and `genotype` (and
 /// `encoding`, else `encoding`), named `encoding-id`, decoded with the paper's 50-module cap.
 pub fn fixture(file: &str, encoding: &str) -> Vec<(String, Phenotype)> {
-    let path = format!("{}/benches/fixtures/{file}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let settings = robot::DecodeSettings {
         max_modules: FIXTURE_MAX_MODULES,
         // The fixture was evolved before the tree encoding forbade a joint on a joint; its bodies are a
@@ -236,6 +234,22 @@ pub fn fixture(file: &str, encoding: &str) -> Vec<(String, Phenotype)> {
         allow_joint_on_joint: true,
         ..robot::DecodeSettings::default()
     };
+    fixture_rows(file, &settings)
+        .into_iter()
+        .map(|(row, phenotype)| {
+            let encoding = row["encoding"].as_str().unwrap_or(encoding);
+            (format!("{encoding}-{}", row["id"]), phenotype)
+        })
+        .collect()
+}
+
+/// Every JSON line of fixture file `file` of `benches/fixtures/` with its `genotype` decoded by `settings`.
+pub fn fixture_rows(
+    file: &str,
+    settings: &robot::DecodeSettings,
+) -> Vec<(serde_json::Value, Phenotype)> {
+    let path = format!("{}/benches/fixtures/{file}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     text.lines()
         .enumerate()
         .map(|(line, row)| {
@@ -245,10 +259,9 @@ pub fn fixture(file: &str, encoding: &str) -> Vec<(String, Phenotype)> {
             let genotype = robot::Genotype::from_json(&row["genotype"].to_string())
                 .unwrap_or_else(|e| panic!("{}: {e}", at()));
             let phenotype = genotype
-                .decode(&settings)
+                .decode(settings)
                 .unwrap_or_else(|e| panic!("{}: {e}", at()));
-            let encoding = row["encoding"].as_str().unwrap_or(encoding);
-            (format!("{encoding}-{}", row["id"]), phenotype)
+            (row, phenotype)
         })
         .collect()
 }
@@ -348,4 +361,80 @@ pub fn with_gait(name: &str, gait: &Gait) -> Phenotype {
             .collect(),
     );
     p
+}
+
+/// How the reference sweeps its constraints (`--reference-solve`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReferenceSolve {
+    /// Forwards only, then rapier's one rigid sweep (rapier's own solve).
+    Forward,
+    /// Every other sweep backwards and every sweep soft (`symmetric_sweeps`, no rigid sweep), so that a
+    /// candidate with that solve is judged against its own step-to-zero limit. It has none: without the
+    /// rigid sweep speeds keep changing as the step shrinks (docs/performance.md, "Symmetric sweeps").
+    Symmetric,
+}
+
+impl std::str::FromStr for ReferenceSolve {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "forward" => Ok(ReferenceSolve::Forward),
+            "symmetric" => Ok(ReferenceSolve::Symmetric),
+            other => Err(format!("{other}: expected forward or symmetric")),
+        }
+    }
+}
+
+/// The reference engine: rapier's multibody solved without approximation (the mass matrix assembled at
+/// every substep, 2 substeps of 4 sweeps per step, and the sweeps of `solve`); only the step makes it
+/// converge. Spelled out, so that a change of the defaults does not change it.
+pub fn reference_physics(solve: ReferenceSolve) -> Physics {
+    let symmetric = solve == ReferenceSolve::Symmetric;
+    Physics {
+        solver_iterations: 2,
+        pgs_iterations: 4,
+        stabilization_iterations: if symmetric { 0 } else { 1 },
+        symmetric_sweeps: symmetric,
+        mass_matrix_every_substep: true,
+        free_acceleration_every_substep: true,
+        implicit_coriolis: true,
+        ..Physics::default()
+    }
+}
+
+/// The 2.5 and 97.5 percentiles of `statistic` over 1,000 resamples of `which` with replacement (a fixed
+/// xorshift stream, so the interval is the same on every run).
+pub fn bootstrap(which: &[usize], statistic: impl Fn(&[usize]) -> f64) -> (f64, f64) {
+    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let mut values: Vec<f64> = (0..1000)
+        .map(|_| {
+            let sample: Vec<usize> = (0..which.len())
+                .map(|_| which[(next() % which.len() as u64) as usize])
+                .collect();
+            statistic(&sample)
+        })
+        .filter(|v| v.is_finite())
+        .collect();
+    values.sort_by(f64::total_cmp);
+    if values.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let at = |q: f64| values[((values.len() - 1) as f64 * q).round() as usize];
+    (at(0.025), at(0.975))
+}
+
+/// A fingerprint of a robot's body and brain (FNV-1a over its debug form), so that a cached reference
+/// speed is never used for another robot of the same name (random robots change with the growth rules).
+pub fn fingerprint(p: &Phenotype) -> u64 {
+    format!("{p:?}")
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+        })
 }
