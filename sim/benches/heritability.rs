@@ -91,7 +91,7 @@ impl Trait {
     }
 }
 
-/// Reads a number the export wrote as text with 17 significant digits, so that it round-trips exactly.
+/// Reads a number the export wrote as text (Python's `repr`, which round-trips exactly).
 fn exact(v: &serde_json::Value, what: &str) -> f64 {
     v.as_str()
         .and_then(|s| s.parse().ok())
@@ -146,8 +146,8 @@ fn simulate(
     })
 }
 
-/// (midparent, offspring) index sets: for each offspring in generation 1 whose traits and parents' traits
-/// are finite under every physics, its index and its parents' indices.
+/// The parent-offspring pairs: each generation-1 individual whose traits and whose parents' traits are
+/// finite under every physics, as its index and its parents' indices.
 fn pairs(robots: &[Individual], physics: [&[Traits]; 3]) -> Vec<(usize, Vec<usize>)> {
     let index: HashMap<(u64, u64), usize> = robots
         .iter()
