@@ -1,8 +1,9 @@
-//! Does the study's first-generation heritability depend on the physics' approximations?
+//! Does the study's heritability (first generation, and late) depend on the physics' approximations?
 //!
-//! `cargo bench -p sim --bench heritability [-- --threads 2 --runs N --reference-hz 2000 --fresh true --dump FILE]`
-//! (engine options as in the other benches change the candidate; `--runs N` takes the fixture's first N
-//! runs of each encoding, all by default; `--dump` writes every robot's traits as TSV)
+//! `cargo bench -p sim --bench heritability [-- --threads 2 --fixture first-generation|late-generation
+//! --runs N --reference-hz 2000 --fresh true --dump FILE]` (engine options as in the other benches change the
+//! candidate; `--runs N` takes the fixture's first N runs of each encoding, all by default; `--dump` writes
+//! every robot's traits as TSV)
 //!
 //! The fidelity gate judges the default physics against a converged reference on moving and evolved
 //! robots. The study's first-generation table (docs/study.md) is made of other robots: generations 0 and 1,
@@ -24,6 +25,11 @@
 //! The reference's traits are kept in `benches/fixtures/first-generation-reference.tsv` (committed; 35
 //! minutes on two cores for the 1,600 robots), keyed by robot and fingerprint under a first line naming the
 //! reference's step and engine, so that a stale file is never used; `--fresh true` recomputes it.
+//!
+//! `--fixture late-generation` asks the same of the last two generations (48 and 49) of the one-run paper
+//! study's tree and L-system runs (`late-generation-*.jsonl`; evolved robots, whose evaluations repeat
+//! worse): the figure the per-generation panels report. A fixture is `NAME-ENCODING.jsonl` for each encoding that
+//! has one, its reference `NAME-reference.tsv`; an offspring is an individual whose parents are all in it.
 
 mod common;
 
@@ -98,7 +104,8 @@ fn exact(v: &serde_json::Value, what: &str) -> f64 {
         .unwrap_or_else(|| panic!("{what}: expected a number as text, got {v}"))
 }
 
-fn individuals(encoding: &str, runs: u64) -> Vec<Individual> {
+/// The fixture's individuals of `encoding` in runs below `runs`, or `None` when it has no file for it.
+fn individuals(fixture: &str, encoding: &str, runs: u64) -> Option<Vec<Individual>> {
     // The study's decode settings: the paper's configs at their defaults with the 50-module cap.
     let settings = robot::DecodeSettings::default().with_max_modules(common::FIXTURE_MAX_MODULES);
     let count = |row: &serde_json::Value, key: &str| {
@@ -106,7 +113,14 @@ fn individuals(encoding: &str, runs: u64) -> Vec<Individual> {
             .as_u64()
             .unwrap_or_else(|| panic!("{encoding}: {key} missing in {row}"))
     };
-    fixture_rows(&format!("first-generation-{encoding}.jsonl"), &settings)
+    let file = format!("{fixture}-{encoding}.jsonl");
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("benches/fixtures")
+        .join(&file);
+    if !path.exists() {
+        return None;
+    }
+    let robots = fixture_rows(&file, &settings)
         .into_iter()
         .map(|(row, phenotype)| Individual {
             run: count(&row, "run"),
@@ -123,7 +137,8 @@ fn individuals(encoding: &str, runs: u64) -> Vec<Individual> {
             },
         })
         .filter(|i| i.run < runs)
-        .collect()
+        .collect();
+    Some(robots)
 }
 
 /// One robot's traits under `settings` and `physics`.
@@ -146,8 +161,8 @@ fn simulate(
     })
 }
 
-/// The parent-offspring pairs: each generation-1 individual whose traits and whose parents' traits are
-/// finite under every physics, as its index and its parents' indices.
+/// The parent-offspring pairs: each individual whose parents are all in the fixture and whose traits and
+/// parents' traits are finite under every physics, as its index and its parents' indices.
 fn pairs(robots: &[Individual], physics: [&[Traits]; 3]) -> Vec<(usize, Vec<usize>)> {
     let index: HashMap<(u64, u64), usize> = robots
         .iter()
@@ -162,7 +177,7 @@ fn pairs(robots: &[Individual], physics: [&[Traits]; 3]) -> Vec<(usize, Vec<usiz
     robots
         .iter()
         .enumerate()
-        .filter(|(_, r)| r.generation == 1 && !r.parents.is_empty())
+        .filter(|(_, r)| !r.parents.is_empty())
         .filter_map(|(i, r)| {
             let parents: Option<Vec<usize>> = r
                 .parents
@@ -205,9 +220,9 @@ struct Cache {
 impl Cache {
     /// The committed file, or an empty cache when `fresh`, when there is none, or when it was made by another
     /// reference.
-    fn open(header: String, fresh: bool) -> Cache {
+    fn open(fixture: &str, header: String, fresh: bool) -> Cache {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("benches/fixtures/first-generation-reference.tsv");
+            .join(format!("benches/fixtures/{fixture}-reference.tsv"));
         let text = if fresh {
             String::new()
         } else {
@@ -297,7 +312,11 @@ fn report(encoding: &str, robots: &[Individual], runs: &Runs) {
         robots.len(),
     );
     let both: Vec<usize> = (0..robots.len())
-        .filter(|&i| candidate[i].speed.is_finite() && reference[i].speed.is_finite())
+        .filter(|&i| {
+            [candidate, nudged, reference]
+                .iter()
+                .all(|v| v[i].speed.is_finite())
+        })
         .collect();
     for t in Trait::ALL {
         let pick = |v: &[Traits]| -> Vec<f64> { both.iter().map(|&i| v[i].get(t)).collect() };
@@ -369,13 +388,18 @@ fn main() {
         reference_settings.duration
     );
     println!("{}", &header[2..]);
-    let mut cache = Cache::open(header, opts.get("fresh").unwrap_or(false));
+    let fixture: String = opts
+        .get("fixture")
+        .unwrap_or_else(|| "first-generation".to_string());
+    let mut cache = Cache::open(&fixture, header, opts.get("fresh").unwrap_or(false));
     let mut dump = String::from(
         "encoding\trun\tid\tgeneration\tstored_speed\tcandidate_speed\tnudged_speed\treference_speed\t\
          stored_balance\tcandidate_balance\tnudged_balance\treference_balance\n",
     );
     for encoding in ["tree", "lsystem"] {
-        let robots = individuals(encoding, runs);
+        let Some(robots) = individuals(&fixture, encoding, runs) else {
+            continue;
+        };
         let started = Instant::now();
         let candidate_traits = simulate(&robots, &candidate_settings, &candidate, threads);
         let nudged = simulate(&robots, &nudged_settings, &candidate, threads);
