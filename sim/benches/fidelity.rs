@@ -39,7 +39,8 @@ mod common;
 
 use common::{
     GAITS, Options, REFERENCE_BODIES, ReferenceSolve, bootstrap, describe, evolved, fingerprint,
-    median, par_map, random_individual, reference, reference_physics, spearman, with_gait,
+    fixture_path, median, par_map, random_individual, reference, reference_physics, spearman,
+    with_gait,
 };
 use robot::TreeParams;
 use robot::brain::Phenotype;
@@ -136,8 +137,7 @@ impl Cache {
     fn open(fresh: bool) -> Cache {
         // Committed beside the other fixtures: the reference takes an hour and a half on two cores, and
         // its keys (robot fingerprint, step, engine) keep a stale entry from ever being used.
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("benches/fixtures/fidelity-reference.tsv");
+        let path = fixture_path("fidelity-reference.tsv");
         let speeds = if fresh {
             HashMap::new()
         } else {

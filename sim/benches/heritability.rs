@@ -34,8 +34,8 @@
 mod common;
 
 use common::{
-    Options, ReferenceSolve, bootstrap, describe, fingerprint, fixture_rows, median, par_map,
-    reference_physics, spearman,
+    Options, ReferenceSolve, bootstrap, describe, fingerprint, fixture_path, fixture_rows, median,
+    par_map, reference_physics, spearman,
 };
 use robot::brain::Phenotype;
 use sim::{Physics, Settings, evaluate_with};
@@ -114,10 +114,7 @@ fn individuals(fixture: &str, encoding: &str, runs: u64) -> Option<Vec<Individua
             .unwrap_or_else(|| panic!("{encoding}: {key} missing in {row}"))
     };
     let file = format!("{fixture}-{encoding}.jsonl");
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("benches/fixtures")
-        .join(&file);
-    if !path.exists() {
+    if !fixture_path(&file).exists() {
         return None;
     }
     let robots = fixture_rows(&file, &settings)
@@ -221,8 +218,7 @@ impl Cache {
     /// The committed file, or an empty cache when `fresh`, when there is none, or when it was made by another
     /// reference.
     fn open(fixture: &str, header: String, fresh: bool) -> Cache {
-        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join(format!("benches/fixtures/{fixture}-reference.tsv"));
+        let path = fixture_path(&format!("{fixture}-reference.tsv"));
         let text = if fresh {
             String::new()
         } else {
@@ -407,17 +403,18 @@ fn main() {
             "  ({encoding}: candidate and nudged {:.0} s wall on {threads} threads",
             started.elapsed().as_secs_f64()
         );
+        // The fingerprint formats the whole robot, so each key is made once.
+        let keys: Vec<String> = robots.iter().map(|r| key(encoding, r)).collect();
         let missing: Vec<usize> = (0..robots.len())
-            .filter(|&i| !cache.traits.contains_key(&key(encoding, &robots[i])))
+            .filter(|&i| !cache.traits.contains_key(&keys[i]))
             .collect();
         if !missing.is_empty() {
             let started = Instant::now();
-            let chosen: Vec<&Individual> = missing.iter().map(|&i| &robots[i]).collect();
-            let traits = par_map(chosen.len(), threads, |k| {
-                traits_of(chosen[k], &reference_settings, &reference_engine)
+            let traits = par_map(missing.len(), threads, |k| {
+                traits_of(&robots[missing[k]], &reference_settings, &reference_engine)
             });
-            for (robot, t) in chosen.iter().zip(traits) {
-                cache.traits.insert(key(encoding, robot), t);
+            for (&i, t) in missing.iter().zip(traits) {
+                cache.traits.insert(keys[i].clone(), t);
             }
             cache.save();
             print!(
@@ -427,10 +424,7 @@ fn main() {
             );
         }
         println!(")");
-        let reference: Vec<Traits> = robots
-            .iter()
-            .map(|r| cache.traits[&key(encoding, r)])
-            .collect();
+        let reference: Vec<Traits> = keys.iter().map(|k| cache.traits[k]).collect();
         let runs = Runs {
             candidate: &candidate_traits,
             nudged: &nudged,

@@ -243,13 +243,21 @@ pub fn fixture(file: &str, encoding: &str) -> Vec<(String, Phenotype)> {
         .collect()
 }
 
+/// Where file `file` of `benches/fixtures/` is.
+pub fn fixture_path(file: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("benches/fixtures")
+        .join(file)
+}
+
 /// Every JSON line of fixture file `file` of `benches/fixtures/` with its `genotype` decoded by `settings`.
 pub fn fixture_rows(
     file: &str,
     settings: &robot::DecodeSettings,
 ) -> Vec<(serde_json::Value, Phenotype)> {
-    let path = format!("{}/benches/fixtures/{file}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let file = fixture_path(file);
+    let path = file.display();
+    let text = std::fs::read_to_string(&file).unwrap_or_else(|e| panic!("{path}: {e}"));
     text.lines()
         .enumerate()
         .map(|(line, row)| {
