@@ -47,6 +47,10 @@ fn main() {
         println!("cargo:rerun-if-changed={}", dir.display());
         sources(&dir, &mut files);
     }
+    // The exporters write models of a robot for other simulators; no evaluation runs them, so editing
+    // them leaves every result, and the identity, as it was.
+    let export = root.join("sim/src/export");
+    files.retain(|f| !f.starts_with(&export));
     let lock = root.join("Cargo.lock");
     println!("cargo:rerun-if-changed={}", lock.display());
     files.push(lock);

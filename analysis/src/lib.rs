@@ -10,6 +10,7 @@ pub mod db;
 pub mod error;
 pub mod format;
 pub mod gallery;
+pub mod model;
 pub mod plots;
 pub mod render;
 pub mod replay;

@@ -128,6 +128,39 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
     },
+    /// Writes a robot as models other simulators load: MJCF (MuJoCo) and URDF, with its gait.
+    ///
+    /// Writes NAME.xml (MJCF: every module's box with its mass, the hinges with their limits and rotor
+    /// inertia, a position actuator per servo, friction, the ground and the start pose), NAME.urdf (links
+    /// with their inertia, revolute joints) and NAME.gait.csv (every joint's target at each control tick:
+    /// the brain is open-loop, so this is the whole controller), with the settings the robot is simulated
+    /// with. Each file names the commit and the robot it came from. All three are written or none.
+    ///
+    /// Example: analysis export-model --db runs/quick-tree.sqlite --id 240 --out models/
+    #[command(group(clap::ArgGroup::new("robot").required(true).args(["db", "body", "genome"])))]
+    ExportModel {
+        /// A run database; exports the individual --id, with its experiment's settings.
+        #[arg(long, value_name = "FILE", requires = "id")]
+        db: Option<PathBuf>,
+        /// Row id of the individual in --db.
+        #[arg(long, value_name = "N")]
+        id: Option<i64>,
+        /// A body file (see bodies/), driven by the reference gait.
+        #[arg(long, value_name = "FILE")]
+        body: Option<PathBuf>,
+        /// A genome file, decoded with the default settings or --config's.
+        #[arg(long, value_name = "FILE")]
+        genome: Option<PathBuf>,
+        /// The experiment config whose decode and [sim] settings apply to --genome.
+        #[arg(long, value_name = "FILE", requires = "genome")]
+        config: Option<PathBuf>,
+        /// The folder to write the files into (it must exist).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// File stem and model name (default: individual-N, or the input file's stem).
+        #[arg(long, value_name = "NAME")]
+        name: Option<String>,
+    },
     /// Draws a robot's body in its start pose as a PNG or SVG picture (by the extension of --out).
     ///
     /// Every module is drawn as its boxes, coloured by kind (core yellow, brick blue, joint red, with its
@@ -501,6 +534,35 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             );
             if let Verdict::Differs = replay.verdict() {
                 eprintln!("warning: the replay does not reproduce the stored traits");
+            }
+        }
+        Command::ExportModel {
+            db,
+            id,
+            body,
+            genome,
+            config,
+            out,
+            name,
+        } => {
+            use render::source::RobotSource;
+            if let Some(n) = &name
+                && (n.is_empty() || n.contains(['/', '\\']) || n.starts_with('.'))
+            {
+                bail!(
+                    "--name {n:?} must be a plain file stem (no folder, not starting with a dot)"
+                );
+            }
+            let source = match (db, id, body, genome) {
+                (Some(db), Some(id), _, _) => RobotSource::Stored { db, id },
+                (_, _, Some(body), _) => RobotSource::Body(body),
+                (_, _, _, Some(genome)) => RobotSource::Genome { genome, config },
+                // clap's argument group makes one of them required.
+                _ => bail!("give --db FILE --id N, --body FILE or --genome FILE"),
+            };
+            let files = analysis::model::model_files(&source, name.as_deref()).await?;
+            for path in files.write(&out)? {
+                println!("wrote {}", path.display());
             }
         }
         Command::Best { db, top, trait_ } => {

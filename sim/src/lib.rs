@@ -5,6 +5,7 @@
 
 mod controller;
 mod episode;
+pub mod export;
 pub mod geometry;
 pub mod layout;
 mod measure;
