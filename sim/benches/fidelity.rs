@@ -1,8 +1,9 @@
 //! Fidelity gate: does the default physics rank and measure moving robots like a converged reference?
 //!
 //! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 2000
-//! --reference-solve forward|symmetric --reference-repeats 2 --candidate-repeats 2 --random 50 --dump FILE]`
-//! (`--dump` writes every robot's speeds as TSV)
+//! --reference-solve forward|symmetric --reference-repeats 2 --candidate-repeats 2 --random 50 --dump FILE
+//! --export-models DIR]` (`--dump` writes every robot's speeds as TSV, `--export-models` every robot as an
+//! MJCF model and gait for `benches/mujoco/cross_engine.py`)
 //!
 //! The reference is the engine without approximation ([`common::reference_physics`]: the mass matrix at every
 //! substep, 2 substeps x 4 sweeps) at `--reference-hz` (2000 steps per second); it is converged when
@@ -120,11 +121,9 @@ fn sample(random: usize) -> Vec<Robot> {
     v
 }
 
-/// Speed (cm/s, NaN for a failed run) and CPU-or-wall seconds of one evaluation.
+/// Speed (cm/s, NaN for a failed run) and CPU seconds (wall where Linux does not say) of one evaluation.
 fn run(p: &Phenotype, settings: &Settings, physics: &Physics) -> (f64, f64) {
-    let t = Instant::now();
-    let speed = evaluate_with(p, settings, physics).map_or(f64::NAN, |e| e.traits.speed);
-    (speed, t.elapsed().as_secs_f64())
+    common::cpu_timed(|| evaluate_with(p, settings, physics).map_or(f64::NAN, |e| e.traits.speed))
 }
 
 /// Reference speeds computed earlier, keyed by robot (name and fingerprint), step and engine description.
@@ -280,24 +279,25 @@ fn verdict(ok: bool) -> &'static str {
 }
 
 /// Writes every robot's speeds (cm/s; NaN where not simulated) as TSV, so that other figures can be
-/// computed from them: the reference, at half its step, the candidate, the candidate nudged, and the
-/// reference's repeats at nudged steps.
+/// computed from them: the reference, at half its step, the candidate, the candidate nudged, the
+/// candidate's CPU seconds per evaluation, and the reference's repeats at nudged steps.
 fn dump(
     path: &str,
     robots: &[Robot],
-    [reference, halved, candidate, nudged]: [&[f64]; 4],
+    [reference, halved, candidate, nudged, cpu]: [&[f64]; 5],
     repeats: &[Vec<f64>],
 ) {
-    let mut text =
-        String::from("name\tgroup\treference\treference_halved\tcandidate\tcandidate_nudged");
+    let mut text = String::from(
+        "name\tgroup\treference\treference_halved\tcandidate\tcandidate_nudged\tcandidate_cpu_s",
+    );
     for k in 1..=repeats.len() {
         text += &format!("\treference_nudged_{k}");
     }
     text += "\n";
     for (i, r) in robots.iter().enumerate() {
         text += &format!(
-            "{}\t{:?}\t{}\t{}\t{}\t{}",
-            r.name, r.group, reference[i], halved[i], candidate[i], nudged[i]
+            "{}\t{:?}\t{}\t{}\t{}\t{}\t{}",
+            r.name, r.group, reference[i], halved[i], candidate[i], nudged[i], cpu[i]
         );
         for repeat in repeats {
             text += &format!("\t{}", repeat[i]);
@@ -392,6 +392,7 @@ fn main() {
     });
     let wall = started.elapsed().as_secs_f64();
     let speeds: Vec<f64> = results.iter().map(|r| r.0).collect();
+    let cpu: Vec<f64> = results.iter().map(|r| r.1).collect();
     let failed = speeds.iter().filter(|s| !s.is_finite()).count();
 
     // The candidate again at a step 0.01 % longer: no physical model feels that, so whatever changes is
@@ -426,11 +427,16 @@ fn main() {
         .map(|i| mean_of(&candidate_runs, i))
         .collect();
 
+    common::export_models(
+        opts.get("export-models"),
+        robots.iter().map(|r| (r.name.clone(), &r.phenotype)),
+        &candidate,
+    );
     if let Some(path) = opts.get::<String>("dump") {
         dump(
             &path,
             &robots,
-            [&reference, &halved, &speeds, &nudged],
+            [&reference, &halved, &speeds, &nudged, &cpu],
             &repeats,
         );
     }
@@ -644,7 +650,7 @@ fn main() {
         .map(|i| results[i].1)
         .collect();
     println!(
-        "  cost: {failed} failed runs; evolved fixture median {:.3} s per evaluation ({threads} threads, {wall:.0} s wall \
+        "  cost: {failed} failed runs; evolved fixture median {:.3} CPU s per evaluation ({threads} threads, {wall:.0} s wall \
          for the whole sample)",
         median(&evolved_costs)
     );

@@ -1,9 +1,10 @@
 //! Does the study's heritability (first generation, and late) depend on the physics' approximations?
 //!
 //! `cargo bench -p sim --bench heritability [-- --threads 2 --fixture first-generation|late-generation
-//! --runs N --reference-hz 2000 --fresh true --dump FILE]` (engine options as in the other benches change the
-//! candidate; `--runs N` takes the fixture's first N runs of each encoding, all by default; `--dump` writes
-//! every robot's traits as TSV)
+//! --runs N --reference-hz 2000 --fresh true --dump FILE --export-models DIR]` (engine options as in the other
+//! benches change the candidate; `--runs N` takes the fixture's first N runs of each encoding, all by default;
+//! `--dump` writes every robot's traits and parents as TSV, `--export-models` every robot as an MJCF model and
+//! gait for `benches/mujoco/cross_engine.py`)
 //!
 //! The fidelity gate judges the default physics against a converged reference on moving and evolved
 //! robots. The study's first-generation table (docs/study.md) is made of other robots: generations 0 and 1,
@@ -390,7 +391,7 @@ fn main() {
     let mut cache = Cache::open(&fixture, header, opts.get("fresh").unwrap_or(false));
     let mut dump = String::from(
         "encoding\trun\tid\tgeneration\tstored_speed\tcandidate_speed\tnudged_speed\treference_speed\t\
-         stored_balance\tcandidate_balance\tnudged_balance\treference_balance\n",
+         stored_balance\tcandidate_balance\tnudged_balance\treference_balance\tparents\n",
     );
     for encoding in ["tree", "lsystem"] {
         let Some(robots) = individuals(&fixture, encoding, runs) else {
@@ -431,10 +432,17 @@ fn main() {
             reference: &reference,
         };
         report(encoding, &robots, &runs);
+        common::export_models(
+            opts.get("export-models"),
+            robots
+                .iter()
+                .map(|r| (format!("{encoding}/{}/{}", r.run, r.id), &r.phenotype)),
+            &candidate_settings,
+        );
         for (i, robot) in robots.iter().enumerate() {
             let _ = writeln!(
                 dump,
-                "{encoding}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
+                "{encoding}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}\t{}",
                 robot.run,
                 robot.id,
                 robot.generation,
@@ -445,7 +453,13 @@ fn main() {
                 robot.stored.balance,
                 candidate_traits[i].balance,
                 nudged[i].balance,
-                reference[i].balance
+                reference[i].balance,
+                robot
+                    .parents
+                    .iter()
+                    .map(u64::to_string)
+                    .collect::<Vec<_>>()
+                    .join(",")
             );
         }
     }

@@ -446,3 +446,54 @@ pub fn fingerprint(p: &Phenotype) -> u64 {
             (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
         })
 }
+
+/// The file stem of robot `name` among exported models: `/` becomes `-`.
+pub fn model_stem(name: &str) -> String {
+    name.replace('/', "-")
+}
+
+/// Writes `phenotype` as `DIR/STEM.xml` (MJCF) and `DIR/STEM.gait.csv` ([`sim::export`]) with `settings`
+/// and the default engine parameters, for the MuJoCo side of the cross-engine bench
+/// (`benches/mujoco/cross_engine.py`).
+pub fn export_model(dir: &std::path::Path, name: &str, phenotype: &Phenotype, settings: &Settings) {
+    use sim::export::{Gait, ModelOptions, mjcf};
+    let stem = model_stem(name);
+    let provenance = format!(
+        "Written by a sim bench (engine {}) for robot {name}",
+        sim::ENGINE
+    );
+    let options = ModelOptions {
+        name: stem.clone(),
+        provenance: provenance.clone(),
+        settings: settings.clone(),
+        physics: Physics::default(),
+    };
+    let gait = Gait::of(phenotype, settings).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let write = |file: String, text: String| {
+        let path = dir.join(file);
+        std::fs::write(&path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    };
+    write(format!("{stem}.xml"), mjcf(&phenotype.body, &options));
+    write(format!("{stem}.gait.csv"), gait.to_csv(&provenance));
+}
+
+/// Writes every robot of a bench's sample with [`export_model`] into `dir` (made if missing), when the
+/// bench was given `--export-models DIR`.
+pub fn export_models<'a>(
+    dir: Option<String>,
+    robots: impl Iterator<Item = (String, &'a Phenotype)>,
+    settings: &Settings,
+) {
+    let Some(dir) = dir else { return };
+    let dir = std::path::PathBuf::from(dir);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+    let mut n = 0;
+    for (name, phenotype) in robots {
+        export_model(&dir, &name, phenotype, settings);
+        n += 1;
+    }
+    println!(
+        "  wrote {n} robots' MJCF models and gaits to {}",
+        dir.display()
+    );
+}

@@ -43,10 +43,15 @@ pub fn mjcf(body: &Body, options: &ModelOptions) -> String {
         num(options.settings.servo_speed_limit / servo::GAIN),
         num(options.settings.servo_speed_limit),
     );
+    let _ = writeln!(
+        s,
+        "  <!-- rapier limits each contact's friction by the magnitude of its tangent impulse: MuJoCo's elliptic cone. \
+         The step is heredity's; MuJoCo's soft contacts (solref 0.02 s) want 1 ms or less. -->"
+    );
     let _ = writeln!(s, "  <compiler angle=\"radian\" autolimits=\"true\"/>");
     let _ = writeln!(
         s,
-        "  <option timestep=\"{}\" gravity=\"0 0 {}\" integrator=\"implicitfast\"/>",
+        "  <option timestep=\"{}\" gravity=\"0 0 {}\" integrator=\"implicitfast\" cone=\"elliptic\"/>",
         num(options.settings.timestep),
         num(geometry::GRAVITY)
     );
