@@ -119,12 +119,16 @@ enum Command {
     },
     /// Writes every individual with its traits and parents as CSV, for pandas or R.
     ///
+    /// Several databases make one table whose first column, `database`, is each file's stem. A name ending
+    /// in .gz is gzip-compressed (pandas.read_csv and R's read.csv read it as it is).
+    ///
     /// Example: analysis export --db runs/quick-tree.sqlite --out individuals.csv
+    /// Example: analysis export --db study/tree.sqlite --db study/lsystem.sqlite --out study.csv.gz
     Export {
-        /// The run database.
-        #[arg(long, value_name = "FILE")]
-        db: PathBuf,
-        /// The CSV file to write.
+        /// A run database (repeat for several).
+        #[arg(long = "db", value_name = "FILE", required = true)]
+        dbs: Vec<PathBuf>,
+        /// The CSV file to write (.csv, or .csv.gz compressed).
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
     },
@@ -578,10 +582,16 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             let table: Table = db::best_table(&rows, by);
             print!("{}", table.to_markdown());
         }
-        Command::Export { db, out } => {
-            let database = Database::open(&db).await?;
-            let n = db::export_csv(&database, &out).await?;
-            println!("wrote {n} individuals to {}", out.display());
+        Command::Export { dbs, out } => {
+            let mut databases = Vec::with_capacity(dbs.len());
+            for d in &dbs {
+                databases.push(Database::open(d).await?);
+            }
+            let n = db::export_all(&databases, &out).await;
+            for d in databases {
+                d.close().await;
+            }
+            println!("wrote {} individuals to {}", n?, out.display());
         }
         Command::Traits => {
             for t in Trait::ALL {

@@ -386,3 +386,37 @@ async fn export_writes_every_individual_with_parents_and_traits() {
     assert!(ok[col("size")].parse::<f64>().is_ok() && ok[col("speed")].parse::<f64>().is_ok());
     assert!(!text.contains("NaN"));
 }
+
+#[tokio::test]
+async fn several_databases_export_as_one_gzip_table_naming_each_file() {
+    use std::io::Read;
+    let dir = temp_dir();
+    let first = small_database(&dir).await;
+    let second = path_in(&dir, "second.sqlite");
+    std::fs::copy(&first, &second).unwrap();
+    let dbs = [
+        Database::open(&first).await.unwrap(),
+        Database::open(&second).await.unwrap(),
+    ];
+    let out = path_in(&dir, "out/all.csv.gz");
+    let n = db::export_all(&dbs, &out).await.unwrap();
+    assert_eq!(n, 2 * (2 * 5 * 12 + 4 * 10));
+    let mut text = String::new();
+    flate2::read::GzDecoder::new(std::fs::File::open(&out).unwrap())
+        .read_to_string(&mut text)
+        .unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..3], ["database", "experiment", "encoding"]);
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), n);
+    let stem = |p: &std::path::Path| p.file_stem().unwrap().to_string_lossy().into_owned();
+    assert_eq!(rows.iter().filter(|r| r[0] == stem(&first)).count(), n / 2);
+    assert_eq!(rows.iter().filter(|r| r[0] == stem(&second)).count(), n / 2);
+    // Nothing but the table is left in the folder.
+    let left: Vec<_> = std::fs::read_dir(out.parent().unwrap())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, [std::ffi::OsString::from("all.csv.gz")]);
+}

@@ -1,7 +1,8 @@
 //! Physics evaluation of a robot phenotype in rapier3d: world building, servos, controllers, behavioural traits.
 //!
 //! `sim` knows nothing of gRPC or SQL. [`evaluate`] is the whole public contract: a phenotype and settings in,
-//! traits (or the reason the run failed) out, bit-identical for the same inputs and binary.
+//! traits (or the reason the run failed) out, bit-identical for the same inputs and binary. [`export`] writes the
+//! same robot as models other simulators load (MJCF, URDF) with its gait.
 
 mod controller;
 mod episode;

@@ -9,23 +9,80 @@ use std::path::Path;
 
 /// Writes every individual of the database to `out`; returns the number of rows written.
 pub async fn export_csv(db: &Database, out: &Path) -> Result<usize> {
-    let table = db.snapshot().await?.export().await?;
+    export_all(std::slice::from_ref(db), out).await
+}
+
+/// Writes every individual of `dbs` to `out` as one table, gzip-compressed when the name ends in `.gz`
+/// (pandas and R read either in one line). With several databases a first column `database` names each
+/// row's file (its stem, e.g. `tree` for a study arm), since ids are only unique within a database. The
+/// table goes to a temporary file beside `out`, renamed over it at the end, so that a failure leaves no
+/// half-written table. Returns the number of rows written.
+pub async fn export_all(dbs: &[Database], out: &Path) -> Result<usize> {
     let write_error = |source| AnalysisError::Write {
         path: out.to_path_buf(),
         source,
     };
+    let mut tables = Vec::with_capacity(dbs.len());
+    for db in dbs {
+        let stem = db
+            .path()
+            .file_stem()
+            .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+        tables.push((stem, db.snapshot().await?.export().await?));
+    }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(write_error)?;
     }
-    let file = std::fs::File::create(out).map_err(write_error)?;
-    let mut w = std::io::BufWriter::new(file);
-    writeln!(w, "{}", table.header.join(",")).map_err(write_error)?;
-    for row in &table.rows {
-        let fields: Vec<String> = row.iter().map(field).collect();
-        writeln!(w, "{}", fields.join(",")).map_err(write_error)?;
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temp = out.with_file_name(format!(".{name}.partial"));
+    let written = write_tables(&tables, &temp, name.ends_with(".gz")).and_then(|n| {
+        std::fs::rename(&temp, out)?;
+        Ok(n)
+    });
+    written.map_err(|source| {
+        let _ = std::fs::remove_file(&temp);
+        write_error(source)
+    })
+}
+
+fn write_tables(
+    tables: &[(String, lineage::ExportTable)],
+    path: &Path,
+    gzip: bool,
+) -> std::io::Result<usize> {
+    let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+    let mut w: Box<dyn Write> = if gzip {
+        Box::new(flate2::write::GzEncoder::new(
+            file,
+            flate2::Compression::best(),
+        ))
+    } else {
+        Box::new(file)
+    };
+    let several = tables.len() > 1;
+    let mut rows = 0;
+    for (k, (stem, table)) in tables.iter().enumerate() {
+        if k == 0 {
+            let lead = if several { "database," } else { "" };
+            writeln!(w, "{lead}{}", table.header.join(","))?;
+        }
+        let lead = if several {
+            format!("{},", csv_field(stem))
+        } else {
+            String::new()
+        };
+        for row in &table.rows {
+            let fields: Vec<String> = row.iter().map(field).collect();
+            writeln!(w, "{lead}{}", fields.join(","))?;
+        }
+        rows += table.rows.len();
     }
-    w.flush().map_err(write_error)?;
-    Ok(table.rows.len())
+    w.flush()?;
+    drop(w);
+    Ok(rows)
 }
 
 /// One value as CSV text: empty for NULL, shortest round-trip form for reals.

@@ -7,7 +7,7 @@ mod lineage;
 mod load;
 
 pub use best::{best, best_table};
-pub use export::export_csv;
+pub use export::{export_all, export_csv};
 pub use individual::{
     StoredGenotype, StoredOutcome, stored_genotype, stored_genotypes, stored_genotypes_each,
 };

@@ -253,17 +253,14 @@ def heritability(out, cache, processes):
 def choices(out, cache, processes):
     rows = moving_sample(out)
     folder = out / "fidelity"
-    k = (2 * math.pi * 60) ** 2
     variants = [
         ("as exported", PRIMARY),
         ("pyramidal friction cone (MuJoCo's default)", Config(cone="pyramidal")),
         ("position actuator (no torque-speed line)", Config(servo="position")),
-        ("stiffer contacts (solref 0.005 1)", Config(solref=(0.005, 1.0), timestep=0.0005)),
         ("softer contacts (solref 0.04 1)", Config(solref=(0.04, 1.0))),
         ("no self-collisions", Config(self_collisions=False)),
         ("friction 0.8", Config(friction=0.8)),
     ]
-    del k
     run_all(cache, folder, [(r["stem"], c) for r in rows for _, c in variants], processes)
     ref = np.array([r["reference_mean"] for r in rows])
     print("choices: one modelling choice of MuJoCo changed at a time, on the moving sample")
