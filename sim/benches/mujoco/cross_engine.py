@@ -141,7 +141,8 @@ def moving_sample(out):
     return rows
 
 
-def agreement(out, cache, processes):
+def agreement(out, cache, processes, every):
+    del every  # the whole sample: the figure the target is on
     rows = moving_sample(out)
     folder = out / "fidelity"
     configs = [PRIMARY, nudged(PRIMARY), halved(PRIMARY)]
@@ -204,7 +205,8 @@ def h2(pairs, v, sample):
     return slope(mid, child)
 
 
-def heritability(out, cache, processes):
+def heritability(out, cache, processes, every):
+    del every  # every pair: h² needs them all
     rows = read_tsv(out / "heritability.tsv")
     for r in rows:
         r["stem"] = stem(f"{r['encoding']}/{r['run']}/{r['id']}")
@@ -250,8 +252,9 @@ def heritability(out, cache, processes):
                   f"above 0 in {100 * share:.0f} % of resamples)")
 
 
-def choices(out, cache, processes):
+def choices(out, cache, processes, every):
     rows = moving_sample(out)
+    rows = [r for r in rows if r["group"] == "Gait"] + [r for r in rows if r["group"] != "Gait"][::every]
     folder = out / "fidelity"
     variants = [
         ("as exported", PRIMARY),
@@ -263,7 +266,7 @@ def choices(out, cache, processes):
     ]
     run_all(cache, folder, [(r["stem"], c) for r in rows for _, c in variants], processes)
     ref = np.array([r["reference_mean"] for r in rows])
-    print("choices: one modelling choice of MuJoCo changed at a time, on the moving sample")
+    print(f"choices: one modelling choice of MuJoCo changed at a time, on {len(rows)} robots of the moving sample")
     for label, c in variants:
         m = np.array([cache.get(r["stem"], c) for r in rows])
         moving = np.isfinite(m) & (ref > MOVING)
@@ -271,14 +274,14 @@ def choices(out, cache, processes):
               f"{np.median(m[moving] / ref[moving]):.3f}, failed {int(np.sum(~np.isfinite(m)))}")
 
 
-def peer(out, cache, processes):
+def peer(out, cache, processes, every):
     rows = [r for r in read_tsv(out / "fidelity.tsv") if r["group"] in ("EvolvedTree", "EvolvedLSystem")]
     modules = {}
     for r in rows:
         r["stem"] = stem(r["name"])
         xml = (out / "fidelity" / f"{r['stem']}.xml").read_text()
         modules[r["stem"]] = xml.count("<geom name=\"m") - xml.count("_servo\"")
-    big = [r for r in rows if modules[r["stem"]] >= 20]
+    big = [r for r in rows if modules[r["stem"]] >= 20][:: every]
     fine = Config(servo="position", timestep=0.00025)
     settings = [Config(servo="position", integrator=i, timestep=t) for i in ("euler", "implicitfast") for t in (0.002, 0.001)]
     # One process: CPU seconds per evaluation on one core, as heredity's are measured.
@@ -302,11 +305,12 @@ def main():
     p.add_argument("out", type=pathlib.Path)
     p.add_argument("--processes", type=int, default=os.cpu_count() or 1)
     p.add_argument("--only", choices=["agreement", "heritability", "choices", "peer"], action="append")
+    p.add_argument("--every", type=int, default=1, help="choices and peer: every K-th evolved robot only")
     a = p.parse_args()
     cache = Cache(a.out / "mujoco-cache.tsv")
     sections = a.only or ["agreement", "heritability", "choices", "peer"]
     for name in sections:
-        {"agreement": agreement, "heritability": heritability, "choices": choices, "peer": peer}[name](a.out, cache, a.processes)
+        {"agreement": agreement, "heritability": heritability, "choices": choices, "peer": peer}[name](a.out, cache, a.processes, a.every)
 
 
 if __name__ == "__main__":
