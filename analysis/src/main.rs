@@ -143,21 +143,8 @@ enum Command {
     /// Example: analysis export-model --db runs/quick-tree.sqlite --id 240 --out models/
     #[command(group(clap::ArgGroup::new("robot").required(true).args(["db", "body", "genome"])))]
     ExportModel {
-        /// A run database; exports the individual --id, with its experiment's settings.
-        #[arg(long, value_name = "FILE", requires = "id")]
-        db: Option<PathBuf>,
-        /// Row id of the individual in --db.
-        #[arg(long, value_name = "N")]
-        id: Option<i64>,
-        /// A body file (see bodies/), driven by the reference gait.
-        #[arg(long, value_name = "FILE")]
-        body: Option<PathBuf>,
-        /// A genome file, decoded with the default settings or --config's.
-        #[arg(long, value_name = "FILE")]
-        genome: Option<PathBuf>,
-        /// The experiment config whose decode and [sim] settings apply to --genome.
-        #[arg(long, value_name = "FILE", requires = "genome")]
-        config: Option<PathBuf>,
+        #[command(flatten)]
+        robot: RobotArgs,
         /// The folder to write the files into (it must exist).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
@@ -173,21 +160,8 @@ enum Command {
     /// Example: analysis render --db runs/quick-tree.sqlite --id 240 --out robot.png
     #[command(group(clap::ArgGroup::new("robot").required(true).args(["db", "body", "genome"])))]
     Render {
-        /// A run database; draws the individual --id, decoded with its experiment's settings.
-        #[arg(long, value_name = "FILE", requires = "id")]
-        db: Option<PathBuf>,
-        /// Row id of the individual in --db.
-        #[arg(long, value_name = "N")]
-        id: Option<i64>,
-        /// A body file (see bodies/).
-        #[arg(long, value_name = "FILE")]
-        body: Option<PathBuf>,
-        /// A genome file (as `worker eval --genome` reads), decoded with the default settings or --config's.
-        #[arg(long, value_name = "FILE")]
-        genome: Option<PathBuf>,
-        /// The experiment config whose decode settings apply to --genome.
-        #[arg(long, value_name = "FILE", requires = "genome")]
-        config: Option<PathBuf>,
+        #[command(flatten)]
+        robot: RobotArgs,
         /// The picture to write: .png or .svg.
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
@@ -221,21 +195,8 @@ enum Command {
     /// Example: analysis replay --db runs/quick-tree.sqlite --id 240 --out robot.gif
     #[command(group(clap::ArgGroup::new("robot").required(true).args(["db", "body", "genome"])))]
     Replay {
-        /// A run database; replays the individual --id with its experiment's settings.
-        #[arg(long, value_name = "FILE", requires = "id")]
-        db: Option<PathBuf>,
-        /// Row id of the individual in --db.
-        #[arg(long, value_name = "N")]
-        id: Option<i64>,
-        /// A body file (see bodies/), driven by the reference gait.
-        #[arg(long, value_name = "FILE")]
-        body: Option<PathBuf>,
-        /// A genome file, decoded and simulated with the default settings or --config's.
-        #[arg(long, value_name = "FILE")]
-        genome: Option<PathBuf>,
-        /// The experiment config whose decode and [sim] settings apply to --genome.
-        #[arg(long, value_name = "FILE", requires = "genome")]
-        config: Option<PathBuf>,
+        #[command(flatten)]
+        robot: RobotArgs,
         /// The replay to write: .gif or .html.
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
@@ -262,6 +223,43 @@ enum Command {
     },
     /// Lists the trait names with their units.
     Traits,
+}
+
+/// Which robot a command works on: a stored individual, a body file or a genome file (exactly one; the
+/// commands' argument group requires it).
+#[derive(clap::Args, Debug)]
+struct RobotArgs {
+    /// A run database; the individual --id of it, decoded and simulated with its experiment's settings.
+    #[arg(long, value_name = "FILE", requires = "id")]
+    db: Option<PathBuf>,
+    /// Row id of the individual in --db.
+    #[arg(long, value_name = "N")]
+    id: Option<i64>,
+    /// A body file (see bodies/), driven by the reference gait.
+    #[arg(long, value_name = "FILE")]
+    body: Option<PathBuf>,
+    /// A genome file (as `worker eval --genome` reads), decoded with the default settings or --config's.
+    #[arg(long, value_name = "FILE")]
+    genome: Option<PathBuf>,
+    /// The experiment config whose decode and [sim] settings apply to --genome.
+    #[arg(long, value_name = "FILE", requires = "genome")]
+    config: Option<PathBuf>,
+}
+
+impl RobotArgs {
+    fn source(self) -> anyhow::Result<render::source::RobotSource> {
+        use render::source::RobotSource;
+        Ok(match (self.db, self.id, self.body, self.genome) {
+            (Some(db), Some(id), _, _) => RobotSource::Stored { db, id },
+            (_, _, Some(body), _) => RobotSource::Body(body),
+            (_, _, _, Some(genome)) => RobotSource::Genome {
+                genome,
+                config: self.config,
+            },
+            // clap's argument group makes one of them required.
+            _ => bail!("give --db FILE --id N, --body FILE or --genome FILE"),
+        })
+    }
 }
 
 fn parse_traits(names: &[String]) -> anyhow::Result<Vec<Trait>> {
@@ -398,11 +396,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             print!("{}", l.render());
         }
         Command::Render {
-            db,
-            id,
-            body,
-            genome,
-            config,
+            robot,
             out,
             size,
             projection,
@@ -412,13 +406,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             if !(azimuth.is_finite() && (-90.0..=90.0).contains(&elevation)) {
                 bail!("--azimuth must be finite and --elevation within -90 to 90 degrees");
             }
-            let robot = match (db, id, body, genome) {
-                (Some(db), Some(id), _, _) => render::source::RobotSource::Stored { db, id },
-                (_, _, Some(body), _) => render::source::RobotSource::Body(body),
-                (_, _, _, Some(genome)) => render::source::RobotSource::Genome { genome, config },
-                // clap's argument group makes one of them required.
-                _ => bail!("give --db FILE --id N, --body FILE or --genome FILE"),
-            };
+            let robot = robot.source()?;
             let body = render::source::body_of(&robot).await?;
             let render = render::Render {
                 camera: render::Camera {
@@ -467,11 +455,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             );
         }
         Command::Replay {
-            db,
-            id,
-            body,
-            genome,
-            config,
+            robot,
             out,
             fps,
             size,
@@ -494,13 +478,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                     out.display()
                 );
             }
-            let source = match (db, id, body, genome) {
-                (Some(db), Some(id), _, _) => RobotSource::Stored { db, id },
-                (_, _, Some(body), _) => RobotSource::Body(body),
-                (_, _, _, Some(genome)) => RobotSource::Genome { genome, config },
-                // clap's argument group makes one of them required.
-                _ => bail!("give --db FILE --id N, --body FILE or --genome FILE"),
-            };
+            let source = robot.source()?;
             let started = Instant::now();
             let replay = match render::source::simulated(&source).await? {
                 Simulated::File {
@@ -540,16 +518,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                 eprintln!("warning: the replay does not reproduce the stored traits");
             }
         }
-        Command::ExportModel {
-            db,
-            id,
-            body,
-            genome,
-            config,
-            out,
-            name,
-        } => {
-            use render::source::RobotSource;
+        Command::ExportModel { robot, out, name } => {
             if let Some(n) = &name
                 && (n.is_empty() || n.contains(['/', '\\']) || n.starts_with('.'))
             {
@@ -557,13 +526,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                     "--name {n:?} must be a plain file stem (no folder, not starting with a dot)"
                 );
             }
-            let source = match (db, id, body, genome) {
-                (Some(db), Some(id), _, _) => RobotSource::Stored { db, id },
-                (_, _, Some(body), _) => RobotSource::Body(body),
-                (_, _, _, Some(genome)) => RobotSource::Genome { genome, config },
-                // clap's argument group makes one of them required.
-                _ => bail!("give --db FILE --id N, --body FILE or --genome FILE"),
-            };
+            let source = robot.source()?;
             let files = analysis::model::model_files(&source, name.as_deref()).await?;
             for path in files.write(&out)? {
                 println!("wrote {}", path.display());
