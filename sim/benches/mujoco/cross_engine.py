@@ -237,6 +237,14 @@ def heritability(out, cache, processes, every):
                   f"(95 % {lo:+.3f} to {hi:+.3f}), MuJoCo - reference {est['mujoco'] - est['reference']:+.3f} "
                   f"({lo_r:+.3f} to {hi_r:+.3f}); {len(pairs)} pairs; rho MuJoCo vs default {spearman(mj, ours):.3f}, "
                   f"MuJoCo vs itself nudged {spearman(mj, mj_n):.3f}")
+            if trait == "speed":
+                # Speed is strongly right-skewed (most random robots barely move), so the slope on the raw
+                # scale rests on a few fast robots; on log(speed + 0.01 cm/s) every pair weighs alike.
+                log = {name: h2(pairs, np.log(v + 0.01), all_) for name, v in (("mujoco", mj), ("default", ours), ("reference", ref))}
+                print(f"  {encoding:<8} log speed h² MuJoCo {log['mujoco']:.3f}, heredity default {log['default']:.3f}, "
+                      f"reference {log['reference']:.3f}; slow robots (under 0.1 cm/s under heredity) go "
+                      f"{np.median(mj[ours < 0.1] / ours[ours < 0.1]):.2f}x as fast under MuJoCo, the others "
+                      f"{np.median(mj[ours >= 0.1] / ours[ours >= 0.1]):.2f}x")
             by_encoding[(encoding, trait)] = (pairs, {"mujoco": mj, "default": ours, "reference": ref})
     for trait in ("speed", "balance"):
         if ("tree", trait) not in by_encoding or ("lsystem", trait) not in by_encoding:
