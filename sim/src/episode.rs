@@ -19,6 +19,18 @@ pub struct Run {
     pub trajectory: Vec<Pose>,
 }
 
+/// The whole physics steps of a run with `settings`, at least one.
+pub(crate) fn step_count(settings: &Settings) -> u64 {
+    // Validated settings bound duration / dt by 600 / 1e-4, so this fits easily.
+    ((settings.duration / settings.timestep).round() as u64).max(1)
+}
+
+/// Whether event `k` of a series at `rate` per second (control ticks, pose samples) is due at step time `t`
+/// of a run stepped by `dt`: with a tolerance far below a step, so that float noise cannot skip one.
+pub(crate) fn is_due(k: u64, rate: f64, t: f64, dt: f64) -> bool {
+    k as f64 / rate <= t + 1e-6 * dt
+}
+
 /// Simulates `world` under `controller` for the settings' duration (whole physics steps).
 ///
 /// The controller sets targets at the control rate (held in between); every physics step, each servo
@@ -35,10 +47,8 @@ pub fn run(
     observe: &mut dyn FnMut(f64, &World),
 ) -> Result<Run, SimFailure> {
     let dt = settings.timestep;
-    // Validated settings bound duration / dt by 600 / 1e-4, so this fits easily.
-    let steps = ((settings.duration / dt).round() as u64).max(1);
-    // Tolerance for "an event is due now", far below a step, so that float noise cannot skip one.
-    let due = |k: u64, rate: f64, t: f64| k as f64 / rate <= t + 1e-6 * dt;
+    let steps = step_count(settings);
+    let due = |k: u64, rate: f64, t: f64| is_due(k, rate, t, dt);
 
     let first = measure::core_pose(world, 0.0);
     let mut targets = vec![0.0; world.hinges.len()];

@@ -208,12 +208,7 @@ fn evaluate_inner(
     physics.validate()?;
     let body = &phenotype.body;
     let joints = body.joint_count();
-    let mut controller = Controller::new(
-        &phenotype.brain,
-        joints,
-        1.0 / settings.control_rate,
-        settings.cpg_output,
-    )?;
+    let mut controller = Controller::for_run(&phenotype.brain, joints, settings)?;
     let mut world = world::build(body, settings.timestep, physics)
         .map_err(|e| SimFailure::InvalidBody { reason: e.0 })?;
 

@@ -13,6 +13,7 @@ use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRu
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use support::db::block_on;
+use support::file_names;
 
 /// In-process cases: each opens and reads one mutated file a few times (milliseconds).
 const CASES: u32 = 300;
@@ -30,16 +31,6 @@ fn schema1_db() -> Vec<u8> {
         Path::new(env!("CARGO_MANIFEST_DIR")).join("../analysis/tests/data/schema1/tree.sqlite"),
     )
     .unwrap()
-}
-
-/// The file names in `dir`, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut n: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    n.sort();
-    n
 }
 
 /// One change to the bytes of a database file.
@@ -218,7 +209,7 @@ fn broken_databases_are_read_or_refused_by_name_and_never_changed_by_a_refusal()
                 std::fs::read(&path).unwrap() == bytes,
                 "reading changed the file"
             );
-            prop_assert_eq!(names(dir.path()), ["db.sqlite"]);
+            prop_assert_eq!(file_names(dir.path()), ["db.sqlite"]);
             if let Err(e) = lineage::Store::existing_experiments(&path).await {
                 named(&e, &path)?;
             }
@@ -247,7 +238,7 @@ fn broken_databases_are_read_or_refused_by_name_and_never_changed_by_a_refusal()
                         sha(&bytes),
                         sha(&now)
                     );
-                    prop_assert_eq!(names(dir.path()), ["db.sqlite"]);
+                    prop_assert_eq!(file_names(dir.path()), ["db.sqlite"]);
                 }
             }
             Ok::<_, TestCaseError>(())
@@ -350,7 +341,7 @@ fn broken_databases_through_the_command_line_fail_by_name_and_stay_unchanged() {
                     "{bin} {args:?} refused the file but changed it: {shown}"
                 );
                 prop_assert_eq!(
-                    names(dir.path()),
+                    file_names(dir.path()),
                     ["db.sqlite"],
                     "{} {:?} left files",
                     bin,
@@ -392,7 +383,7 @@ fn a_damaged_page_found_while_migrating_leaves_the_file_and_its_folder_as_they_w
         .expect("refused");
     assert!(e.to_string().contains("cannot migrate it"), "{e}");
     assert!(std::fs::read(&path).unwrap() == bytes, "the file changed");
-    assert_eq!(names(dir.path()), ["db.sqlite"]);
+    assert_eq!(file_names(dir.path()), ["db.sqlite"]);
     let p = path.to_str().unwrap();
     let o = run("master", &["resume", "--db", p, "--local-workers", "1"]);
     let stderr = String::from_utf8_lossy(&o.stderr);
@@ -402,5 +393,5 @@ fn a_damaged_page_found_while_migrating_leaves_the_file_and_its_folder_as_they_w
         "{stderr}"
     );
     assert!(std::fs::read(&path).unwrap() == bytes, "the file changed");
-    assert_eq!(names(dir.path()), ["db.sqlite"]);
+    assert_eq!(file_names(dir.path()), ["db.sqlite"]);
 }

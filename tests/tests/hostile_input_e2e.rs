@@ -6,8 +6,8 @@
 mod support;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use support::{binary, master};
+use std::process::Output;
+use support::{analysis, master};
 
 fn config(dir: &Path, extra: &str) -> PathBuf {
     let path = dir.join("c.toml");
@@ -37,13 +37,6 @@ fn run_local(cfg: &Path, db: &Path) -> Output {
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn analysis(args: &[&str]) -> Output {
-    Command::new(binary("analysis"))
-        .args(args)
-        .output()
-        .expect("run analysis")
 }
 
 /// Every file in `dir` with its bytes.

@@ -9,25 +9,10 @@ use sim::export::{box_name, joint_name, part_name};
 use sim::{Layout, geometry};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn analysis(args: &[&str]) -> std::process::Output {
-    Command::new(support::binary("analysis"))
-        .args(args)
-        .output()
-        .expect("run analysis")
-}
+use support::{analysis, file_names};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
-}
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// What heredity simulates, from its own layout: the file the MuJoCo check reads.
@@ -327,7 +312,11 @@ fn bad_input_is_one_clear_error_and_leaves_no_file() {
         assert!(err.contains(expected), "{expected}: {err}");
         assert_eq!(err.lines().count(), 1, "one line: {err}");
         assert!(r.status.code() != Some(101), "panicked: {err}");
-        assert!(names(&out).is_empty(), "{expected}: left {:?}", names(&out));
+        assert!(
+            file_names(&out).is_empty(),
+            "{expected}: left {:?}",
+            file_names(&out)
+        );
     }
     // A folder that cannot be written: nothing of the three is left, not even a temporary file.
     let locked = dir.path().join("locked");
@@ -346,7 +335,7 @@ fn bad_input_is_one_clear_error_and_leaves_no_file() {
     let err = files.write(&locked).unwrap_err().to_string();
     assert!(err.contains("cannot write"), "{err}");
     assert_eq!(
-        names(&locked),
+        file_names(&locked),
         ["x.gait.csv"],
         "only the folder that was there"
     );

@@ -8,24 +8,7 @@ mod support;
 use analysis::db::{self, Database, StoredOutcome};
 use analysis::replay::{Replay, Verdict};
 use std::path::Path;
-use std::process::Command;
-use support::run_two_workers;
-
-fn analysis(args: &[&str]) -> std::process::Output {
-    Command::new(support::binary("analysis"))
-        .args(args)
-        .output()
-        .expect("run analysis")
-}
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+use support::{analysis, file_names, run_two_workers};
 
 #[test]
 fn a_replay_reproduces_what_the_master_stored_bit_for_bit() {
@@ -124,7 +107,7 @@ fn a_replay_reproduces_what_the_master_stored_bit_for_bit() {
             }
         }
     }
-    assert_eq!(names(&outputs), ["best.gif", "best.html"]);
+    assert_eq!(file_names(&outputs), ["best.gif", "best.html"]);
 
     // A pending and a failed individual, in a copy of the database.
     let edited = dir.path().join("edited.sqlite");
@@ -171,7 +154,11 @@ fn a_replay_reproduces_what_the_master_stored_bit_for_bit() {
         assert!(!o.status.success(), "{expected}: it succeeded");
         assert!(err.contains(expected), "{expected}: {err}");
         assert!(o.status.code() != Some(101), "panicked: {err}");
-        assert!(names(&bad).is_empty(), "{expected}: left {:?}", names(&bad));
+        assert!(
+            file_names(&bad).is_empty(),
+            "{expected}: left {:?}",
+            file_names(&bad)
+        );
     }
     // A failed individual: drawn, with the stored failure stated.
     let still = bad.join("failed.html");
@@ -184,5 +171,5 @@ fn a_replay_reproduces_what_the_master_stored_bit_for_bit() {
     );
     let page = std::fs::read_to_string(&still).unwrap();
     assert!(page.contains("data-verdict=\"stored-failure\""));
-    assert_eq!(names(&bad), ["failed.html"]);
+    assert_eq!(file_names(&bad), ["failed.html"]);
 }

@@ -56,6 +56,21 @@ impl Controller {
         }
     }
 
+    /// The controller of `brain` for a body with `joints` joints, run with `settings` (its control rate and
+    /// CPG output law).
+    pub fn for_run(
+        brain: &Brain,
+        joints: usize,
+        settings: &crate::Settings,
+    ) -> Result<Controller, BrainError> {
+        Controller::new(
+            brain,
+            joints,
+            1.0 / settings.control_rate,
+            settings.cpg_output,
+        )
+    }
+
     /// Writes each joint's target, as a fraction of its range, for the control tick at time `t`.
     pub fn targets(&self, t: f64, out: &mut [f64]) {
         match self {

@@ -2,6 +2,7 @@
 
 use super::{joint_name, num};
 use crate::controller::Controller;
+use crate::episode;
 use crate::{Settings, SimFailure, geometry};
 use robot::Phenotype;
 use std::fmt::Write;
@@ -21,22 +22,16 @@ impl Gait {
     pub fn of(phenotype: &Phenotype, settings: &Settings) -> Result<Gait, SimFailure> {
         settings.validate()?;
         let joints = phenotype.body.joint_count();
-        let mut controller = Controller::new(
-            &phenotype.brain,
-            joints,
-            1.0 / settings.control_rate,
-            settings.cpg_output,
-        )?;
+        let mut controller = Controller::for_run(&phenotype.brain, joints, settings)?;
         let dt = settings.timestep;
-        let steps = ((settings.duration / dt).round() as u64).max(1);
-        let last_step = (steps - 1) as f64 * dt;
+        let last_step = (episode::step_count(settings) - 1) as f64 * dt;
         let mut gait = Gait {
             times: Vec::new(),
             targets: Vec::new(),
         };
         let mut out = vec![0.0; joints];
-        // The episode's test for "tick k is due at step time t", at the last step.
-        for k in (0u64..).take_while(|&k| k as f64 / settings.control_rate <= last_step + 1e-6 * dt)
+        // Every tick the episode issues: those due by its last step.
+        for k in (0u64..).take_while(|&k| episode::is_due(k, settings.control_rate, last_step, dt))
         {
             let t = k as f64 / settings.control_rate;
             controller.targets(t, &mut out);

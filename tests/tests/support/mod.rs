@@ -15,6 +15,29 @@ pub fn binary(name: &str) -> PathBuf {
     heredity_tests::workspace_binary(name, name)
 }
 
+/// Runs the workspace's `analysis` binary with `args` and returns what it did.
+pub fn analysis(args: &[&str]) -> Output {
+    Command::new(binary("analysis"))
+        .args(args)
+        .output()
+        .expect("run analysis")
+}
+
+/// The file names in `dir`, sorted.
+pub fn file_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("read the folder")
+        .map(|e| {
+            e.expect("a folder entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    names.sort();
+    names
+}
+
 /// A child process killed (SIGKILL) when dropped.
 pub struct Proc {
     pub child: Child,
