@@ -56,6 +56,9 @@ pub const fn rotation(parent: ModuleSymbol, child: ModuleSymbol) -> Rotation {
     }
 }
 
+/// What a slot holding one of the original code's touch sensors points to (see [`Reader::sensor`]).
+const SENSOR: usize = usize::MAX;
+
 /// A module the turtle attached.
 #[derive(Debug, Clone)]
 struct Placed {
@@ -93,6 +96,40 @@ pub struct Reading {
     pub dropped: Vec<(Dropped, usize)>,
 }
 
+/// How long a mounting command stays pending.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum MountRule {
+    /// The next module symbol consumes it, attached or dropped; moves in between keep it (ours).
+    #[default]
+    NextModule,
+    /// It stays pending until a module is attached (the original code's).
+    UntilAttached,
+    /// Only a module symbol right after it uses it; any other symbol in between clears it (the paper's
+    /// "must be followed by a module symbol", read literally).
+    Adjacent,
+}
+
+/// What mounting and moving do on a joint, whose only slot is its front.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum JointRule {
+    /// add_left / add_right on a joint drop the module, move_left / move_right on it do nothing (ours).
+    #[default]
+    FrontOnly,
+    /// Every mount on a joint goes to its front; move_left / move_right on a joint go to its front child,
+    /// and a left or right move that lands on a joint steps on into its front child (the original code's).
+    AnyToFront,
+}
+
+/// The turtle's reading rules. The default is ours; the others exist to measure what the original
+/// code's rules change (`robot/examples/lsystem_size_heritability.rs`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ReadRules {
+    /// How long a mounting command stays pending.
+    pub mount: MountRule,
+    /// Mounting and moving on a joint.
+    pub joints: JointRule,
+}
+
 /// The turtle: the body so far, the cursor and the pending mounting command.
 struct Turtle {
     modules: Vec<Placed>,
@@ -100,10 +137,11 @@ struct Turtle {
     cursor: usize,
     pending: Option<Slot>,
     max_modules: usize,
+    rules: ReadRules,
 }
 
 impl Turtle {
-    fn new(max_modules: usize) -> Turtle {
+    fn new(max_modules: usize, rules: ReadRules) -> Turtle {
         Turtle {
             modules: vec![Placed {
                 symbol: ModuleSymbol::Core,
@@ -117,36 +155,66 @@ impl Turtle {
             cursor: 0,
             pending: None,
             max_modules: max_modules.max(1),
+            rules,
         }
     }
 
     fn step(&mut self, symbol: Symbol) -> Option<Dropped> {
+        if self.rules.mount == MountRule::Adjacent && !matches!(symbol, Symbol::Module(_)) {
+            self.pending = None;
+        }
         match symbol {
             // The only C of a sentence is its first symbol, the core the turtle starts on.
             Symbol::Module(ModuleSymbol::Core) => {}
             Symbol::Mount(m) => self.pending = Some(m.slot()),
             Symbol::Move(m) => self.walk(m),
-            Symbol::Module(m) => return self.attach(m).err(),
+            Symbol::Module(m) => {
+                let pending = self.pending;
+                let attached = self.attach(m);
+                if attached.is_err() && self.rules.mount == MountRule::UntilAttached {
+                    self.pending = pending;
+                }
+                return attached.err();
+            }
         }
         None
     }
 
+    fn is_joint(&self, index: usize) -> bool {
+        self.modules[index].symbol.kind() == ModuleKind::Joint
+    }
+
     fn walk(&mut self, m: Move) {
+        let original = self.rules.joints == JointRule::AnyToFront;
+        let sideways = matches!(m, Move::Left | Move::Right);
         let here = &self.modules[self.cursor];
         let next = match m {
             Move::Back => here.parent.map(|(p, _)| p),
+            _ if original && sideways && self.is_joint(self.cursor) => {
+                here.children[Slot::Front.index()]
+            }
             Move::Front => here.children[Slot::Front.index()],
             Move::Left => here.children[Slot::Left.index()],
             Move::Right => here.children[Slot::Right.index()],
         };
-        if let Some(n) = next {
+        if let Some(n) = next.filter(|&n| n != SENSOR) {
             self.cursor = n;
+            if original
+                && sideways
+                && self.is_joint(n)
+                && let Some(front) = self.modules[n].children[Slot::Front.index()]
+            {
+                self.cursor = front;
+            }
         }
     }
 
     /// Attaches `symbol` where the pending mount says, consuming the mount whatever happens.
     fn attach(&mut self, symbol: ModuleSymbol) -> Result<(), Dropped> {
-        let slot = self.pending.take().ok_or(Dropped::NoMount)?;
+        let mut slot = self.pending.take().ok_or(Dropped::NoMount)?;
+        if self.rules.joints == JointRule::AnyToFront && self.is_joint(self.cursor) {
+            slot = Slot::Front;
+        }
         let parent = &self.modules[self.cursor];
         let parent_kind = parent.symbol.kind();
         if !parent_kind.has_slot(slot) {
@@ -215,22 +283,78 @@ impl Turtle {
 /// than `max_modules` modules and its cell is empty; the cursor then moves onto it. move_back goes to
 /// the parent (nothing at the core), the other moves into the child in that slot (nothing if empty).
 pub fn read(sentence: &[Symbol], max_modules: usize) -> (Node<ModuleSymbol>, Reading) {
-    let mut turtle = Turtle::new(max_modules);
-    let mut dropped: Vec<(Dropped, usize)> = Vec::new();
-    let mut read = 0;
+    read_with(sentence, max_modules, ReadRules::default())
+}
+
+/// [`read`] under other reading rules (see [`ReadRules`]).
+pub fn read_with(
+    sentence: &[Symbol],
+    max_modules: usize,
+    rules: ReadRules,
+) -> (Node<ModuleSymbol>, Reading) {
+    let mut reader = Reader::new(max_modules, rules);
     for &symbol in sentence {
-        if turtle.modules.len() >= turtle.max_modules {
+        if reader.is_full() {
             break;
         }
-        read += 1;
-        if let Some(reason) = turtle.step(symbol) {
-            match dropped.iter_mut().find(|(r, _)| *r == reason) {
+        reader.step(symbol);
+    }
+    reader.finish()
+}
+
+/// A turtle read one symbol at a time, for studies that feed it symbols of their own (the original
+/// code's touch sensors, see [`Reader::sensor`]); [`read`] and [`read_with`] are what decoding uses.
+pub struct Reader {
+    turtle: Turtle,
+    reading: Reading,
+}
+
+impl Reader {
+    /// A turtle on the core of an empty body.
+    pub fn new(max_modules: usize, rules: ReadRules) -> Reader {
+        Reader {
+            turtle: Turtle::new(max_modules, rules),
+            reading: Reading::default(),
+        }
+    }
+
+    /// Whether the body has its maximum number of modules (nothing more can attach).
+    pub fn is_full(&self) -> bool {
+        self.turtle.modules.len() >= self.turtle.max_modules
+    }
+
+    /// Reads one symbol.
+    pub fn step(&mut self, symbol: Symbol) {
+        self.reading.read += 1;
+        if let Some(reason) = self.turtle.step(symbol) {
+            match self.reading.dropped.iter_mut().find(|(r, _)| *r == reason) {
                 Some((_, n)) => *n += 1,
-                None => dropped.push((reason, 1)),
+                None => self.reading.dropped.push((reason, 1)),
             }
         }
     }
-    (turtle.into_tree(), Reading { read, dropped })
+
+    /// Reads the original code's touch-sensor symbol: with a mount pending on a core or brick whose
+    /// slot is free, the sensor takes the slot and the mount; the cursor stays, nothing counts towards
+    /// the body, and no move enters it. Otherwise nothing happens and the mount stays pending.
+    pub fn sensor(&mut self) {
+        self.reading.read += 1;
+        let t = &mut self.turtle;
+        if t.rules.mount == MountRule::Adjacent {
+            t.pending = None;
+        }
+        let Some(slot) = t.pending else { return };
+        let here = &mut t.modules[t.cursor];
+        if here.symbol.kind() != ModuleKind::Joint && here.children[slot.index()].is_none() {
+            here.children[slot.index()] = Some(SENSOR);
+            t.pending = None;
+        }
+    }
+
+    /// The module tree (each module with its symbol) and what the reading did.
+    pub fn finish(self) -> (Node<ModuleSymbol>, Reading) {
+        (self.turtle.into_tree(), self.reading)
+    }
 }
 
 /// The module tree `grammar` develops into, with at most `max_modules` modules.
@@ -305,5 +429,80 @@ mod tests {
         assert!(s.len() <= REWRITE_PASSES * MAX_SENTENCE_LENGTH + 1);
         assert_eq!(s[0], Symbol::CORE);
         assert_eq!(s.iter().filter(|x| **x == Symbol::CORE).count(), 1);
+    }
+
+    fn size_under(sentence: &[Symbol], rules: ReadRules) -> usize {
+        read_with(sentence, 50, rules).0.size()
+    }
+
+    #[test]
+    fn the_original_rules_read_the_same_sentence_differently() {
+        use Symbol::{Module as M, Mount as A, Move as V};
+        let ours = ReadRules::default();
+        let rules = |mount, joints| ReadRules { mount, joints };
+        // A brick into a taken slot is dropped; with the mount kept, the next brick takes it elsewhere.
+        let s = [
+            Symbol::CORE,
+            A(Mount::Front),
+            M(ModuleSymbol::Brick),
+            V(Move::Back),
+            A(Mount::Front),
+            M(ModuleSymbol::Brick),
+            V(Move::Front),
+            M(ModuleSymbol::Brick),
+        ];
+        assert_eq!(size_under(&s, ours), 2);
+        assert_eq!(
+            size_under(&s, rules(MountRule::UntilAttached, JointRule::FrontOnly)),
+            3
+        );
+        // A move between the mount and its module clears it when read literally.
+        let s = [
+            Symbol::CORE,
+            A(Mount::Left),
+            V(Move::Front),
+            M(ModuleSymbol::Brick),
+        ];
+        assert_eq!(size_under(&s, ours), 2);
+        assert_eq!(
+            size_under(&s, rules(MountRule::Adjacent, JointRule::FrontOnly)),
+            1
+        );
+        // add_left on a joint: dropped by ours, the joint's front in the original.
+        let s = [
+            Symbol::CORE,
+            A(Mount::Front),
+            M(ModuleSymbol::JointHorizontal),
+            A(Mount::Left),
+            M(ModuleSymbol::Brick),
+        ];
+        assert_eq!(size_under(&s, ours), 2);
+        assert_eq!(
+            size_under(&s, rules(MountRule::NextModule, JointRule::AnyToFront)),
+            3
+        );
+    }
+
+    #[test]
+    fn a_sensor_takes_a_slot_and_is_never_entered() {
+        use Symbol::{Module as M, Mount as A, Move as V};
+        let mut reader = Reader::new(50, ReadRules::default());
+        for s in [Symbol::CORE, A(Mount::Front)] {
+            reader.step(s);
+        }
+        reader.sensor();
+        for s in [
+            V(Move::Front),
+            A(Mount::Front),
+            M(ModuleSymbol::Brick),
+            A(Mount::Left),
+            M(ModuleSymbol::Brick),
+        ] {
+            reader.step(s);
+        }
+        let (tree, reading) = reader.finish();
+        // The cursor stayed on the core: its front is the sensor's, its left took the brick.
+        assert_eq!(tree.size(), 2);
+        assert_eq!(reading.dropped, vec![(Dropped::SlotTaken, 1)]);
     }
 }
