@@ -60,6 +60,10 @@ pub struct Run {
     /// The engine identity (`sim::ENGINE`) its evaluations came from; `None` when the database
     /// predates its recording.
     pub engine: Option<String>,
+    /// The code that created the run (`lineage::code_version`: version and commit); empty when unknown.
+    pub code_version: String,
+    /// The config file the run was created from, as written.
+    pub config: String,
     /// Individuals by generation, each in position order; index = generation number.
     pub generations: Vec<Vec<Individual>>,
     by_id: HashMap<i64, (usize, usize)>,
@@ -104,6 +108,8 @@ impl Run {
             generations_planned,
             finished,
             engine: None,
+            code_version: String::new(),
+            config: String::new(),
             generations,
             by_id,
         }

@@ -7,7 +7,7 @@ use sim::export::{Gait, ModelOptions, mjcf, urdf};
 use std::path::{Path, PathBuf};
 
 /// The commit this program was built from (`unknown` outside a git checkout).
-pub const COMMIT: &str = env!("HEREDITY_COMMIT");
+pub const COMMIT: &str = lineage::COMMIT;
 
 /// The three files of one exported robot, as text.
 #[derive(Debug, Clone)]

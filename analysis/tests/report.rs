@@ -293,7 +293,8 @@ async fn a_database_without_runs_has_no_data() {
 }
 
 #[tokio::test]
-async fn the_engines_table_names_each_runs_engine_and_a_mix_of_engines_is_pointed_out() {
+async fn the_provenance_table_names_each_runs_code_engine_and_config_and_a_mix_of_engines_is_pointed_out()
+ {
     let dir = temp_dir();
     let (a, b) = two_encodings(&dir).await;
     let mut dataset = db::load_all(&[&a, &b]).await.unwrap();
@@ -308,11 +309,18 @@ async fn the_engines_table_names_each_runs_engine_and_a_mix_of_engines_is_pointe
     let engines = read(&out.join("tables/engines.csv"));
     assert_eq!(
         engines.lines().next(),
-        Some("database,experiment,run,engine"),
+        Some("database,experiment,run,code,engine,config"),
         "{engines}"
     );
     assert_eq!(engines.lines().count(), 1 + dataset.runs.len());
-    assert!(engines.lines().skip(1).all(|l| l.ends_with(",synthetic")));
+    let code = lineage::code_version();
+    for (line, run) in engines.lines().skip(1).zip(&dataset.runs) {
+        let fields: Vec<&str> = line.split(',').collect();
+        assert_eq!(fields[3..5], [code.as_str(), "synthetic"], "{line}");
+        // The config file the row names holds the run's stored config.
+        assert_eq!(read(&out.join(fields[5])), run.config, "{line}");
+    }
+    assert!(code.contains(lineage::COMMIT), "{code}");
     assert!(!read(&summary.markdown).contains("simulation engines"));
 
     dataset.runs[0].engine = Some("sim 0.1.0 0123456789abcdef other".into());

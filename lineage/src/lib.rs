@@ -24,5 +24,14 @@ pub use store::Store;
 /// The schema version this build writes; a database with a newer one is refused.
 pub const SCHEMA_VERSION: i64 = 3;
 
+/// The git commit this build comes from (`-modified` when the tree had uncommitted changes, `unknown`
+/// outside a git checkout).
+pub const COMMIT: &str = env!("HEREDITY_COMMIT");
+
+/// What a run row records as the code that created it: the package version and [`COMMIT`].
+pub fn code_version() -> String {
+    format!("{} {COMMIT}", env!("CARGO_PKG_VERSION"))
+}
+
 /// The value of `meta.application` in every heredity database.
 pub const APPLICATION: &str = "heredity";

@@ -205,7 +205,7 @@ pub(crate) async fn experiment_rows(
     let engine = if schema >= 3 { "engine" } else { "NULL" };
     let sql = format!(
         "SELECT id, name, encoding, run, runs, seed, population_size, generations, {fitness} AS fitness,
-                config, config_json, finished_at, {engine} AS engine
+                config, config_json, code_version, finished_at, {engine} AS engine
          FROM experiments ORDER BY id"
     );
     let rows = sqlx::query(sqlx::AssertSqlSafe(sql))
@@ -235,6 +235,7 @@ fn experiment(path: &Path, r: &SqliteRow) -> Result<ExperimentRow> {
         fitness: r.try_get("fitness").map_err(e)?,
         config_text: r.try_get("config").map_err(e)?,
         config_json: r.try_get("config_json").map_err(e)?,
+        code_version: r.try_get("code_version").map_err(e)?,
         finished: r
             .try_get::<Option<String>, _>("finished_at")
             .map_err(e)?

@@ -137,6 +137,9 @@ pub struct ExperimentRow {
     pub config_text: String,
     /// The config with defaults, as JSON.
     pub config_json: String,
+    /// The code that created the run: the package version, then the git commit (the version alone before
+    /// commits were recorded).
+    pub code_version: String,
     /// Whether the run reached its last generation.
     pub finished: bool,
     /// The engine identity its evaluations came from (`None` before schema 3: unknown).

@@ -132,7 +132,7 @@ impl Store {
         .bind(e.fitness.descriptor().name)
         .bind(e.config_text)
         .bind(e.config_json)
-        .bind(env!("CARGO_PKG_VERSION"))
+        .bind(crate::code_version())
         .bind(e.engine)
         .execute(&self.pool)
         .await

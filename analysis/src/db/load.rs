@@ -36,7 +36,7 @@ pub async fn load(db: &Database) -> Result<Vec<Run>> {
     }
     let mut runs = Vec::with_capacity(experiments.len());
     for e in experiments {
-        let engine = e.engine;
+        let (engine, code_version, config) = (e.engine, e.code_version, e.config_text);
         let mut run = Run::new(
             db.path().to_path_buf(),
             e.id,
@@ -51,6 +51,8 @@ pub async fn load(db: &Database) -> Result<Vec<Run>> {
             by_experiment.remove(&e.id).unwrap_or_default(),
         );
         run.engine = engine;
+        run.code_version = code_version;
+        run.config = config;
         runs.push(run);
     }
     if let Some(orphan) = by_experiment.keys().min() {

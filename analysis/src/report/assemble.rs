@@ -66,7 +66,7 @@ pub struct ReportSummary {
     pub index: PathBuf,
     /// `report.md`.
     pub markdown: PathBuf,
-    /// Every table file (Markdown and CSV).
+    /// Every table file (Markdown and CSV) and every config file.
     pub tables: Vec<PathBuf>,
     /// Every figure.
     pub figures: Vec<FigureFiles>,
@@ -90,7 +90,7 @@ pub fn default_traits(dataset: &Dataset) -> (Vec<Trait>, Option<String>) {
 }
 
 /// A file stem made of letters, digits, '-' and '_' only.
-fn stem(parts: &[&str]) -> String {
+pub(super) fn stem(parts: &[&str]) -> String {
     parts
         .iter()
         .map(|p| {
@@ -155,15 +155,19 @@ pub fn write_report(
     });
     tables.push((runs, None));
     // Its own table, so that the runs table stays the one older builds wrote.
-    let engines = engines_table(dataset);
+    let (engines, configs) = super::provenance::provenance(dataset);
     sections.push(Section {
-        title: "Simulation engines".into(),
-        intro: "The build that evaluated each run (`sim::ENGINE`: a hash of the simulating code, the compiler and the target); runs of different engines may not simulate alike."
+        title: "Code, engines and configs".into(),
+        intro: "The code that created each run (package version and git commit), the engine that evaluated it \
+                (`sim::ENGINE`: a hash of the simulating code, the compiler and the target; runs of different \
+                engines may not simulate alike) and the config it ran, as stored in the database and written \
+                beside this report."
             .into(),
         grid: false,
         items: vec![table_item(
             &engines,
-            "One row per run; unknown for databases written before the engine was recorded.",
+            "One row per run; unknown for databases written before the commit or the engine was recorded \
+             (the code column then holds the package version alone).",
             false,
         )],
     });
@@ -566,6 +570,17 @@ pub fn write_report(
         }
         table_files.extend([md, csv]);
     }
+    for c in &configs {
+        let path = out.join(&c.path);
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(|source| AnalysisError::Write {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
+        write_file(&path, &c.text)?;
+        table_files.push(path);
+    }
     let figure_files = plots::save_all(&figures, &figures_dir, options.threads)?;
     let title = "Heritability report";
     let mut preface = vec![format!(
@@ -828,23 +843,6 @@ fn runs_table(dataset: &Dataset) -> Table {
             Cell::int(failed as i64),
             Cell::int(pending as i64),
             Cell::text(if r.finished { "yes" } else { "no" }),
-        ]);
-    }
-    t
-}
-
-fn engines_table(dataset: &Dataset) -> Table {
-    let mut t = Table::new(
-        "engines",
-        "Simulation engines",
-        &["database", "experiment", "run", "engine"],
-    );
-    for r in &dataset.runs {
-        t.push(vec![
-            Cell::text(r.source.display().to_string()),
-            Cell::text(&r.name),
-            Cell::int(r.run),
-            Cell::text(r.engine.as_deref().unwrap_or("unknown")),
         ]);
     }
     t

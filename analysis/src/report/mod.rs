@@ -4,6 +4,7 @@
 mod assemble;
 mod html;
 mod markdown;
+mod provenance;
 
 pub use assemble::{ReportOptions, ReportSummary, default_traits, write_report};
 

@@ -175,7 +175,7 @@ impl SyntheticRun {
                 population_size: spec.population,
                 generations: spec.generations,
                 fitness: FitnessTrait::speed(),
-                config_text: "",
+                config_text: &format!("# synthetic\nname = \"{}\"\n", spec.name),
                 config_json: "{}",
                 engine: "synthetic",
             })

@@ -1,4 +1,5 @@
-//! Bakes the git commit the program is built from into `HEREDITY_COMMIT`, for the files it writes.
+//! Bakes the git commit the program is built from into `HEREDITY_COMMIT` (every run database and
+//! generated file names it), and rebuilds when a migration changes (cargo does not notice by itself).
 
 use std::process::Command;
 
@@ -28,4 +29,5 @@ fn main() {
         }
     }
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=migrations");
 }
