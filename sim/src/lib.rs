@@ -22,6 +22,7 @@ pub use physics::{JointModel, Physics};
 pub use record::{Recorded, RecordedFrame, Recording, record};
 pub use schema::{FitnessTrait, TRAITS, TraitDescriptor};
 pub use settings::{CpgOutput, Settings, SettingsError};
+pub use world::World;
 
 use controller::{BrainError, Controller};
 use robot::{Morphology, Phenotype};
@@ -195,6 +196,18 @@ pub fn evaluate_with(
     physics: &Physics,
 ) -> Result<Evaluation, SimFailure> {
     evaluate_inner(phenotype, settings, physics, &|| false, &mut |_, _| {})
+}
+
+/// [`evaluate_with`] that shows `observe` the world at the start of every physics step and at the end (with
+/// the simulated time): for diagnostics of the physics, such as `benches/step_sensitivity.rs`'s contact
+/// checks. The observer can only read the world, so the result is bit-identical to [`evaluate_with`]'s.
+pub fn evaluate_observed(
+    phenotype: &Phenotype,
+    settings: &Settings,
+    physics: &Physics,
+    observe: &mut dyn FnMut(f64, &world::World),
+) -> Result<Evaluation, SimFailure> {
+    evaluate_inner(phenotype, settings, physics, &|| false, observe)
 }
 
 fn evaluate_inner(
