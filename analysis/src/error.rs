@@ -73,6 +73,17 @@ pub enum AnalysisError {
     /// Nothing to analyse.
     #[error("no data: {0}")]
     NoData(String),
+    /// A run whose parents do not form a pedigree (a parent missing from the run, a cycle, a repeated id).
+    #[error("the pedigree of {run} is broken: {reason}")]
+    Pedigree {
+        /// The run (its label) or the pool.
+        run: String,
+        /// What is wrong, naming the robots.
+        reason: String,
+    },
+    /// Records the animal model cannot take, or equations it cannot factor.
+    #[error("animal model: {0}")]
+    Model(String),
 }
 
 /// Result with [`AnalysisError`].

@@ -221,8 +221,43 @@ enum Command {
         )]
         elevation: f64,
     },
+    /// Heritability of every trait and encoding by one estimator: a table, or JSON with --json.
+    ///
+    /// midparent: the paper's slope of offspring on midparent, generation 1 on generation 0, pooled over the
+    /// runs of an encoding, with a 1000-resample bootstrap interval (the report's first-generation table).
+    ///
+    /// animal: the animal model fitted by REML over each run's whole pedigree (generation a fixed effect) and
+    /// over the runs of an encoding pooled (run and generation fixed): h² with its standard error and 95 %
+    /// profile-likelihood interval, σ²_A, σ²_E, the log-likelihood, and the animals, base animals and records
+    /// used, or why h² is not estimable. Robots whose evaluation failed stay in the pedigree without a record.
+    /// A full study's pooled fit takes seconds per trait; --trait narrows it.
+    ///
+    /// Example: analysis heritability --method animal --db study/tree.sqlite --trait speed --json
+    Heritability {
+        /// The estimator.
+        #[arg(long, value_enum)]
+        method: Method,
+        /// A run database; repeat for several (runs of one encoding are pooled, encodings compared).
+        #[arg(long = "db", required = true, value_name = "FILE")]
+        dbs: Vec<PathBuf>,
+        /// Only this trait; repeat for several (default: every trait with values; fitness once if = speed).
+        #[arg(long = "trait", value_name = "NAME")]
+        traits: Vec<String>,
+        /// Print the rows as JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Lists the trait names with their units.
     Traits,
+}
+
+/// A heritability estimator of `analysis heritability`.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Method {
+    /// REML animal model over the whole pedigree.
+    Animal,
+    /// Offspring on midparent regression, generation 1 on 0 (the paper's).
+    Midparent,
 }
 
 /// Which robot a command works on: a stored individual, a body file or a genome file (exactly one; the
@@ -555,6 +590,73 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                 d.close().await;
             }
             println!("wrote {} individuals to {}", n?, out.display());
+        }
+        Command::Heritability {
+            method,
+            dbs,
+            traits,
+            json,
+        } => {
+            let requested = parse_traits(&traits)?;
+            let dataset = db::load_all(&dbs).await?;
+            let traits = if requested.is_empty() {
+                analysis::report::default_traits(&dataset).0
+            } else {
+                requested
+            };
+            if dataset.runs.is_empty() || traits.is_empty() {
+                let dbs: Vec<String> = dbs.iter().map(|d| d.display().to_string()).collect();
+                bail!(
+                    "no evaluated robot with a trait value in {}",
+                    dbs.join(", ")
+                );
+            }
+            let (table, rows) = match method {
+                Method::Animal => {
+                    use analysis::study::animal;
+                    let started = Instant::now();
+                    let rows = animal::animal_rows(&dataset, &traits, |row| {
+                        eprintln!(
+                            "{} {} {}: {} ({:.1} s)",
+                            row.encoding,
+                            row.trait_name,
+                            row.scope.label(),
+                            row.note_or_h2(),
+                            started.elapsed().as_secs_f64()
+                        )
+                    })?;
+                    (animal::animal_table(&rows), serde_json::to_value(&rows)?)
+                }
+                Method::Midparent => {
+                    use analysis::study::first_generation as first;
+                    let rows =
+                        first::heritability_rows(&dataset, &traits, 1, &BootstrapConfig::default());
+                    let records = first::heritability_records(&rows);
+                    (
+                        first::heritability_table(
+                            "heritability",
+                            "Heritability, generation 1 on 0",
+                            &rows,
+                        ),
+                        serde_json::to_value(&records)?,
+                    )
+                }
+            };
+            if json {
+                let method = match method {
+                    Method::Animal => "animal",
+                    Method::Midparent => "midparent",
+                };
+                let out = serde_json::json!({
+                    "method": method,
+                    "databases": dbs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
+                    "rows": rows,
+                });
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                println!("{}\n", table.title);
+                print!("{}", table.to_markdown());
+            }
         }
         Command::Traits => {
             for t in Trait::ALL {

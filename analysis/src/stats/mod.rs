@@ -1,5 +1,6 @@
 //! Pure statistics: no database, no files, every function tested on known answers.
 
+pub mod animal;
 pub mod bootstrap;
 pub mod diversity;
 pub mod heritability;

@@ -7,6 +7,7 @@ use crate::stats::heritability::{self, Heritability};
 use crate::stats::seed;
 use crate::table::{Cell, Table};
 use crate::traits::Trait;
+use serde::Serialize;
 
 /// Heritability of one trait in one encoding.
 #[derive(Debug, Clone, PartialEq)]
@@ -108,4 +109,72 @@ pub fn heritability_table(name: &str, title: &str, rows: &[HeritabilityRow]) -> 
         t.push(cells);
     }
     t
+}
+
+/// A row of the first-generation table for machine-readable output (`analysis heritability --json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct HeritabilityRecord {
+    /// Encoding.
+    pub encoding: String,
+    /// Trait name.
+    #[serde(rename = "trait")]
+    pub trait_name: String,
+    /// Runs pooled.
+    pub runs: usize,
+    /// Pairs regressed.
+    pub n: usize,
+    /// Pairs left out because an evaluation failed.
+    pub failed: usize,
+    /// Pairs left out for a missing value.
+    pub missing: usize,
+    /// The slope, when defined.
+    pub h2: Option<f64>,
+    /// Its standard error.
+    pub se: Option<f64>,
+    /// Lower end of the bootstrap interval.
+    pub ci_low: Option<f64>,
+    /// Upper end of the bootstrap interval.
+    pub ci_high: Option<f64>,
+    /// R² of the regression.
+    pub r2: Option<f64>,
+    /// Why the slope is undefined, or why it has no interval.
+    pub note: Option<String>,
+}
+
+/// The rows as [`HeritabilityRecord`]s.
+pub fn heritability_records(rows: &[HeritabilityRow]) -> Vec<HeritabilityRecord> {
+    rows.iter()
+        .map(|r| {
+            let mut record = HeritabilityRecord {
+                encoding: r.encoding.clone(),
+                trait_name: r.trait_.name().to_string(),
+                runs: r.runs,
+                n: r.pairs.pairs.len(),
+                failed: r.pairs.left_out.failed,
+                missing: r.pairs.left_out.missing,
+                h2: None,
+                se: None,
+                ci_low: None,
+                ci_high: None,
+                r2: None,
+                note: None,
+            };
+            match &r.value {
+                Heritability::Defined(e) => {
+                    record.h2 = Some(e.h2());
+                    record.se = Some(e.fit.slope_se).filter(|v| v.is_finite());
+                    record.r2 = e.fit.r_squared;
+                    match &e.ci {
+                        Ok(ci) => {
+                            record.ci_low = Some(ci.lower);
+                            record.ci_high = Some(ci.upper);
+                        }
+                        Err(why) => record.note = Some(why.to_string()),
+                    }
+                }
+                Heritability::Undefined(why) => record.note = Some(format!("undefined: {why}")),
+            }
+            record
+        })
+        .collect()
 }

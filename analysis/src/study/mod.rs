@@ -3,6 +3,7 @@
 //! Only complete generations are used: in a run still being written, the generation being evaluated (and
 //! everything after it) is left out, so an open run gives the same numbers as the finished run's prefix.
 
+pub mod animal;
 pub mod breeder;
 pub mod extremes;
 pub mod first_generation;
