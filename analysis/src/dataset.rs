@@ -1,6 +1,7 @@
 //! The runs of one or more databases, read into memory from one consistent snapshot each.
 
 use crate::traits::Trait;
+use robot::Shares;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -17,6 +18,9 @@ pub struct Individual {
     pub position: u32,
     /// Row ids of its parents (none in generation 0).
     pub parents: Vec<i64>,
+    /// The first parent's shares of it: stored by the master since schema 4, or recovered by breeding it
+    /// again ([`crate::db::recover_shares`]); none in generation 0.
+    pub shares: Option<Shares>,
     /// Evaluation status.
     pub status: Status,
     /// Trait values by [`Trait::index`]; `None` when not evaluated, failed, or not finite.

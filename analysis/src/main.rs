@@ -3,6 +3,7 @@
 use analysis::db::{self, Database};
 use analysis::render;
 use analysis::report::{ReportOptions, write_report};
+use analysis::stats::animal::Inheritance;
 use analysis::stats::bootstrap::BootstrapConfig;
 use analysis::stats::seed::DEFAULT_SEED;
 use analysis::{Trait, table::Table};
@@ -232,11 +233,18 @@ enum Command {
     /// used, or why h² is not estimable. Robots whose evaluation failed stay in the pedigree without a record.
     /// A full study's pooled fit takes seconds per trait; --trait narrows it.
     ///
+    /// --inheritance mosaic builds A from the shares crossover gave each parent (stored with every child
+    /// since schema 4; for older runs recovered by breeding each child again, which this command does and
+    /// reports) instead of half each.
+    ///
     /// Example: analysis heritability --method animal --db study/tree.sqlite --trait speed --json
     Heritability {
         /// The estimator.
         #[arg(long, value_enum)]
         method: Method,
+        /// What the animal model's relationship matrix assumes; repeat for both.
+        #[arg(long, value_enum, default_value = "mendelian")]
+        inheritance: Vec<Inheritance>,
         /// A run database; repeat for several (runs of one encoding are pooled, encodings compared).
         #[arg(long = "db", required = true, value_name = "FILE")]
         dbs: Vec<PathBuf>,
@@ -593,12 +601,13 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Heritability {
             method,
+            inheritance,
             dbs,
             traits,
             json,
         } => {
             let requested = parse_traits(&traits)?;
-            let dataset = db::load_all(&dbs).await?;
+            let mut dataset = db::load_all(&dbs).await?;
             let traits = if requested.is_empty() {
                 analysis::report::default_traits(&dataset).0
             } else {
@@ -614,17 +623,36 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             let (table, rows) = match method {
                 Method::Animal => {
                     use analysis::study::animal;
+                    if inheritance.contains(&Inheritance::Mosaic) {
+                        for r in db::recover_shares(&mut dataset).await? {
+                            let problem = match (&r.problem, r.differed) {
+                                (Some(p), _) => format!(" ({p})"),
+                                (None, 0) => String::new(),
+                                (None, n) => {
+                                    format!("; {n} came out differently (bred by other operators)")
+                                }
+                            };
+                            eprintln!(
+                                "{}: parent shares of {} children recovered by breeding them again{problem}",
+                                r.run, r.recovered
+                            );
+                        }
+                    }
                     let started = Instant::now();
-                    let rows = animal::animal_rows(&dataset, &traits, |row| {
-                        eprintln!(
-                            "{} {} {}: {} ({:.1} s)",
-                            row.encoding,
-                            row.trait_name,
-                            row.scope.label(),
-                            row.note_or_h2(),
-                            started.elapsed().as_secs_f64()
-                        )
-                    })?;
+                    let mut rows = Vec::new();
+                    for &i in &inheritance {
+                        rows.extend(animal::animal_rows(&dataset, &traits, i, |row| {
+                            eprintln!(
+                                "{} {} {} {}: {} ({:.1} s)",
+                                row.encoding,
+                                row.trait_name,
+                                row.inheritance.name(),
+                                row.scope.label(),
+                                row.note_or_h2(),
+                                started.elapsed().as_secs_f64()
+                            )
+                        })?);
+                    }
                     (animal::animal_table(&rows), serde_json::to_value(&rows)?)
                 }
                 Method::Midparent => {

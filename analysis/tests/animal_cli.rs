@@ -102,7 +102,7 @@ async fn both_methods_give_a_row_per_trait_and_scope() {
     let table = text(&o.stdout);
     assert!(
         table.contains(
-            "| encoding | trait | scope | generations | animals | base | records | h2 | se |"
+            "| encoding | trait | inheritance | scope | generations | animals | base | records | h2 | se |"
         ),
         "{table}"
     );
@@ -115,6 +115,34 @@ async fn both_methods_give_a_row_per_trait_and_scope() {
         "{table}"
     );
     assert!(text(&o.stderr).contains("pooled (2 runs)"));
+
+    // Mosaic inheritance beside Mendelian: these synthetic robots have no genotypes to breed again, so
+    // their shares stay unknown, are taken as half each, and every mosaic row says so.
+    let out = json(&analysis(&[
+        "heritability",
+        "--method",
+        "animal",
+        "--inheritance",
+        "mendelian",
+        "--inheritance",
+        "mosaic",
+        "--db",
+        &db,
+        "--trait",
+        "size",
+        "--json",
+    ]));
+    let rows = out["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 6);
+    for r in rows {
+        let mosaic = r["inheritance"] == "mosaic";
+        assert_eq!(r["unknown_shares"].as_u64().unwrap() > 0, mosaic, "{r}");
+        assert_eq!(
+            r["note"].as_str().unwrap().contains("shares unknown"),
+            mosaic,
+            "{r}"
+        );
+    }
 
     // The paper's estimator: generation 1 on 0, pooled.
     let out = json(&analysis(&[

@@ -21,6 +21,7 @@ fn pedigree(csv: &str) -> Vec<PedigreeRecord> {
                 id: parse_id(f[0]).expect("an animal id"),
                 sire: parse_id(f[1]),
                 dam: parse_id(f[2]),
+                sire_share: 0.5,
             }
         })
         .collect()

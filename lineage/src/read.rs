@@ -2,7 +2,7 @@
 //! (no migration, no `-wal` or `-shm` file), so reading a colleague's results changes nothing on disk.
 
 use crate::identify::{Identity, identify, read_only_pool};
-use crate::rows::{ExperimentRow, FailureCode, GenerationRow, IndividualRow, Status};
+use crate::rows::{ExperimentRow, FailureCode, GenerationRow, IndividualRow, ParentShares, Status};
 use crate::{Error, Result};
 use sim::{TRAITS, TraitDescriptor};
 use sqlx::sqlite::SqliteRow;
@@ -53,6 +53,8 @@ pub struct TraitRow {
     pub position: u32,
     /// Parents' row ids (none in generation 0).
     pub parents: Vec<i64>,
+    /// The first parent's shares of it, when stored (none in generation 0 and before schema 4).
+    pub shares: Option<ParentShares>,
     /// Evaluation status.
     pub status: Status,
     /// Fitness, when stored and finite.
@@ -244,6 +246,16 @@ fn experiment(path: &Path, r: &SqliteRow) -> Result<ExperimentRow> {
     })
 }
 
+/// The first parent's share columns, as NULL before schema 4 added them.
+fn share_columns(schema: i64) -> &'static str {
+    if schema >= 4 {
+        "CAST(parent1_body_share AS REAL) AS parent1_body_share, \
+         CAST(parent1_brain_share AS REAL) AS parent1_brain_share"
+    } else {
+        "NULL AS parent1_body_share, NULL AS parent1_brain_share"
+    }
+}
+
 /// `CAST(col AS REAL) AS col` for the fitness and every trait, in schema order.
 fn real_columns(prefix: &str) -> String {
     std::iter::once("fitness")
@@ -319,6 +331,29 @@ impl Snapshot<'_> {
         })
     }
 
+    /// The stored shares of individual `id`: both or neither, each in [0, 1].
+    fn shares(
+        &self,
+        id: i64,
+        body: Option<f64>,
+        brain: Option<f64>,
+    ) -> Result<Option<ParentShares>> {
+        match (body, brain) {
+            (None, None) => Ok(None),
+            (Some(body), Some(brain))
+                if (0.0..=1.0).contains(&body) && (0.0..=1.0).contains(&brain) =>
+            {
+                Ok(Some(ParentShares { body, brain }))
+            }
+            _ => Err(Error::bad(
+                self.path(),
+                format!(
+                    "individual {id} has parent shares body {body:?} and brain {brain:?}; both must be in [0, 1], or neither stored"
+                ),
+            )),
+        }
+    }
+
     /// Generation and position of individual `id`, checked non-negative.
     fn place(&self, id: i64, generation: i64, position: i64) -> Result<(u32, u32)> {
         match (u32::try_from(generation), u32::try_from(position)) {
@@ -335,13 +370,15 @@ impl Snapshot<'_> {
     /// Every individual's evaluation, in experiment, generation and position order (non-finite values as none).
     pub async fn trait_rows(&mut self) -> Result<Vec<TraitRow>> {
         let sql = format!(
-            "SELECT id, experiment_id, generation, position, parent1_id, parent2_id, status, {}
+            "SELECT id, experiment_id, generation, position, parent1_id, parent2_id, status, {}, {}
              FROM individuals ORDER BY experiment_id, generation, position",
+            share_columns(self.reader.schema),
             real_columns("")
         );
         let rows = self.fetch(sql, "cannot read the individuals").await?;
         // Read by position (the SELECT's order): looking names up per row dominates reading a large database.
-        const FIRST_VALUE: usize = 7;
+        const FIRST_SHARE: usize = 7;
+        const FIRST_VALUE: usize = 9;
         let mut out = Vec::with_capacity(rows.len());
         for r in &rows {
             let e = |e| Error::sql(self.path(), "cannot read an individual", e);
@@ -363,12 +400,18 @@ impl Snapshot<'_> {
                     .map_err(|e| Error::sql(self.path(), "cannot read a trait", e))?
                     .filter(|v| v.is_finite()))
             };
+            let shares = self.shares(
+                id,
+                r.try_get(FIRST_SHARE).map_err(e)?,
+                r.try_get(FIRST_SHARE + 1).map_err(e)?,
+            )?;
             out.push(TraitRow {
                 id,
                 experiment_id: r.try_get(1).map_err(e)?,
                 generation,
                 position,
                 parents,
+                shares,
                 status,
                 fitness: value(0)?,
                 traits: (0..TRAITS.len())
@@ -388,8 +431,9 @@ impl Snapshot<'_> {
         };
         let sql = format!(
             "SELECT id, experiment_id, generation, position, parent1_id, parent2_id, genotype, eval_seed,
-                    status, failure, {code} AS failure_code, attempts, {}
+                    status, failure, {code} AS failure_code, attempts, {}, {}
              FROM individuals ORDER BY id",
+            share_columns(self.reader.schema),
             real_columns("")
         );
         let rows = self.fetch(sql, "cannot read the individuals").await?;
@@ -425,12 +469,18 @@ impl Snapshot<'_> {
                     .transpose()?;
                 let status: String = r.try_get("status").map_err(e)?;
                 let attempts: i64 = r.try_get("attempts").map_err(e)?;
+                let shares = self.shares(
+                    id,
+                    r.try_get("parent1_body_share").map_err(e)?,
+                    r.try_get("parent1_brain_share").map_err(e)?,
+                )?;
                 Ok(IndividualRow {
                     id,
                     experiment_id: r.try_get("experiment_id").map_err(e)?,
                     generation,
                     position,
                     parents,
+                    shares,
                     genotype: r.try_get("genotype").map_err(e)?,
                     eval_seed: r.try_get::<i64, _>("eval_seed").map_err(e)? as u64,
                     status: self.status(id, &status)?,

@@ -159,6 +159,18 @@ pub struct NewIndividual {
     pub genotype_json: String,
     /// Seed sent with its evaluation.
     pub eval_seed: u64,
+    /// The first parent's shares of it (none in generation 0).
+    pub shares: Option<ParentShares>,
+}
+
+/// The first parent's share of a child's genes, for the body and for the brain, as crossover measured it;
+/// the second parent gave the rest.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParentShares {
+    /// Of the body's genes.
+    pub body: f64,
+    /// Of the brain's genes.
+    pub brain: f64,
 }
 
 /// An individual read back for selection or for resuming.
@@ -224,6 +236,8 @@ pub struct IndividualRow {
     pub position: u32,
     /// Parents' row ids (none in generation 0).
     pub parents: Option<(i64, i64)>,
+    /// The first parent's shares of it (none in generation 0 and before schema 4).
+    pub shares: Option<ParentShares>,
     /// `heredity.v1.Genotype` protobuf bytes.
     pub genotype: Vec<u8>,
     /// Seed of its evaluation.

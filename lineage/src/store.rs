@@ -204,7 +204,8 @@ impl Store {
         for chunk in individuals.chunks(INSERT_CHUNK) {
             let mut q = QueryBuilder::new(
                 "INSERT INTO individuals (experiment_id, generation, position, parent1_id, parent2_id,
-                                          genotype, genotype_json, eval_seed) ",
+                                          genotype, genotype_json, eval_seed, parent1_body_share,
+                                          parent1_brain_share) ",
             );
             q.push_values(chunk, |mut b, ind| {
                 b.push_bind(experiment_id)
@@ -214,7 +215,9 @@ impl Store {
                     .push_bind(ind.parents.map(|p| p.1))
                     .push_bind(&ind.genotype)
                     .push_bind(&ind.genotype_json)
-                    .push_bind(ind.eval_seed as i64);
+                    .push_bind(ind.eval_seed as i64)
+                    .push_bind(ind.shares.map(|s| s.body))
+                    .push_bind(ind.shares.map(|s| s.brain));
             });
             q.push(" RETURNING id");
             let rows = q

@@ -2,7 +2,8 @@
 //! databases are refused without a byte of them changing.
 
 use lineage::{
-    EvalRecord, Failure, FailureCode, NewExperiment, NewIndividual, Reader, Status, Store,
+    EvalRecord, Failure, FailureCode, NewExperiment, NewIndividual, ParentShares, Reader, Status,
+    Store,
 };
 use robot::Morphology;
 use sim::{FitnessTrait, TRAITS, Traits};
@@ -37,6 +38,10 @@ fn individual(position: u32, parents: Option<(i64, i64)>) -> NewIndividual {
         genotype: vec![position as u8, 1, 2],
         genotype_json: format!("{{\"p\":{position}}}"),
         eval_seed: u64::MAX - position as u64,
+        shares: parents.map(|_| ParentShares {
+            body: 0.75,
+            brain: 0.25 + position as f64 / 1000.0,
+        }),
     }
 }
 
@@ -146,6 +151,15 @@ async fn generations_round_trip_with_parents_results_and_failure_codes() {
             .iter()
             .all(|r| r.parents == Some((ids[0], ids[2])))
     );
+    // The parents' shares come back as written, and only with parents.
+    let shares = ParentShares {
+        body: 0.75,
+        brain: 0.25 + rows[4].position as f64 / 1000.0,
+    };
+    assert_eq!(rows[4].shares, Some(shares));
+    assert!(rows[..3].iter().all(|r| r.shares.is_none()));
+    let by_trait = snap.trait_rows().await.unwrap();
+    assert_eq!(by_trait[4].shares, Some(shares));
     let experiments = snap.experiments().await.unwrap();
     assert_eq!(experiments[0].fitness, "speed");
     assert_eq!(experiments[0].seed, u64::MAX - 3);
@@ -270,6 +284,10 @@ async fn a_schema1_database_is_read_then_migrated_with_failure_codes() {
         "a run older than schema 3 has no known engine"
     );
     assert_eq!(old_rows.len(), 36);
+    assert!(
+        old_rows.iter().all(|r| r.shares.is_none()),
+        "a child bred before schema 4 has no stored shares"
+    );
 
     // A failure stored by a schema-1 build gets its code from its text when the master migrates the file.
     write_foreign(

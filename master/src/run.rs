@@ -9,8 +9,8 @@ use crate::evolution::{Breeder, Fitness};
 use crate::progress::{GenerationProgress, StudyProgress};
 use anyhow::{Context, bail};
 use lineage::{
-    EvalRecord, ExperimentRow, Failure, FailureCode, NewExperiment, NewIndividual, Status, Store,
-    StoredIndividual,
+    EvalRecord, ExperimentRow, Failure, FailureCode, NewExperiment, NewIndividual, ParentShares,
+    Status, Store, StoredIndividual,
 };
 use prost::Message;
 use proto::convert::{self, EvaluateJob, Outcome};
@@ -179,7 +179,11 @@ pub async fn run_one(
         None => {
             let t = Instant::now();
             let born: Vec<_> = (0..config.population_size)
-                .map(|p| (breeder.genesis(p), None))
+                .map(|p| Born {
+                    genotype: breeder.genesis(p),
+                    parents: None,
+                    shares: None,
+                })
                 .collect();
             write_generation(store, &breeder, experiment_id, 0, born).await?;
             store
@@ -225,11 +229,13 @@ pub async fn run_one(
         let born: Vec<_> = breeder
             .breed(next, config.population_size, &parents)?
             .into_iter()
-            .map(|o| {
-                (
-                    o.genotype,
-                    Some((evaluated[o.parents.0].id, evaluated[o.parents.1].id)),
-                )
+            .map(|o| Born {
+                genotype: o.genotype,
+                parents: Some((evaluated[o.parents.0].id, evaluated[o.parents.1].id)),
+                shares: Some(ParentShares {
+                    body: o.shares.body,
+                    brain: o.shares.brain,
+                }),
             })
             .collect();
         write_generation(store, &breeder, experiment_id, next, born).await?;
@@ -264,22 +270,30 @@ fn longest_first(jobs: &mut [(usize, Job)]) {
     jobs.sort_by_key(|(cost, job)| (std::cmp::Reverse(*cost), job.individual_id));
 }
 
+/// A new individual before it is stored: parents and their shares are none in generation 0.
+struct Born {
+    genotype: Genotype,
+    parents: Option<(i64, i64)>,
+    shares: Option<ParentShares>,
+}
+
 async fn write_generation(
     store: &Store,
     breeder: &Breeder,
     experiment_id: i64,
     generation: u32,
-    born: Vec<(Genotype, Option<(i64, i64)>)>,
+    born: Vec<Born>,
 ) -> anyhow::Result<()> {
     let rows: Vec<NewIndividual> = born
         .into_iter()
         .enumerate()
-        .map(|(p, (genotype, parents))| NewIndividual {
+        .map(|(p, b)| NewIndividual {
             position: p as u32,
-            parents,
-            genotype: convert::genotype_to_proto(&genotype).encode_to_vec(),
-            genotype_json: genotype.to_json(),
+            parents: b.parents,
+            genotype: convert::genotype_to_proto(&b.genotype).encode_to_vec(),
+            genotype_json: b.genotype.to_json(),
             eval_seed: breeder.eval_seed(generation, p as u32),
+            shares: b.shares,
         })
         .collect();
     // Saved with the generation it follows, so that a resumed run breeds the next one exactly.

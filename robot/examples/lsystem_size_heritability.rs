@@ -119,7 +119,7 @@ fn breed(gen0: &[Grammar], var: &Variant, args: &Args) -> Bred {
         let mut cross = stream(args.seed, Purpose::Crossover, 1, j);
         let mut mutate = stream(args.seed, Purpose::Mutation, 1, j);
         let crossed = if var.crossover {
-            crossover_grammar(ga, gb, &mut cross)
+            crossover_grammar(ga, gb, &mut cross).0
         } else {
             ga.clone()
         };

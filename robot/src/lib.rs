@@ -12,6 +12,7 @@ pub mod grid;
 pub mod hybrid;
 pub mod lsystem;
 pub mod rng;
+pub mod shares;
 pub mod traits;
 pub mod tree;
 
@@ -25,5 +26,6 @@ pub use genotype::{
 pub use grid::{Cell, Frame, Rotation, Slot};
 pub use hybrid::{HybridError, HybridGenome, HybridParams};
 pub use lsystem::{Grammar, LSystemError, LSystemGenome, LSystemParams};
+pub use shares::{Bred, Shares};
 pub use traits::Morphology;
 pub use tree::{TreeError, TreeGenome, TreeParams};

@@ -138,11 +138,20 @@ proptest! {
     fn crossed_grammars_take_every_rule_from_a_parent(seed: u64) {
         let a = random_grammar(3, &mut rng(seed, Purpose::Genesis, 0, 0));
         let b = random_grammar(3, &mut rng(seed, Purpose::Genesis, 0, 1));
-        let child = crossover_grammar(&a, &b, &mut rng(seed, Purpose::Crossover, 1, 0));
-        prop_assert_eq!(&child, &crossover_grammar(&a, &b, &mut rng(seed, Purpose::Crossover, 1, 0)));
+        let (child, share) = crossover_grammar(&a, &b, &mut rng(seed, Purpose::Crossover, 1, 0));
+        prop_assert_eq!(&child, &crossover_grammar(&a, &b, &mut rng(seed, Purpose::Crossover, 1, 0)).0);
         for m in ModuleSymbol::ALL {
             prop_assert!(child.rule(m) == a.rule(m) || child.rule(m) == b.rule(m));
         }
+        // The first parent's share counts the symbols of the rules it gave: at least those only it has,
+        // at most those it has too.
+        let symbols = |from_a: &dyn Fn(ModuleSymbol) -> bool| -> f64 {
+            ModuleSymbol::ALL.into_iter().filter(|&m| from_a(m)).map(|m| child.rule(m).len()).sum::<usize>() as f64
+        };
+        let only_a = symbols(&|m| child.rule(m) == a.rule(m) && child.rule(m) != b.rule(m));
+        let as_a = symbols(&|m| child.rule(m) == a.rule(m));
+        let given = share * child.len() as f64;
+        prop_assert!(given >= only_a - 1e-9 && given <= as_a + 1e-9, "{share}: {only_a}..{as_a}");
         assert_valid_body(&child, 50)?;
     }
 
@@ -199,6 +208,17 @@ proptest! {
             }
         }
         prop_assert_eq!(&child, &a.crossover(fa, &b, fb, &mut rng(seed, Purpose::Crossover, 9, 0)));
+        // The other parent gives half of each shared link and some shared hidden nodes' activations,
+        // nothing else: its share lies between half the shared links' and all shared genes' fraction.
+        let (again, a_share) = a.crossover_with_share(fa, &b, fb, &mut rng(seed, Purpose::Crossover, 9, 0));
+        prop_assert_eq!(&again, &child);
+        let genes = (child.links().len() + child.hidden().len()) as f64;
+        let shared_links = child.links().iter().filter(|l| other.links().iter().any(|o| o.innovation == l.innovation && o.from == l.from && o.to == l.to)).count() as f64;
+        let shared_nodes = child.hidden().iter().filter(|n| other.hidden().iter().any(|o| o.id == n.id)).count() as f64;
+        let other_share = if std::ptr::eq(other, &a) { a_share } else { 1.0 - a_share };
+        let low = shared_links / 2.0 / genes;
+        let high = (shared_links / 2.0 + shared_nodes) / genes;
+        prop_assert!(other_share >= low - 1e-12 && other_share <= high + 1e-12, "{other_share}: {low}..{high}");
     }
 
     #[test]

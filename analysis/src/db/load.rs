@@ -4,6 +4,7 @@ use super::Database;
 use crate::dataset::{Dataset, Individual, Run};
 use crate::error::{AnalysisError, Result};
 use crate::traits::Trait;
+use robot::Shares;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -30,6 +31,10 @@ pub async fn load(db: &Database) -> Result<Vec<Run>> {
                 generation: r.generation,
                 position: r.position,
                 parents: r.parents,
+                shares: r.shares.map(|s| Shares {
+                    body: s.body,
+                    brain: s.brain,
+                }),
                 status: r.status,
                 traits,
             });

@@ -10,10 +10,13 @@
 use crate::dataset::{Dataset, Individual, Run};
 use crate::error::{AnalysisError, Result};
 use crate::format;
-use crate::stats::animal::{AnimalModel, Fit, Observation, Outcome, Pedigree, PedigreeRecord};
+use crate::stats::animal::{
+    AnimalModel, Fit, Inheritance, Observation, Outcome, Pedigree, PedigreeRecord, UnknownParents,
+};
 use crate::table::{Cell, Table};
 use crate::traits::Trait;
 use serde::Serialize;
+use sim::schema::TraitKind;
 
 /// Ids of different runs pooled in one pedigree are offset by the run's index times this, as two databases
 /// can hold the same row id.
@@ -53,25 +56,38 @@ pub struct AnimalRow {
     /// Trait name.
     #[serde(rename = "trait")]
     pub trait_name: String,
+    /// What the relationship matrix assumes.
+    pub inheritance: Inheritance,
     /// One run or the pool.
     pub scope: Scope,
     /// Complete generations in the pedigree (the largest over the pooled runs).
     pub generations: usize,
     /// Sizes and estimates, or why there are none.
     pub fit: Fit,
+    /// Under mosaic inheritance, children whose shares were neither stored nor recovered, taken as half each.
+    pub unknown_shares: usize,
     /// In words: why h² is not estimable, or that it is at a boundary or its interval is clipped (empty
     /// otherwise).
     pub note: String,
 }
 
 impl AnimalRow {
-    fn new(encoding: &str, t: Trait, scope: Scope, generations: usize, fit: Fit) -> AnimalRow {
+    fn new(
+        encoding: &str,
+        t: Trait,
+        inheritance: Inheritance,
+        (scope, generations): (Scope, usize),
+        fit: Fit,
+        unknown_shares: usize,
+    ) -> AnimalRow {
         let mut row = AnimalRow {
             encoding: encoding.to_string(),
             trait_name: t.name().to_string(),
+            inheritance,
             scope,
             generations,
             fit,
+            unknown_shares,
             note: String::new(),
         };
         row.note = note(&row);
@@ -101,10 +117,55 @@ impl AnimalRow {
 struct RunPedigree {
     pedigree: Pedigree,
     generations: usize,
+    /// Children whose shares were unknown and taken as half each.
+    unknown_shares: usize,
 }
 
-/// The robots of the complete generations of `run`, as pedigree records with ids offset by `offset`.
-fn pedigree_records(run: &Run, offset: u64) -> Result<Vec<PedigreeRecord>> {
+/// Which of a child's shares weigh its parents, for a trait under mosaic inheritance: the body's for a trait
+/// of the body, the mean of the body's and the brain's for one of motion (and fitness), which both build.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum Weighting {
+    /// Half each, whatever crossover did.
+    Halves,
+    /// The body's shares.
+    Body,
+    /// The mean of the body's and the brain's shares.
+    Whole,
+}
+
+impl Weighting {
+    fn of(inheritance: Inheritance, t: Trait) -> Weighting {
+        match (inheritance, t.descriptor().map(|d| d.kind)) {
+            (Inheritance::Mendelian, _) => Weighting::Halves,
+            (Inheritance::Mosaic, Some(TraitKind::Morphological)) => Weighting::Body,
+            (Inheritance::Mosaic, _) => Weighting::Whole,
+        }
+    }
+
+    fn inheritance(self) -> Inheritance {
+        match self {
+            Weighting::Halves => Inheritance::Mendelian,
+            Weighting::Body | Weighting::Whole => Inheritance::Mosaic,
+        }
+    }
+
+    /// The first parent's share of `individual`; `None` when it is not known (neither stored nor recovered).
+    fn share(self, individual: &Individual) -> Option<f64> {
+        match self {
+            Weighting::Halves => Some(0.5),
+            Weighting::Body => individual.shares.map(|s| s.body),
+            Weighting::Whole => individual.shares.map(|s| 0.5 * (s.body + s.brain)),
+        }
+    }
+}
+
+/// The robots of the complete generations of `run`, as pedigree records with ids offset by `offset`, and
+/// the number of children whose shares are unknown and taken as half each.
+fn pedigree_records(
+    run: &Run,
+    offset: u64,
+    weighting: Weighting,
+) -> Result<(Vec<PedigreeRecord>, usize)> {
     let id = |i: i64| -> Result<u64> {
         u64::try_from(i)
             .ok()
@@ -113,6 +174,7 @@ fn pedigree_records(run: &Run, offset: u64) -> Result<Vec<PedigreeRecord>> {
             .ok_or_else(|| bad_pedigree(run, format!("row id {i} is outside 0 to 2^40")))
     };
     let mut records = Vec::new();
+    let mut unknown = 0;
     for individual in run.generations[..run.complete_generations()]
         .iter()
         .flatten()
@@ -128,13 +190,22 @@ fn pedigree_records(run: &Run, offset: u64) -> Result<Vec<PedigreeRecord>> {
                 format!("robot {} has {} parents", individual.id, parents.len()),
             ));
         }
+        let sire_share = if parents.is_empty() {
+            0.5
+        } else {
+            weighting.share(individual).unwrap_or_else(|| {
+                unknown += 1;
+                0.5
+            })
+        };
         records.push(PedigreeRecord {
             id: id(individual.id)?,
             sire: parents.first().copied(),
             dam: parents.get(1).copied(),
+            sire_share,
         });
     }
-    Ok(records)
+    Ok((records, unknown))
 }
 
 fn bad_pedigree(run: &Run, reason: String) -> AnalysisError {
@@ -147,13 +218,21 @@ fn bad_pedigree(run: &Run, reason: String) -> AnalysisError {
 /// The pedigree of the complete generations of `run`, ids as in the database; a parent that is not a robot of
 /// the run (or a cycle, or a repeated id) is an error naming the run and the robots.
 pub fn pedigree_of(run: &Run) -> Result<Pedigree> {
-    Pedigree::new(&pedigree_records(run, 0)?).map_err(|e| bad_pedigree(run, e.to_string()))
+    pedigree_weighted(run, Weighting::Halves)
 }
 
-fn run_pedigree(run: &Run) -> Result<RunPedigree> {
+fn pedigree_weighted(run: &Run, weighting: Weighting) -> Result<Pedigree> {
+    Ok(run_pedigree(run, weighting)?.pedigree)
+}
+
+fn run_pedigree(run: &Run, weighting: Weighting) -> Result<RunPedigree> {
+    let (records, unknown_shares) = pedigree_records(run, 0, weighting)?;
+    let pedigree = Pedigree::build_with(&records, UnknownParents::Refuse, weighting.inheritance())
+        .map_err(|e| bad_pedigree(run, e.to_string()))?;
     Ok(RunPedigree {
-        pedigree: pedigree_of(run)?,
+        pedigree,
         generations: run.complete_generations(),
+        unknown_shares,
     })
 }
 
@@ -197,72 +276,127 @@ impl Fitter {
     }
 }
 
-/// The animal model of every trait in `traits` for every encoding: each run alone, then (with two runs or
-/// more) the runs pooled. `progress` is told of each fit as it is done (the pooled fits of a full study take
-/// seconds each).
+/// The animal model of every trait in `traits` for every encoding, with A built for `inheritance`: each run
+/// alone, then (with two runs or more) the runs pooled. `progress` is told of each fit as it is done (the
+/// pooled fits of a full study take seconds each). Mosaic inheritance needs every child's shares (stored, or
+/// recovered by [`crate::db::recover_shares`]).
 pub fn animal_rows(
     dataset: &Dataset,
     traits: &[Trait],
+    inheritance: Inheritance,
     mut progress: impl FnMut(&AnimalRow),
 ) -> Result<Vec<AnimalRow>> {
     let mut rows = Vec::new();
     for encoding in dataset.encodings() {
         let runs: Vec<&Run> = dataset.runs_of(&encoding).collect();
-        let pedigrees: Vec<RunPedigree> = runs
-            .iter()
-            .map(|r| run_pedigree(r))
-            .collect::<Result<_>>()?;
-        for (run, ped) in runs.iter().zip(&pedigrees) {
-            let mut fitter = Fitter::new();
-            for &t in traits {
-                let (observations, y): (Vec<Observation>, Vec<f64>) = trait_records(run, t)
-                    .map(|(i, v)| {
-                        let o = Observation {
-                            animal: i.id as u64,
-                            levels: vec![i.generation],
-                        };
-                        (o, v)
-                    })
-                    .unzip();
-                let fit = fitter.fit(&ped.pedigree, observations, &y, &["generation"])?;
-                let scope = Scope::Run { label: run.label() };
-                let row = AnimalRow::new(&encoding, t, scope, ped.generations, fit);
-                progress(&row);
-                rows.push(row);
-            }
-        }
-        if runs.len() < 2 {
-            continue;
-        }
-        let mut records = Vec::new();
-        for (k, run) in runs.iter().enumerate() {
-            records.extend(pedigree_records(run, k as u64 * RUN_STRIDE)?);
-        }
-        // Each run's pedigree is valid on its own and their ids are disjoint, so the union is valid.
-        let pooled = Pedigree::new(&records).map_err(|e| AnalysisError::Pedigree {
-            run: format!("the runs of {encoding} pooled"),
-            reason: e.to_string(),
-        })?;
-        let generations = pedigrees.iter().map(|p| p.generations).max().unwrap_or(0);
-        let mut fitter = Fitter::new();
+        // The traits in groups that share a relationship matrix, in their order.
+        let mut groups: Vec<(Weighting, Vec<Trait>)> = Vec::new();
         for &t in traits {
-            let mut observations = Vec::new();
-            let mut y = Vec::new();
-            for (k, run) in runs.iter().enumerate() {
-                for (i, v) in trait_records(run, t) {
-                    observations.push(Observation {
-                        animal: i.id as u64 + k as u64 * RUN_STRIDE,
-                        levels: vec![i.generation, k as u32],
-                    });
-                    y.push(v);
-                }
+            let w = Weighting::of(inheritance, t);
+            match groups.iter_mut().find(|(g, _)| *g == w) {
+                Some((_, ts)) => ts.push(t),
+                None => groups.push((w, vec![t])),
             }
-            let fit = fitter.fit(&pooled, observations, &y, &["generation", "run"])?;
-            let scope = Scope::Pooled { runs: runs.len() };
-            let row = AnimalRow::new(&encoding, t, scope, generations, fit);
+        }
+        let mut by_scope: Vec<AnimalRow> = Vec::new();
+        for (weighting, group) in &groups {
+            by_scope.extend(encoding_rows(&encoding, &runs, group, *weighting)?);
+        }
+        // Runs first, then the pool, each in the order of `traits`.
+        let order = |r: &AnimalRow| {
+            let scope = match &r.scope {
+                Scope::Run { label } => runs.iter().position(|run| run.label() == *label),
+                Scope::Pooled { .. } => Some(runs.len()),
+            };
+            let t = traits.iter().position(|t| t.name() == r.trait_name);
+            (scope, t)
+        };
+        by_scope.sort_by_key(order);
+        for row in by_scope {
             progress(&row);
             rows.push(row);
         }
+    }
+    Ok(rows)
+}
+
+/// The rows of `traits` of one encoding's runs, each run and then the pool, on one relationship matrix.
+fn encoding_rows(
+    encoding: &str,
+    runs: &[&Run],
+    traits: &[Trait],
+    weighting: Weighting,
+) -> Result<Vec<AnimalRow>> {
+    let inheritance = weighting.inheritance();
+    let mut rows = Vec::new();
+    let pedigrees: Vec<RunPedigree> = runs
+        .iter()
+        .map(|r| run_pedigree(r, weighting))
+        .collect::<Result<_>>()?;
+    for (run, ped) in runs.iter().zip(&pedigrees) {
+        let mut fitter = Fitter::new();
+        for &t in traits {
+            let (observations, y): (Vec<Observation>, Vec<f64>) = trait_records(run, t)
+                .map(|(i, v)| {
+                    let o = Observation {
+                        animal: i.id as u64,
+                        levels: vec![i.generation],
+                    };
+                    (o, v)
+                })
+                .unzip();
+            let fit = fitter.fit(&ped.pedigree, observations, &y, &["generation"])?;
+            let scope = Scope::Run { label: run.label() };
+            rows.push(AnimalRow::new(
+                encoding,
+                t,
+                inheritance,
+                (scope, ped.generations),
+                fit,
+                ped.unknown_shares,
+            ));
+        }
+    }
+    if runs.len() < 2 {
+        return Ok(rows);
+    }
+    let mut records = Vec::new();
+    for (k, run) in runs.iter().enumerate() {
+        records.extend(pedigree_records(run, k as u64 * RUN_STRIDE, weighting)?.0);
+    }
+    let unknown_shares = pedigrees.iter().map(|p| p.unknown_shares).sum();
+    // Each run's pedigree is valid on its own and their ids are disjoint, so the union is valid.
+    let pooled =
+        Pedigree::build_with(&records, UnknownParents::Refuse, inheritance).map_err(|e| {
+            AnalysisError::Pedigree {
+                run: format!("the runs of {encoding} pooled"),
+                reason: e.to_string(),
+            }
+        })?;
+    let generations = pedigrees.iter().map(|p| p.generations).max().unwrap_or(0);
+    let mut fitter = Fitter::new();
+    for &t in traits {
+        let mut observations = Vec::new();
+        let mut y = Vec::new();
+        for (k, run) in runs.iter().enumerate() {
+            for (i, v) in trait_records(run, t) {
+                observations.push(Observation {
+                    animal: i.id as u64 + k as u64 * RUN_STRIDE,
+                    levels: vec![i.generation, k as u32],
+                });
+                y.push(v);
+            }
+        }
+        let fit = fitter.fit(&pooled, observations, &y, &["generation", "run"])?;
+        let scope = Scope::Pooled { runs: runs.len() };
+        rows.push(AnimalRow::new(
+            encoding,
+            t,
+            inheritance,
+            (scope, generations),
+            fit,
+            unknown_shares,
+        ));
     }
     Ok(rows)
 }
@@ -286,6 +420,12 @@ fn note(row: &AnimalRow) -> String {
             if e.interval.upper_clipped {
                 notes.push("interval reaches 1".to_string());
             }
+            if row.unknown_shares > 0 {
+                notes.push(format!(
+                    "{} children's shares unknown, taken as half each",
+                    row.unknown_shares
+                ));
+            }
             notes.join("; ")
         }
     }
@@ -299,6 +439,7 @@ pub fn animal_table(rows: &[AnimalRow]) -> Table {
         &[
             "encoding",
             "trait",
+            "inheritance",
             "scope",
             "generations",
             "animals",
@@ -319,6 +460,7 @@ pub fn animal_table(rows: &[AnimalRow]) -> Table {
         let mut cells = vec![
             Cell::text(&r.encoding),
             Cell::text(&r.trait_name),
+            Cell::text(r.inheritance.name()),
             Cell::text(r.scope.label()),
             Cell::int(r.generations as i64),
             Cell::int(c.animals as i64),

@@ -200,6 +200,7 @@ mod tests {
             generation,
             position: id as u32,
             parents: parents.to_vec(),
+            shares: None,
             status: if fitness.is_some() {
                 Status::Ok
             } else {

@@ -236,6 +236,7 @@ impl SyntheticRun {
                 genotype: Vec::new(),
                 genotype_json: "{}".into(),
                 eval_seed: position as u64,
+                shares: None,
             })
             .collect();
         let ids = store

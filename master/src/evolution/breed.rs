@@ -5,8 +5,9 @@ use super::selection::{Fitness, select_parents};
 use crate::config::Config;
 use anyhow::Context;
 use rand::RngExt;
+use robot::encoding::breed_at;
 use robot::rng::{Purpose, stream};
-use robot::{DecodeSettings, Encoding, Genotype};
+use robot::{DecodeSettings, Encoding, Genotype, Shares};
 
 /// A child and the positions of its parents in the previous generation.
 #[derive(Debug, Clone)]
@@ -15,6 +16,8 @@ pub struct Offspring {
     pub genotype: Genotype,
     /// Positions of the first and second parent.
     pub parents: (usize, usize),
+    /// The first parent's shares of it.
+    pub shares: Shares,
 }
 
 /// Makes the individuals of a run from its config and seed; what is particular to the encoding is the
@@ -69,20 +72,18 @@ impl Breeder {
         let fitness: Vec<Fitness> = parents.iter().map(|(_, f)| *f).collect();
         let mut select = stream(self.seed, Purpose::Selection, g, p);
         let (a, b) = select_parents(&mut select, &fitness, self.tournament_size);
-        let mut cross = stream(self.seed, Purpose::Crossover, g, p);
-        let mut mutate = stream(self.seed, Purpose::Mutation, g, p);
-        let genotype = self
-            .encoding
-            .breed(
-                (&parents[a].0, fitness[a]),
-                (&parents[b].0, fitness[b]),
-                &mut cross,
-                &mut mutate,
-            )
-            .with_context(|| format!("parents {a} and {b} of generation {generation}"))?;
+        let bred = breed_at(
+            self.encoding.as_mut(),
+            self.seed,
+            (generation, position),
+            (&parents[a].0, fitness[a]),
+            (&parents[b].0, fitness[b]),
+        )
+        .with_context(|| format!("parents {a} and {b} of generation {generation}"))?;
         Ok(Offspring {
-            genotype,
+            genotype: bred.genotype,
             parents: (a, b),
+            shares: bred.shares,
         })
     }
 

@@ -188,6 +188,17 @@ impl CppnGenome {
         fb: Fitness,
         rng: &mut StreamRng,
     ) -> CppnGenome {
+        crossover::crossover(self, fa, other, fb, rng).0
+    }
+
+    /// [`CppnGenome::crossover`], with `self`'s share of the child's links and hidden nodes.
+    pub fn crossover_with_share(
+        &self,
+        fa: Fitness,
+        other: &CppnGenome,
+        fb: Fitness,
+        rng: &mut StreamRng,
+    ) -> (CppnGenome, f64) {
         crossover::crossover(self, fa, other, fb, rng)
     }
 

@@ -5,6 +5,7 @@ use crate::cppn::{Fitness, InnovationRegistry};
 use crate::genotype::{DecodeSettings, Genotype};
 use crate::hybrid::{HybridGenome, HybridParams};
 use crate::rng::StreamRng;
+use crate::shares::Bred;
 
 /// The hybrid encoding's name.
 pub const NAME: &str = "hybrid";
@@ -45,17 +46,18 @@ impl Encoding for HybridEncoding {
         (b, fb): (&Genotype, Fitness),
         crossover: &mut StreamRng,
         mutation: &mut StreamRng,
-    ) -> Result<Genotype, EncodingError> {
+    ) -> Result<Bred<Genotype>, EncodingError> {
         let (Genotype::Hybrid(x), Genotype::Hybrid(y)) = (a, b) else {
             return Err(mismatch(self.kind(), a, b));
         };
-        Ok(Genotype::Hybrid(
-            x.crossover(fa, y, fb, &self.params, crossover).mutate(
-                &self.params,
-                &mut self.registry,
-                mutation,
-            ),
-        ))
+        let crossed = x.crossover_with_shares(fa, y, fb, &self.params, crossover);
+        let child = crossed
+            .genotype
+            .mutate(&self.params, &mut self.registry, mutation);
+        Ok(Bred {
+            genotype: Genotype::Hybrid(child),
+            shares: crossed.shares,
+        })
     }
 
     fn begin_generation(&mut self) {

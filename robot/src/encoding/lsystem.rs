@@ -5,6 +5,7 @@ use crate::cppn::{CppnParams, Fitness, InnovationRegistry, MAX_WEIGHT};
 use crate::genotype::{DecodeSettings, Genotype, MAX_DECODE_MODULES};
 use crate::lsystem::{LSystemGenome, LSystemParams, MAX_RULE_LENGTH};
 use crate::rng::StreamRng;
+use crate::shares::Bred;
 
 /// The L-system encoding's name.
 pub const NAME: &str = "lsystem";
@@ -41,15 +42,18 @@ impl Encoding for LSystemEncoding {
         (b, fb): (&Genotype, Fitness),
         crossover: &mut StreamRng,
         mutation: &mut StreamRng,
-    ) -> Result<Genotype, EncodingError> {
+    ) -> Result<Bred<Genotype>, EncodingError> {
         let (Genotype::LSystem(x), Genotype::LSystem(y)) = (a, b) else {
             return Err(mismatch(self.kind(), a, b));
         };
-        Ok(Genotype::LSystem(x.crossover(fa, y, fb, crossover).mutate(
-            &self.params,
-            &mut self.registry,
-            mutation,
-        )))
+        let crossed = x.crossover_with_shares(fa, y, fb, crossover);
+        let child = crossed
+            .genotype
+            .mutate(&self.params, &mut self.registry, mutation);
+        Ok(Bred {
+            genotype: Genotype::LSystem(child),
+            shares: crossed.shares,
+        })
     }
 
     fn begin_generation(&mut self) {

@@ -18,7 +18,8 @@ use crate::cppn::{CppnError, Fitness, InnovationRegistry};
 use crate::genotype::{DecodeSettings, DecodeSettingsError, Genotype};
 use crate::hybrid::HybridParams;
 use crate::lsystem::LSystemParams;
-use crate::rng::StreamRng;
+use crate::rng::{Purpose, StreamRng, stream};
+use crate::shares::Bred;
 use crate::tree::TreeParams;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -216,16 +217,16 @@ pub trait Encoding: Send + Sync {
     /// A random genome of generation 0.
     fn random(&self, rng: &mut StreamRng) -> Genotype;
 
-    /// A child of `first` and `second` (each with its fitness): crossover from `crossover`, then mutation
-    /// from `mutation`. Children of a generation are bred in position order, since they may share
-    /// run-wide state.
+    /// A child of `first` and `second` (each with its fitness), with `first`'s shares of it: crossover from
+    /// `crossover`, then mutation from `mutation`. Children of a generation are bred in position order,
+    /// since they may share run-wide state.
     fn breed(
         &mut self,
         first: (&Genotype, Fitness),
         second: (&Genotype, Fitness),
         crossover: &mut StreamRng,
         mutation: &mut StreamRng,
-    ) -> Result<Genotype, EncodingError>;
+    ) -> Result<Bred<Genotype>, EncodingError>;
 
     /// Called before the children of a generation are bred.
     fn begin_generation(&mut self) {}
@@ -243,6 +244,24 @@ pub trait Encoding: Send + Sync {
 
     /// The settings this run's genotypes are decoded with.
     fn decode_settings(&self) -> DecodeSettings;
+}
+
+/// The child at `position` of `generation` (> 0) of a run with `seed`, bred by `encoding` from its two
+/// parents (each with its fitness), with the first parent's shares of it. The crossover and mutation streams
+/// are the run's (seed, purpose, generation, position), so the same parents give the same child wherever it
+/// is bred: the master breeds it, and analysis breeds it again to learn the shares of runs that did not
+/// store them.
+pub fn breed_at(
+    encoding: &mut dyn Encoding,
+    seed: u64,
+    (generation, position): (u32, u32),
+    first: (&Genotype, Fitness),
+    second: (&Genotype, Fitness),
+) -> Result<Bred<Genotype>, EncodingError> {
+    let (g, p) = (generation.into(), position.into());
+    let mut crossover = stream(seed, Purpose::Crossover, g, p);
+    let mut mutation = stream(seed, Purpose::Mutation, g, p);
+    encoding.breed(first, second, &mut crossover, &mut mutation)
 }
 
 /// The innovation registry saved by an encoding with a CPPN.

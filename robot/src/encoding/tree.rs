@@ -4,6 +4,7 @@ use super::{Encoding, EncodingError, EncodingKind, ParamsError, mismatch};
 use crate::cppn::Fitness;
 use crate::genotype::{DecodeSettings, Genotype, MAX_DECODE_MODULES};
 use crate::rng::StreamRng;
+use crate::shares::Bred;
 use crate::tree::{TreeGenome, TreeParams};
 
 /// The tree encoding's name.
@@ -37,14 +38,15 @@ impl Encoding for TreeEncoding {
         (b, _): (&Genotype, Fitness),
         crossover: &mut StreamRng,
         mutation: &mut StreamRng,
-    ) -> Result<Genotype, EncodingError> {
+    ) -> Result<Bred<Genotype>, EncodingError> {
         let (Genotype::Tree(x), Genotype::Tree(y)) = (a, b) else {
             return Err(mismatch(self.kind(), a, b));
         };
-        Ok(Genotype::Tree(
-            x.crossover(y, &self.params, crossover)
-                .mutate(&self.params, mutation),
-        ))
+        let crossed = x.crossover_with_shares(y, &self.params, crossover);
+        Ok(Bred {
+            genotype: Genotype::Tree(crossed.genotype.mutate(&self.params, mutation)),
+            shares: crossed.shares,
+        })
     }
 
     fn decode_settings(&self) -> DecodeSettings {

@@ -16,6 +16,7 @@ use crate::cppn::{CppnError, CppnGenome, CppnParams, Fitness, InnovationRegistry
 use crate::genotype::{DecodeSettings, NeighbourRule, WeightMapping};
 use crate::lsystem::{cpg_network_with, is_default};
 use crate::rng::StreamRng;
+use crate::shares::{Bred, Shares};
 use crate::tree::{Gene, TreeGenome, TreeParams, check_no_joint_on_joint};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -143,13 +144,35 @@ impl HybridGenome {
         params: &HybridParams,
         rng: &mut StreamRng,
     ) -> HybridGenome {
-        let body = with_genes(&self.body)
-            .crossover(&with_genes(&other.body), &params.body, rng)
-            .root
-            .shape();
-        HybridGenome {
-            body,
-            cppn: self.cppn.crossover(fa, &other.cppn, fb, rng),
+        self.crossover_with_shares(fa, other, fb, params, rng)
+            .genotype
+    }
+
+    /// [`HybridGenome::crossover`], with `self`'s shares of the child: of its modules (body) and of its
+    /// CPPN's genes (brain).
+    pub fn crossover_with_shares(
+        &self,
+        fa: Fitness,
+        other: &HybridGenome,
+        fb: Fitness,
+        params: &HybridParams,
+        rng: &mut StreamRng,
+    ) -> Bred<HybridGenome> {
+        let body = with_genes(&self.body).crossover_with_shares(
+            &with_genes(&other.body),
+            &params.body,
+            rng,
+        );
+        let (cppn, brain) = self.cppn.crossover_with_share(fa, &other.cppn, fb, rng);
+        Bred {
+            genotype: HybridGenome {
+                body: body.genotype.root.shape(),
+                cppn,
+            },
+            shares: Shares {
+                body: body.shares.body,
+                brain,
+            },
         }
     }
 

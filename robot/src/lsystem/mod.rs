@@ -31,6 +31,7 @@ use crate::brain::{Brain, Phenotype};
 use crate::cppn::{CppnGenome, CppnParams, Fitness, InnovationRegistry};
 use crate::genotype::{DecodeSettings, NeighbourRule, WeightMapping};
 use crate::rng::StreamRng;
+use crate::shares::{Bred, Shares};
 use serde::{Deserialize, Serialize};
 
 /// Variation and decoding parameters of the L-system encoding, with the paper's defaults.
@@ -135,9 +136,23 @@ impl LSystemGenome {
         fb: Fitness,
         rng: &mut StreamRng,
     ) -> LSystemGenome {
-        LSystemGenome {
-            grammar: crossover::crossover(&self.grammar, &other.grammar, rng),
-            cppn: self.cppn.crossover(fa, &other.cppn, fb, rng),
+        self.crossover_with_shares(fa, other, fb, rng).genotype
+    }
+
+    /// [`LSystemGenome::crossover`], with `self`'s shares of the child: of its rules' symbols (body) and
+    /// of its CPPN's genes (brain).
+    pub fn crossover_with_shares(
+        &self,
+        fa: Fitness,
+        other: &LSystemGenome,
+        fb: Fitness,
+        rng: &mut StreamRng,
+    ) -> Bred<LSystemGenome> {
+        let (grammar, body) = crossover::crossover(&self.grammar, &other.grammar, rng);
+        let (cppn, brain) = self.cppn.crossover_with_share(fa, &other.cppn, fb, rng);
+        Bred {
+            genotype: LSystemGenome { grammar, cppn },
+            shares: Shares { body, brain },
         }
     }
 

@@ -4,8 +4,9 @@ use super::choose::pick;
 use super::layout::Layout;
 use super::mutation::allowed_under;
 use super::{Gene, TreeParams};
-use crate::body::Node;
+use crate::body::{ModuleKind, Node};
 use crate::grid::Slot;
+use crate::shares::Shares;
 use rand::{Rng, RngExt};
 
 /// What one successful crossover did.
@@ -19,15 +20,47 @@ pub struct Graft {
     pub source_path: Vec<Slot>,
 }
 
-/// A child of `a` and `b`, or a copy of `a` when no graft fits within `crossover_tries` attempts, when
+/// A child of `a` and `b` with `a`'s shares of it, or a copy of `a` when no graft fits within `crossover_tries` attempts, when
 /// `b` is a lone core, or when either parent is not a valid body of at most `max_modules` modules.
 pub fn crossover(
     a: &Node<Gene>,
     b: &Node<Gene>,
     params: &TreeParams,
     rng: &mut impl Rng,
-) -> Node<Gene> {
-    graft(a, b, params, rng).map_or_else(|| a.clone(), |g| g.child)
+) -> (Node<Gene>, Shares) {
+    match graft(a, b, params, rng) {
+        Some(g) => {
+            let shares = g.shares();
+            (g.child, shares)
+        }
+        None => (a.clone(), Shares::FIRST),
+    }
+}
+
+impl Graft {
+    /// The first parent's shares of the child: of its modules (body) and of its joints' oscillators
+    /// (brain; the body's share when the child has no joint).
+    pub fn shares(&self) -> Shares {
+        let grafted = self.child.at(&self.slot_path);
+        let modules = |n: Option<&Node<Gene>>| n.map_or(0, Node::size) as f64;
+        let joints = |n: Option<&Node<Gene>>| n.map_or(0, count_joints) as f64;
+        let body = Shares::fraction(
+            modules(Some(&self.child)) - modules(grafted),
+            modules(Some(&self.child)),
+        );
+        let all_joints = joints(Some(&self.child));
+        let brain = if all_joints > 0.0 {
+            Shares::fraction(all_joints - joints(grafted), all_joints)
+        } else {
+            body
+        };
+        Shares { body, brain }
+    }
+}
+
+fn count_joints(n: &Node<Gene>) -> usize {
+    usize::from(n.kind == ModuleKind::Joint)
+        + n.children().map(|(_, c)| count_joints(c)).sum::<usize>()
 }
 
 /// Each attempt draws a slot uniformly among every slot of `a` (occupied or free) and a subtree
@@ -117,7 +150,18 @@ mod tests {
                 }
             }
             assert_eq!(restored, a);
+            // The second parent gave the grafted modules and joints, the first the rest.
+            let copied = b.at(&g.source_path).unwrap();
+            let shares = g.shares();
             let size = g.child.size();
+            let first = (size - copied.size()) as f64 / size as f64;
+            assert_eq!(shares.body, first);
+            let joints = count_joints(&g.child);
+            if joints > 0 {
+                let first = (joints - count_joints(copied)) as f64 / joints as f64;
+                assert_eq!(shares.brain, first);
+            }
+            assert!(shares.body > 0.0 && shares.body < 1.0);
             assert!(size <= params.max_modules);
             assert!(size >= params.min_modules);
             Body::build_with_limit(&g.child, params.max_modules).unwrap();
@@ -140,12 +184,13 @@ mod tests {
         assert_eq!(lone_core.size(), 1);
         let params = TreeParams::default();
         let mut rng = stream(23, Purpose::Crossover, 0, 0);
-        assert_eq!(crossover(&a, &lone_core, &params, &mut rng), a);
+        let copy = (a.clone(), Shares::FIRST);
+        assert_eq!(crossover(&a, &lone_core, &params, &mut rng), copy);
         let no_tries = TreeParams {
             crossover_tries: 0,
             ..params.clone()
         };
-        assert_eq!(crossover(&a, &random(2, 12.0), &no_tries, &mut rng), a);
+        assert_eq!(crossover(&a, &random(2, 12.0), &no_tries, &mut rng), copy);
         // A size window nothing fits in: the child would have to have exactly 50 modules.
         let window = TreeParams {
             min_modules: 50,
@@ -154,7 +199,7 @@ mod tests {
         let big = random(3, 20.0);
         assert!(big.size() < 50);
         for id in 0..20 {
-            let child = crossover(&big, &random(4 + id, 10.0), &window, &mut rng);
+            let (child, _) = crossover(&big, &random(4 + id, 10.0), &window, &mut rng);
             // Only a child of exactly 50 modules would do: else the copy of the first parent.
             assert!(child.size() == 50 || child == big, "{}", child.size());
         }

@@ -23,6 +23,7 @@ pub use mutation::STRUCTURAL_TRIES;
 use crate::body::{BodyTree, Node};
 use crate::brain::{Oscillator, Phenotype};
 use crate::rng::StreamRng;
+use crate::shares::Bred;
 use serde::{Deserialize, Serialize};
 
 /// The genes a module carries: oscillator genes on joints, nothing elsewhere.
@@ -116,8 +117,20 @@ impl TreeGenome {
         params: &TreeParams,
         rng: &mut StreamRng,
     ) -> TreeGenome {
-        TreeGenome {
-            root: crossover::crossover(&self.root, &other.root, params, rng),
+        self.crossover_with_shares(other, params, rng).genotype
+    }
+
+    /// [`TreeGenome::crossover`], with `self`'s shares of the child.
+    pub fn crossover_with_shares(
+        &self,
+        other: &TreeGenome,
+        params: &TreeParams,
+        rng: &mut StreamRng,
+    ) -> Bred<TreeGenome> {
+        let (root, shares) = crossover::crossover(&self.root, &other.root, params, rng);
+        Bred {
+            genotype: TreeGenome { root },
+            shares,
         }
     }
 

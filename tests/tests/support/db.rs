@@ -60,12 +60,13 @@ pub fn contents(db: &Path) -> Vec<String> {
         .iter()
         .map(|r| {
             format!(
-                "{} {} {} {} {:?} {:?} {} {} {:?} {:?} {:?}",
+                "{} {} {} {} {:?} {:?} {:?} {} {} {:?} {:?} {:?}",
                 r.id,
                 r.experiment_id,
                 r.generation,
                 r.position,
                 r.parents,
+                r.shares.map(|s| (s.body.to_bits(), s.brain.to_bits())),
                 r.genotype,
                 r.eval_seed,
                 r.status.name(),

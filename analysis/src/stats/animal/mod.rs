@@ -6,7 +6,8 @@
 //! pedigree reaches back to the unselected base (Henderson 1975; Lynch & Walsh 1998, ch. 26-27).
 //!
 //! - [`pedigree`]: checking and ordering the pedigree, inbreeding (Meuwissen & Luo 1992), A⁻¹ (Henderson's
-//!   rules), log|A|.
+//!   rules), log|A|, for Mendelian inheritance or for children that are mosaics of their parents in
+//!   measured shares.
 //! - [`fixed`]: the design of the fixed effects (intercept, generation, run).
 //! - [`equations`]: the mixed-model equations and their sparse Cholesky factorisation (faer, AMD ordering).
 //! - [`reml`]: the profile REML likelihood of h², its maximum, standard error and profile interval.
@@ -17,7 +18,9 @@ pub mod pedigree;
 pub mod reml;
 mod search;
 
-pub use pedigree::{Pedigree, PedigreeError, PedigreeRecord, UnknownParents};
+pub use pedigree::{
+    CLONE_VARIANCE, Inheritance, Pedigree, PedigreeError, PedigreeRecord, UnknownParents,
+};
 pub use reml::{
     AnimalModel, Boundary, Counts, Estimate, Fit, ModelError, NotEstimable, Observation, Outcome,
     ProfileInterval,

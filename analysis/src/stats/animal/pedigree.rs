@@ -8,11 +8,12 @@
 use serde::Serialize;
 use std::collections::{BinaryHeap, HashMap};
 
-/// One animal as read: its id and the ids of its parents, either of which may be unknown.
+/// One animal as read: its id, the ids of its parents (either of which may be unknown) and the sire's share
+/// of it.
 ///
-/// Which parent is the sire and which the dam does not matter to A; a parent given twice (sire == dam) is
-/// selfing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// Which parent is the sire and which the dam does not matter to the Mendelian A; a parent given twice
+/// (sire == dam) is selfing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PedigreeRecord {
     /// The animal.
     pub id: u64,
@@ -20,6 +21,9 @@ pub struct PedigreeRecord {
     pub sire: Option<u64>,
     /// The other parent, if known.
     pub dam: Option<u64>,
+    /// The sire's share of the animal's genes, in [0, 1]; the dam gave the rest. Only
+    /// [`Inheritance::Mosaic`] reads it (Mendelian inheritance gives each parent half).
+    pub sire_share: f64,
 }
 
 impl PedigreeRecord {
@@ -29,21 +33,60 @@ impl PedigreeRecord {
             id,
             sire: None,
             dam: None,
+            sire_share: 0.5,
         }
     }
 
-    /// An animal with two known parents.
+    /// An animal with two known parents, each giving half.
     pub fn child(id: u64, sire: u64, dam: u64) -> PedigreeRecord {
         PedigreeRecord {
             id,
             sire: Some(sire),
             dam: Some(dam),
+            sire_share: 0.5,
+        }
+    }
+
+    /// The same animal with the sire giving `share` of it.
+    pub fn with_sire_share(self, share: f64) -> PedigreeRecord {
+        PedigreeRecord {
+            sire_share: share,
+            ..self
         }
     }
 }
 
+/// How a child's breeding value follows from its parents': what the relationship matrix A assumes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Inheritance {
+    /// Diploid Mendelian inheritance, the standard A: each parent gives half, a = ½ a_s + ½ a_d + m with
+    /// Var(m) = (½ − ¼ (F_s + F_d)) σ²_A, and inbreeding raises A_ii to 1 + F.
+    Mendelian,
+    /// Each child a mosaic of its parents' genes in the shares crossover gave them (one copy of every gene,
+    /// as these genotypes have): a = w a_s + (1 − w) a_d + m, with A_ii = 1 for every animal, so
+    /// Var(m) = (1 − Var(w a_s + (1 − w) a_d)/σ²_A) σ²_A. With w = ½ and unrelated parents this is the
+    /// Mendelian A; related parents leave less to sample instead of inbreeding the child.
+    Mosaic,
+}
+
+impl Inheritance {
+    /// Its name in tables and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Inheritance::Mendelian => "mendelian",
+            Inheritance::Mosaic => "mosaic",
+        }
+    }
+}
+
+/// The smallest Mendelian sampling variance a mosaic child gets, in units of σ²_A. A child that copies one
+/// parent whole (a crossover that found no graft) is that parent's clone, which would make A singular; this
+/// ties its breeding value to the parent's within 0.1 % of σ_A.
+pub const CLONE_VARIANCE: f64 = 1e-6;
+
 /// A pedigree that cannot be used: it names the animals at fault.
-#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PedigreeError {
     /// The same id on two records.
     #[error("animal {id} appears twice in the pedigree")]
@@ -60,6 +103,14 @@ pub enum PedigreeError {
         child: u64,
         /// The missing parent.
         parent: u64,
+    },
+    /// A share outside [0, 1].
+    #[error("animal {id} has a sire's share of {share}; a share must be in [0, 1]")]
+    BadShare {
+        /// The animal.
+        id: u64,
+        /// Its share.
+        share: f64,
     },
     /// An animal that is its own ancestor (directly or through others).
     #[error("the pedigree has a cycle: animal {id} is its own ancestor")]
@@ -89,6 +140,10 @@ pub struct Pedigree {
     parents: Vec<[Option<u32>; 2]>,
     /// Position of each id.
     position: HashMap<u64, usize>,
+    /// Each parent slot's share of the animal (½ each under Mendelian inheritance).
+    weights: Vec<[f64; 2]>,
+    /// What A assumes.
+    inheritance: Inheritance,
     /// Inbreeding coefficient F of each animal.
     inbreeding: Vec<f64>,
     /// Mendelian sampling variance of each animal in units of σ²_A: the D of A = L D L'.
@@ -110,10 +165,20 @@ impl Pedigree {
         Pedigree::build(records, UnknownParents::AsBase)
     }
 
-    /// Checks the records (duplicates, unknown parents, cycles), orders them and computes F and D.
+    /// Checks the records (duplicates, unknown parents, cycles), orders them and computes F and D for
+    /// Mendelian inheritance.
     pub fn build(
         records: &[PedigreeRecord],
         unknown: UnknownParents,
+    ) -> Result<Pedigree, PedigreeError> {
+        Pedigree::build_with(records, unknown, Inheritance::Mendelian)
+    }
+
+    /// [`Pedigree::build`] for the given inheritance.
+    pub fn build_with(
+        records: &[PedigreeRecord],
+        unknown: UnknownParents,
+        inheritance: Inheritance,
     ) -> Result<Pedigree, PedigreeError> {
         let mut index: HashMap<u64, usize> = HashMap::with_capacity(records.len());
         let mut ids: Vec<u64> = Vec::with_capacity(records.len());
@@ -125,7 +190,18 @@ impl Pedigree {
         }
         let mut added = 0;
         let mut parents: Vec<[Option<usize>; 2]> = Vec::with_capacity(records.len());
+        let mut weights: Vec<[f64; 2]> = Vec::with_capacity(records.len());
         for r in records {
+            if !(0.0..=1.0).contains(&r.sire_share) {
+                return Err(PedigreeError::BadShare {
+                    id: r.id,
+                    share: r.sire_share,
+                });
+            }
+            weights.push(match inheritance {
+                Inheritance::Mendelian => [0.5, 0.5],
+                Inheritance::Mosaic => [r.sire_share, 1.0 - r.sire_share],
+            });
             let mut pair = [None, None];
             for (slot, parent) in pair.iter_mut().zip([r.sire, r.dam]) {
                 let Some(p) = parent else { continue };
@@ -149,6 +225,7 @@ impl Pedigree {
             parents.push(pair);
         }
         parents.resize(ids.len(), [None, None]);
+        weights.resize(ids.len(), [0.5, 0.5]);
 
         let depth = depths(&parents).map_err(|k| PedigreeError::Cycle { id: ids[k] })?;
         // Parents have a smaller depth than their children; among equals the input order is kept, so the
@@ -169,10 +246,13 @@ impl Pedigree {
             .enumerate()
             .map(|(k, &id)| (id, k))
             .collect();
-        let (inbreeding, mendelian) = meuwissen_luo(&sorted_parents);
+        let sorted_weights: Vec<[f64; 2]> = order.iter().map(|&k| weights[k]).collect();
+        let (inbreeding, mendelian) = meuwissen_luo(&sorted_parents, &sorted_weights, inheritance);
         Ok(Pedigree {
             ids: sorted_ids,
             parents: sorted_parents,
+            weights: sorted_weights,
+            inheritance,
             position,
             inbreeding,
             mendelian,
@@ -205,7 +285,13 @@ impl Pedigree {
         self.parents[k].map(|p| p.map(|p| p as usize))
     }
 
-    /// Inbreeding coefficients F in the order of [`Pedigree::ids`].
+    /// What A assumes.
+    pub fn inheritance(&self) -> Inheritance {
+        self.inheritance
+    }
+
+    /// Inbreeding coefficients F in the order of [`Pedigree::ids`] (0 under mosaic inheritance, where
+    /// A_ii = 1).
     pub fn inbreeding(&self) -> &[f64] {
         &self.inbreeding
     }
@@ -224,7 +310,8 @@ impl Pedigree {
     }
 
     /// The Mendelian sampling variance of each animal in units of σ²_A (the diagonal D of A = L D L'):
-    /// 1/2 − (F_s + F_d)/4 with both parents known, 3/4 − F_p/4 with one, 1 with none.
+    /// Mendelian, 1/2 − (F_s + F_d)/4 with both parents known, 3/4 − F_p/4 with one, 1 with none; mosaic,
+    /// 1 − Var(w_s a_s + w_d a_d)/σ²_A, at least [`CLONE_VARIANCE`].
     pub fn mendelian_variances(&self) -> &[f64] {
         &self.mendelian
     }
@@ -235,18 +322,20 @@ impl Pedigree {
     }
 
     /// The lower triangle (row ≥ column, positions in the order) of A⁻¹ by Henderson's rules with
-    /// inbreeding, entries summed: A⁻¹ = Σ_i d_i k_i k_i' with d_i = 1/D_i and k_i = e_i − ½ e_s − ½ e_d over
-    /// the known parents. A selfed animal (s = d) has k_i = e_i − e_s: its two halves are merged before the
-    /// outer product, so its four quarter contributions to (s, s) all land there.
+    /// inbreeding, entries summed: A⁻¹ = Σ_i d_i k_i k_i' with d_i = 1/D_i and k_i = e_i − w_s e_s − w_d e_d
+    /// over the known parents (w = ½ under Mendelian inheritance). A selfed animal (s = d) has
+    /// k_i = e_i − (w_s + w_d) e_s: its two parts are merged before the outer product, so all their
+    /// contributions to (s, s) land there.
     pub fn a_inverse(&self) -> Vec<(usize, usize, f64)> {
         let mut entries: HashMap<(usize, usize), f64> = HashMap::with_capacity(4 * self.len());
         for k in 0..self.len() {
             let d = 1.0 / self.mendelian[k];
             let mut coefficients: Vec<(usize, f64)> = vec![(k, 1.0)];
-            for p in self.parents(k).into_iter().flatten() {
+            for (p, w) in self.parents(k).into_iter().zip(self.weights[k]) {
+                let Some(p) = p else { continue };
                 match coefficients.iter_mut().find(|(q, _)| *q == p) {
-                    Some((_, c)) => *c -= 0.5,
-                    None => coefficients.push((p, -0.5)),
+                    Some((_, c)) => *c -= w,
+                    None => coefficients.push((p, -w)),
                 }
             }
             for &(a, ca) in &coefficients {
@@ -349,60 +438,116 @@ fn depths(parents: &[[Option<usize>; 2]]) -> Result<Vec<u32>, usize> {
     Ok(depth)
 }
 
-/// Inbreeding coefficients and Mendelian sampling variances by Meuwissen & Luo (1992).
+/// Inbreeding and Mendelian sampling variances by Meuwissen & Luo (1992): A_ii = D_i + q_i, where
+/// q_i = Var(w_s a_s + w_d a_d)/σ²_A is the part of the animal's variance its parents explain, and
+/// q_i = Σ_j L_ij² D_j over its ancestors j, with L_ij (row i of A = L D L') found by walking the ancestors
+/// from the youngest: each parent starts with its weight, and each ancestor passes its weight times its entry
+/// on to its own parents. Since parents precede children, popping the largest position first means every
+/// path into j has been added before j is used. Full sibs have the same q, so it is computed once per pair
+/// of parents (and weights).
 ///
-/// With A = L D L', F_i = Σ_j L_ij² D_j − 1 over the ancestors j of i (and i itself). Row i of L is built by
-/// walking the ancestors from the youngest: L_ii = 1, and each ancestor j passes half of L_ij to each of its
-/// parents. Since parents precede children, popping the largest position first means every path into j has
-/// been added before j is used. Full sibs have the same F (half the parents' relationship), so it is computed
-/// once per pair of parents.
-fn meuwissen_luo(parents: &[[Option<u32>; 2]]) -> (Vec<f64>, Vec<f64>) {
+/// Mendelian: D_i from the parents' F, then F_i = D_i + q_i − 1. Mosaic: A_ii = 1, so D_i = 1 − q_i.
+fn meuwissen_luo(
+    parents: &[[Option<u32>; 2]],
+    weights: &[[f64; 2]],
+    inheritance: Inheritance,
+) -> (Vec<f64>, Vec<f64>) {
     let n = parents.len();
     let mut inbreeding = vec![0.0; n];
     let mut mendelian = vec![1.0; n];
     let mut l = vec![0.0f64; n];
     let mut heap: BinaryHeap<u32> = BinaryHeap::new();
-    let mut by_parents: HashMap<(u32, u32), f64> = HashMap::new();
+    let mut by_parents: HashMap<[u64; 4], f64> = HashMap::new();
     for i in 0..n {
         let [s, d] = parents[i];
-        mendelian[i] = match (s, d) {
-            (Some(s), Some(d)) => 0.5 - 0.25 * (inbreeding[s as usize] + inbreeding[d as usize]),
-            (Some(p), None) | (None, Some(p)) => 0.75 - 0.25 * inbreeding[p as usize],
-            (None, None) => 1.0,
+        let [ws, wd] = weights[i];
+        // Under Mendelian inheritance an animal with a parent unknown shares no ancestor through it: F = 0,
+        // and q is not needed.
+        let needs_q = match inheritance {
+            Inheritance::Mendelian => s.is_some() && d.is_some(),
+            Inheritance::Mosaic => s.is_some() || d.is_some(),
         };
-        let (Some(s), Some(d)) = (s, d) else {
-            // With a parent unknown no ancestor is shared: F = 0.
-            continue;
+        let q = if needs_q {
+            let key = [
+                s.map_or(u64::MAX, u64::from),
+                d.map_or(u64::MAX, u64::from),
+                ws.to_bits(),
+                wd.to_bits(),
+            ];
+            *by_parents.entry(key).or_insert_with(|| {
+                explained_variance(
+                    [(s, ws), (d, wd)],
+                    parents,
+                    weights,
+                    &mendelian,
+                    &mut l,
+                    &mut heap,
+                )
+            })
+        } else {
+            0.0
         };
-        let pair = (s.min(d), s.max(d));
-        if let Some(&f) = by_parents.get(&pair) {
-            inbreeding[i] = f;
-            continue;
-        }
-        l[i] = 1.0;
-        heap.push(i as u32);
-        let mut sum = 0.0;
-        while let Some(j) = heap.pop() {
-            let j = j as usize;
-            let lij = l[j];
-            // Reset for the next animal. An ancestor is pushed once, when its entry leaves zero, and cannot
-            // be pushed again after it is popped: only its descendants, popped before it, add to it.
-            l[j] = 0.0;
-            sum += lij * lij * mendelian[j];
-            for p in parents[j].into_iter().flatten() {
-                let p = p as usize;
-                if l[p] == 0.0 {
-                    heap.push(p as u32);
+        match inheritance {
+            Inheritance::Mendelian => {
+                mendelian[i] = match (s, d) {
+                    (Some(s), Some(d)) => {
+                        0.5 - 0.25 * (inbreeding[s as usize] + inbreeding[d as usize])
+                    }
+                    (Some(p), None) | (None, Some(p)) => 0.75 - 0.25 * inbreeding[p as usize],
+                    (None, None) => 1.0,
+                };
+                if needs_q {
+                    let f = mendelian[i] + q - 1.0;
+                    // Rounding can leave -1e-16 where F is 0.
+                    inbreeding[i] = if f.abs() < 1e-12 { 0.0 } else { f };
                 }
-                l[p] += 0.5 * lij;
             }
+            Inheritance::Mosaic => mendelian[i] = (1.0 - q).max(CLONE_VARIANCE),
         }
-        let f = sum - 1.0;
-        // Rounding can leave -1e-16 where F is 0.
-        inbreeding[i] = if f.abs() < 1e-12 { 0.0 } else { f };
-        by_parents.insert(pair, inbreeding[i]);
     }
     (inbreeding, mendelian)
+}
+
+/// Var(Σ w_p a_p)/σ²_A over the known parents p: Σ_j L_j² D_j over their ancestors (themselves included),
+/// with `l` all zero on entry and left so.
+fn explained_variance(
+    start: [(Option<u32>, f64); 2],
+    parents: &[[Option<u32>; 2]],
+    weights: &[[f64; 2]],
+    mendelian: &[f64],
+    l: &mut [f64],
+    heap: &mut BinaryHeap<u32>,
+) -> f64 {
+    // A zero weight passes nothing on; skipping it keeps every entry in the heap non-zero, so an ancestor is
+    // pushed once, when its entry leaves zero, and cannot be pushed again after it is popped: only its
+    // descendants, popped before it, add to it.
+    let add = |p: u32, x: f64, l: &mut [f64], heap: &mut BinaryHeap<u32>| {
+        if x == 0.0 {
+            return;
+        }
+        if l[p as usize] == 0.0 {
+            heap.push(p);
+        }
+        l[p as usize] += x;
+    };
+    for (p, w) in start {
+        if let Some(p) = p {
+            add(p, w, l, heap);
+        }
+    }
+    let mut sum = 0.0;
+    while let Some(j) = heap.pop() {
+        let j = j as usize;
+        let lj = l[j];
+        l[j] = 0.0;
+        sum += lj * lj * mendelian[j];
+        for (p, w) in parents[j].into_iter().zip(weights[j]) {
+            if let Some(p) = p {
+                add(p, w * lj, l, heap);
+            }
+        }
+    }
+    sum
 }
 
 #[cfg(test)]
@@ -462,6 +607,7 @@ mod tests {
                 id: 10,
                 sire: Some(9),
                 dam: None,
+                sire_share: 0.5,
             },
             PedigreeRecord::child(11, 10, 6),
         ]
@@ -499,6 +645,102 @@ mod tests {
         // log|A| from D against a dense determinant by elimination.
         assert!((p.log_det_a() - log_det(&a)).abs() < 1e-10);
         assert_eq!(p.base_animals(), 2);
+    }
+
+    /// The dense mosaic A by the tabular method: A_ij = w_s A_js + w_d A_jd for j before i, and A_ii = 1,
+    /// or a clone's floor above what its parents explain, q_i + [`CLONE_VARIANCE`], when that is more.
+    fn tabular_mosaic(p: &Pedigree) -> Vec<Vec<f64>> {
+        let n = p.len();
+        let mut a = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            let [s, d] = p.parents(i);
+            let [ws, wd] = p.weights[i];
+            for j in 0..i {
+                let v = ws * s.map_or(0.0, |s| a[j][s]) + wd * d.map_or(0.0, |d| a[j][d]);
+                a[i][j] = v;
+                a[j][i] = v;
+            }
+            let mut q = 0.0;
+            for (x, wx) in [(s, ws), (d, wd)] {
+                for (y, wy) in [(s, ws), (d, wd)] {
+                    if let (Some(x), Some(y)) = (x, y) {
+                        q += wx * wy * a[x][y];
+                    }
+                }
+            }
+            a[i][i] = f64::max(1.0, q + CLONE_VARIANCE);
+        }
+        a
+    }
+
+    #[test]
+    fn mosaic_shares_give_the_inverse_of_the_tabular_mosaic_a() {
+        // Unequal shares everywhere, a share of exactly 1 (a clone, floored) and the selfing of tricky().
+        let shares = [0.9, 0.3, 0.7, 0.5, 0.5, 0.85, 0.6, 0.95, 0.2, 0.75, 1.0];
+        let mut records: Vec<PedigreeRecord> = tricky()
+            .into_iter()
+            .zip(shares)
+            .map(|(r, w)| r.with_sire_share(w))
+            .collect();
+        records.push(PedigreeRecord::child(12, 11, 4).with_sire_share(1.0));
+        let p =
+            Pedigree::build_with(&records, UnknownParents::Refuse, Inheritance::Mosaic).unwrap();
+        assert_eq!(p.inheritance(), Inheritance::Mosaic);
+        let a = tabular_mosaic(&p);
+        let inverse = dense_inverse_from_henderson(&p);
+        let n = p.len();
+        // 11 copies its sire whole, and 12 copies 11: two clones, each with the floored D.
+        for id in [11, 12] {
+            assert_eq!(
+                p.mendelian_variances()[p.position(id).unwrap()],
+                CLONE_VARIANCE
+            );
+        }
+        for i in 0..n {
+            for j in 0..n {
+                let product: f64 = (0..n).map(|k| inverse[i][k] * a[k][j]).sum();
+                let identity = if i == j { 1.0 } else { 0.0 };
+                // A⁻¹ holds entries of 1/CLONE_VARIANCE, so rounding is amplified by as much.
+                assert!(
+                    (product - identity).abs() < 1e-8,
+                    "(A⁻¹ A)[{i}][{j}] = {product}"
+                );
+            }
+        }
+        // Away from the clone, D is A_ii less what the parents explain, exactly.
+        let d = p.mendelian_variances();
+        let k = p.position(8).unwrap();
+        let [s, dm] = p.parents(k).map(Option::unwrap);
+        let [ws, wd] = p.weights[k];
+        let explained = ws * ws * a[s][s] + wd * wd * a[dm][dm] + 2.0 * ws * wd * a[s][dm];
+        assert!((d[k] - (1.0 - explained)).abs() < 1e-12);
+        assert!(p.inbreeding().iter().all(|&f| f == 0.0));
+        assert!((p.log_det_a() - log_det(&a)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn mosaic_halves_of_unrelated_parents_are_mendelian() {
+        let records = [
+            PedigreeRecord::base(1),
+            PedigreeRecord::base(2),
+            PedigreeRecord::child(3, 1, 2),
+        ];
+        let mendelian = Pedigree::new(&records).unwrap();
+        let mosaic =
+            Pedigree::build_with(&records, UnknownParents::Refuse, Inheritance::Mosaic).unwrap();
+        assert_eq!(
+            mendelian.mendelian_variances(),
+            mosaic.mendelian_variances()
+        );
+        assert_eq!(mendelian.a_inverse(), mosaic.a_inverse());
+        let bad = [
+            PedigreeRecord::base(1),
+            PedigreeRecord::child(2, 1, 1).with_sire_share(1.5),
+        ];
+        assert_eq!(
+            Pedigree::new(&bad).unwrap_err().to_string(),
+            "animal 2 has a sire's share of 1.5; a share must be in [0, 1]"
+        );
     }
 
     fn log_det(m: &[Vec<f64>]) -> f64 {
