@@ -232,7 +232,14 @@ enum Command {
     /// used, or why h² is not estimable. Robots whose evaluation failed stay in the pedigree without a record.
     /// A full study's pooled fit takes seconds per trait; --trait narrows it.
     ///
+    /// realised: of fitness (the selected trait) only, per run and over the runs of an encoding pooled: the
+    /// slope through the origin of the cumulative response on the cumulative selection differential over the
+    /// generations, with a 95 % bootstrap interval that resamples generations within runs, the per-generation
+    /// slope of R on S with its standard error, and beside them the paper's estimator and the animal model's
+    /// h² of fitness over the same runs.
+    ///
     /// Example: analysis heritability --method animal --db study/tree.sqlite --trait speed --json
+    /// Example: analysis heritability --method realised --db study/tree.sqlite --db study/lsystem.sqlite
     Heritability {
         /// The estimator.
         #[arg(long, value_enum)]
@@ -258,6 +265,8 @@ enum Method {
     Animal,
     /// Offspring on midparent regression, generation 1 on 0 (the paper's).
     Midparent,
+    /// Cumulative response on cumulative selection differential, of fitness.
+    Realised,
 }
 
 /// Which robot a command works on: a stored individual, a body file or a genome file (exactly one; the
@@ -598,8 +607,16 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             json,
         } => {
             let requested = parse_traits(&traits)?;
+            if method == Method::Realised && requested.iter().any(|&t| t != Trait::FITNESS) {
+                bail!(
+                    "--method realised estimates the heritability of fitness, the trait the runs selected \
+                     on, only: leave out --trait or give --trait fitness"
+                );
+            }
             let dataset = db::load_all(&dbs).await?;
-            let traits = if requested.is_empty() {
+            let traits = if method == Method::Realised {
+                vec![Trait::FITNESS]
+            } else if requested.is_empty() {
                 analysis::report::default_traits(&dataset).0
             } else {
                 requested
@@ -641,11 +658,40 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                         serde_json::to_value(&records)?,
                     )
                 }
+                Method::Realised => {
+                    use analysis::study::{animal, realised};
+                    let started = Instant::now();
+                    // The animal model is shown beside the realised h²; a pedigree it cannot take leaves
+                    // that column empty rather than the realised figures unprinted.
+                    let animal = animal::animal_rows(&dataset, &[Trait::FITNESS], |row| {
+                        eprintln!(
+                            "{} fitness {}: animal model {} ({:.1} s)",
+                            row.encoding,
+                            row.scope.label(),
+                            row.note_or_h2(),
+                            started.elapsed().as_secs_f64()
+                        )
+                    });
+                    let animal = match animal {
+                        Ok(rows) => Some(rows),
+                        Err(e) => {
+                            eprintln!("warning: no animal model beside the realised h²: {e}");
+                            None
+                        }
+                    };
+                    let rows = realised::realised_rows(
+                        &dataset,
+                        &BootstrapConfig::default(),
+                        animal.as_deref(),
+                    );
+                    (realised::realised_table(&rows), serde_json::to_value(&rows)?)
+                }
             };
             if json {
                 let method = match method {
                     Method::Animal => "animal",
                     Method::Midparent => "midparent",
+                    Method::Realised => "realised",
                 };
                 let out = serde_json::json!({
                     "method": method,

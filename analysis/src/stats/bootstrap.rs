@@ -51,6 +51,22 @@ pub enum NoInterval {
         /// Resamples drawn.
         drawn: usize,
     },
+    /// Too many resamples drew generations without any selection differential (realised heritability).
+    NoSelection {
+        /// Resamples that gave a slope.
+        used: usize,
+        /// Resamples drawn.
+        drawn: usize,
+    },
+    /// More resamples than one tail of the interval holds had a parent-offspring covariance of a trait
+    /// at or below zero, where a genetic correlation is undefined (and, near it, unbounded): the interval's
+    /// ends would depend on which side those resamples fell.
+    CovarianceNotPositive {
+        /// Resamples that gave a correlation.
+        used: usize,
+        /// Resamples drawn.
+        drawn: usize,
+    },
 }
 
 impl std::fmt::Display for NoInterval {
@@ -60,6 +76,16 @@ impl std::fmt::Display for NoInterval {
             NoInterval::MostlyDegenerate { used, drawn } => write!(
                 f,
                 "only {used} of {drawn} bootstrap resamples had varying midparent values"
+            ),
+            NoInterval::NoSelection { used, drawn } => write!(
+                f,
+                "only {used} of {drawn} bootstrap resamples had a non-zero selection differential"
+            ),
+            NoInterval::CovarianceNotPositive { used, drawn } => write!(
+                f,
+                "{} of {drawn} bootstrap resamples had a parent-offspring covariance ≤ 0, more than a tail \
+                 of the interval",
+                drawn - used
             ),
         }
     }
@@ -112,25 +138,35 @@ pub fn slope_interval(
             drawn: config.replicates,
         });
     }
-    slopes.sort_by(f64::total_cmp);
-    let tail = (1.0 - config.level.clamp(0.0, 1.0)) / 2.0;
+    Ok(percentile(slopes, degenerate, config.level))
+}
+
+/// The share of resamples in each tail of an interval of coverage `level`.
+pub(crate) fn tail(level: f64) -> f64 {
+    (1.0 - level.clamp(0.0, 1.0)) / 2.0
+}
+
+/// The percentile interval of the estimates of the resamples that gave one (`estimates`, not empty), with
+/// the number that did not.
+pub(crate) fn percentile(mut estimates: Vec<f64>, degenerate: usize, level: f64) -> Interval {
+    estimates.sort_by(f64::total_cmp);
     let (Some(lower), Some(upper)) = (
-        quantile_sorted(&slopes, tail),
-        quantile_sorted(&slopes, 1.0 - tail),
+        quantile_sorted(&estimates, tail(level)),
+        quantile_sorted(&estimates, 1.0 - tail(level)),
     ) else {
-        unreachable!("slopes is not empty: at least half of a positive number of replicates");
+        unreachable!("callers keep at least one resample");
     };
-    Ok(Interval {
+    Interval {
         lower,
         upper,
-        used: slopes.len(),
+        used: estimates.len(),
         degenerate,
-    })
+    }
 }
 
 /// A uniform index below `n` by multiply-shift: its bias, below n / 2^64, is far under anything a bootstrap
 /// can see, and it avoids the rejection loop of an exact draw in the innermost loop.
-fn index(rng: &mut StatsRng, n: usize) -> usize {
+pub(crate) fn index(rng: &mut StatsRng, n: usize) -> usize {
     ((u128::from(rng.next_u64()) * n as u128) >> 64) as usize
 }
 

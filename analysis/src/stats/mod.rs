@@ -5,5 +5,6 @@ pub mod bootstrap;
 pub mod diversity;
 pub mod heritability;
 pub mod ols;
+pub mod realised;
 pub mod seed;
 pub mod summary;

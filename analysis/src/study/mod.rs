@@ -9,5 +9,6 @@ pub mod extremes;
 pub mod first_generation;
 pub mod overall;
 pub mod pairs;
+pub mod realised;
 pub mod sensitivity;
 pub mod series;

@@ -1,0 +1,304 @@
+//! Realised heritability of fitness per run and per encoding (runs pooled), from the breeder's-equation rows,
+//! beside the paper's estimator (offspring on midparent, generation 1 on 0) and the animal model's h² of
+//! fitness for the same runs.
+//!
+//! Only fitness is done: it is the trait the runs selected on, so it is the only one whose selection
+//! differential is the cause of its response.
+
+use super::animal::{AnimalRow, Scope};
+use super::breeder::{BreederRow, run_rows};
+use super::pairs::{offspring_pairs, pooled_pairs};
+use crate::dataset::{Dataset, Run};
+use crate::stats::bootstrap::BootstrapConfig;
+use crate::stats::heritability::{self, Heritability};
+use crate::stats::realised::{self, Outcome, Step};
+use crate::stats::seed;
+use crate::table::{Cell, Table};
+use crate::traits::Trait;
+use serde::Serialize;
+
+/// Another estimator's h² of fitness over the same scope, shown beside the realised one.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Beside {
+    /// The estimate, when there is one.
+    pub h2: Option<f64>,
+    /// Lower end of its interval.
+    pub ci_low: Option<f64>,
+    /// Upper end of its interval.
+    pub ci_high: Option<f64>,
+    /// Why there is no estimate or no interval, or that it was not computed.
+    pub note: Option<String>,
+}
+
+impl Beside {
+    fn midparent(h: &Heritability) -> Beside {
+        match h {
+            Heritability::Defined(e) => {
+                let (ci_low, ci_high, note) = match &e.ci {
+                    Ok(ci) => (Some(ci.lower), Some(ci.upper), None),
+                    Err(why) => (None, None, Some(why.to_string())),
+                };
+                Beside {
+                    h2: Some(e.h2()),
+                    ci_low,
+                    ci_high,
+                    note,
+                }
+            }
+            Heritability::Undefined(why) => Beside {
+                note: Some(format!("undefined: {why}")),
+                ..Beside::default()
+            },
+        }
+    }
+
+    fn animal(rows: Option<&[AnimalRow]>, encoding: &str, scope: &Scope) -> Beside {
+        let Some(rows) = rows else {
+            return Beside {
+                note: Some("not computed".into()),
+                ..Beside::default()
+            };
+        };
+        let row = rows.iter().find(|r| {
+            r.encoding == encoding && r.trait_name == Trait::FITNESS.name() && r.scope == *scope
+        });
+        match row {
+            None => Beside {
+                note: Some("not computed".into()),
+                ..Beside::default()
+            },
+            Some(r) => match r.fit.outcome.estimate() {
+                Some(e) => Beside {
+                    h2: Some(e.h2),
+                    ci_low: Some(e.interval.lower),
+                    ci_high: Some(e.interval.upper),
+                    note: (!r.note.is_empty()).then(|| r.note.clone()),
+                },
+                None => Beside {
+                    note: Some(r.note.clone()),
+                    ..Beside::default()
+                },
+            },
+        }
+    }
+}
+
+/// The realised heritability of fitness over one run or the pooled runs of an encoding.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RealisedRow {
+    /// Encoding.
+    pub encoding: String,
+    /// One run or the pool.
+    pub scope: Scope,
+    /// Generations of selection (points of the regression), over every run pooled.
+    pub generations: usize,
+    /// The cumulative selection differential at the last generation (the mean over runs when pooled).
+    pub cumulative_s: Option<f64>,
+    /// The cumulative response at the last generation (the mean over runs when pooled).
+    pub cumulative_r: Option<f64>,
+    /// The slope through the origin of cumulative R on cumulative S.
+    pub h2: Option<f64>,
+    /// Lower end of its bootstrap interval (generations resampled within runs).
+    pub ci_low: Option<f64>,
+    /// Upper end of that interval.
+    pub ci_high: Option<f64>,
+    /// The slope through the origin of each generation's R on its S.
+    pub h2_per_generation: Option<f64>,
+    /// Its least-squares standard error.
+    pub se_per_generation: Option<f64>,
+    /// The paper's estimator of fitness (offspring on midparent, generation 1 on 0) over the same runs.
+    pub midparent: Beside,
+    /// The animal model's h² of fitness (REML, whole pedigree) over the same runs.
+    pub animal: Beside,
+    /// Why the realised h² is not estimable, or why it has no interval (empty otherwise).
+    pub note: String,
+}
+
+impl RealisedRow {
+    /// The realised h² with its interval, or the note saying why there is none: a line of progress.
+    pub fn summary(&self) -> String {
+        match (self.h2, self.ci_low, self.ci_high) {
+            (Some(h), Some(l), Some(u)) => format!(
+                "realised h² {} [{}, {}]",
+                crate::format::number(h),
+                crate::format::number(l),
+                crate::format::number(u)
+            ),
+            (Some(h), ..) => format!("realised h² {} ({})", crate::format::number(h), self.note),
+            _ => self.note.clone(),
+        }
+    }
+}
+
+/// The selection steps of a run: one per breeder's-equation row.
+///
+/// A generation whose mean is undefined (every evaluation failed) has no row, so the run's cumulative sums
+/// skip it.
+fn steps(rows: &[BreederRow]) -> Vec<Step> {
+    rows.iter()
+        .map(|r| Step {
+            selection_differential: r.selection_differential,
+            response: r.realised,
+        })
+        .collect()
+}
+
+fn row(
+    encoding: &str,
+    scope: Scope,
+    runs: &[Vec<Step>],
+    bootstrap: &BootstrapConfig,
+    midparent: Beside,
+    animal: Beside,
+) -> RealisedRow {
+    let mut rng = seed::stream(bootstrap.seed, &["realised", encoding, &scope.label()]);
+    let outcome = realised::estimate(runs, Some((bootstrap, &mut rng)));
+    let with_steps: Vec<&Vec<Step>> = runs.iter().filter(|r| !r.is_empty()).collect();
+    let total = |f: fn(&Step) -> f64| -> Option<f64> {
+        let sums: Vec<f64> = with_steps.iter().map(|r| r.iter().map(f).sum()).collect();
+        crate::stats::summary::mean(&sums)
+    };
+    let mut out = RealisedRow {
+        encoding: encoding.to_string(),
+        scope,
+        generations: runs.iter().map(Vec::len).sum(),
+        cumulative_s: total(|s| s.selection_differential),
+        cumulative_r: total(|s| s.response),
+        h2: None,
+        ci_low: None,
+        ci_high: None,
+        h2_per_generation: None,
+        se_per_generation: None,
+        midparent,
+        animal,
+        note: String::new(),
+    };
+    match outcome {
+        Outcome::Estimated(e) => {
+            out.h2 = Some(e.h2);
+            out.h2_per_generation = Some(e.per_generation);
+            out.se_per_generation = Some(e.per_generation_se);
+            match e.ci {
+                Ok(ci) => {
+                    out.ci_low = Some(ci.lower);
+                    out.ci_high = Some(ci.upper);
+                }
+                Err(why) => out.note = why.to_string(),
+            }
+        }
+        Outcome::NotEstimable(why) => out.note = format!("not estimable: {why}"),
+    }
+    out
+}
+
+/// The realised heritability of fitness for every run and, with two runs or more, every encoding's runs
+/// pooled, each with a bootstrap interval seeded from `bootstrap.seed`, the encoding and the scope. `animal`
+/// holds the animal model's rows of fitness to show beside (none: not computed).
+pub fn realised_rows(
+    dataset: &Dataset,
+    bootstrap: &BootstrapConfig,
+    animal: Option<&[AnimalRow]>,
+) -> Vec<RealisedRow> {
+    let mut rows = Vec::new();
+    for encoding in dataset.encodings() {
+        let runs: Vec<&Run> = dataset.runs_of(&encoding).collect();
+        let all: Vec<Vec<Step>> = runs.iter().map(|r| steps(&run_rows(r))).collect();
+        for (run, steps) in runs.iter().zip(&all) {
+            let scope = Scope::Run { label: run.label() };
+            let mut rng = seed::stream(
+                bootstrap.seed,
+                &["realised midparent", &encoding, &scope.label()],
+            );
+            let pairs = offspring_pairs(run, Trait::FITNESS, 1);
+            let midparent = Beside::midparent(&heritability::estimate(
+                &pairs.pairs,
+                Some((bootstrap, &mut rng)),
+            ));
+            let animal = Beside::animal(animal, &encoding, &scope);
+            rows.push(row(
+                &encoding,
+                scope,
+                std::slice::from_ref(steps),
+                bootstrap,
+                midparent,
+                animal,
+            ));
+        }
+        if runs.len() < 2 {
+            continue;
+        }
+        let scope = Scope::Pooled { runs: runs.len() };
+        // The same stream as the first-generation table's, so the two give the same figures.
+        let mut rng = seed::stream(
+            bootstrap.seed,
+            &["heritability", &encoding, Trait::FITNESS.name(), "1"],
+        );
+        let pairs = pooled_pairs(dataset, &encoding, Trait::FITNESS, 1);
+        let midparent = Beside::midparent(&heritability::estimate(
+            &pairs.pairs,
+            Some((bootstrap, &mut rng)),
+        ));
+        let animal = Beside::animal(animal, &encoding, &scope);
+        rows.push(row(&encoding, scope, &all, bootstrap, midparent, animal));
+    }
+    rows
+}
+
+/// The rows as a table.
+pub fn realised_table(rows: &[RealisedRow]) -> Table {
+    let mut t = Table::new(
+        "realised_heritability",
+        "Realised heritability of fitness (cumulative response on cumulative selection differential), \
+         beside the paper's estimator and the animal model",
+        &[
+            "encoding",
+            "scope",
+            "generations",
+            "cumulative_S",
+            "cumulative_R",
+            "h2_realised",
+            "ci_low",
+            "ci_high",
+            "h2_per_generation",
+            "se",
+            "h2_midparent",
+            "midparent_ci_low",
+            "midparent_ci_high",
+            "h2_animal",
+            "animal_ci_low",
+            "animal_ci_high",
+            "note",
+        ],
+    );
+    for r in rows {
+        let mut notes = Vec::new();
+        if !r.note.is_empty() {
+            notes.push(r.note.clone());
+        }
+        for (name, b) in [("midparent", &r.midparent), ("animal model", &r.animal)] {
+            if let Some(n) = &b.note {
+                notes.push(format!("{name}: {n}"));
+            }
+        }
+        t.push(vec![
+            Cell::text(&r.encoding),
+            Cell::text(r.scope.label()),
+            Cell::int(r.generations as i64),
+            Cell::opt(r.cumulative_s),
+            Cell::opt(r.cumulative_r),
+            Cell::opt(r.h2),
+            Cell::opt(r.ci_low),
+            Cell::opt(r.ci_high),
+            Cell::opt(r.h2_per_generation),
+            Cell::opt(r.se_per_generation),
+            Cell::opt(r.midparent.h2),
+            Cell::opt(r.midparent.ci_low),
+            Cell::opt(r.midparent.ci_high),
+            Cell::opt(r.animal.h2),
+            Cell::opt(r.animal.ci_low),
+            Cell::opt(r.animal.ci_high),
+            Cell::text(notes.join("; ")),
+        ]);
+    }
+    t
+}
