@@ -234,9 +234,9 @@ enum Command {
     ///
     /// realised: of fitness (the selected trait) only, per run and over the runs of an encoding pooled: the
     /// slope through the origin of the cumulative response on the cumulative selection differential over the
-    /// generations, with a 95 % bootstrap interval that resamples generations within runs, the per-generation
-    /// slope of R on S with its standard error, and beside them the paper's estimator and the animal model's
-    /// h² of fitness over the same runs.
+    /// generations, with its standard error and 95 % interval under drift and the sampling error of the
+    /// generation means (both estimated from the runs), the per-generation slope of R on S, and beside them the
+    /// paper's estimator and the animal model's h² of fitness over the same runs.
     ///
     /// Example: analysis heritability --method animal --db study/tree.sqlite --trait speed --json
     /// Example: analysis heritability --method realised --db study/tree.sqlite --db study/lsystem.sqlite

@@ -51,13 +51,6 @@ pub enum NoInterval {
         /// Resamples drawn.
         drawn: usize,
     },
-    /// Too many resamples drew generations without any selection differential (realised heritability).
-    NoSelection {
-        /// Resamples that gave a slope.
-        used: usize,
-        /// Resamples drawn.
-        drawn: usize,
-    },
     /// More resamples than one tail of the interval holds had a parent-offspring covariance of a trait
     /// at or below zero, where a genetic correlation is undefined (and, near it, unbounded): the interval's
     /// ends would depend on which side those resamples fell.
@@ -76,10 +69,6 @@ impl std::fmt::Display for NoInterval {
             NoInterval::MostlyDegenerate { used, drawn } => write!(
                 f,
                 "only {used} of {drawn} bootstrap resamples had varying midparent values"
-            ),
-            NoInterval::NoSelection { used, drawn } => write!(
-                f,
-                "only {used} of {drawn} bootstrap resamples had a non-zero selection differential"
             ),
             NoInterval::CovarianceNotPositive { used, drawn } => write!(
                 f,

@@ -30,6 +30,23 @@ pub struct BreederRow {
     pub predicted: Option<f64>,
     /// Mean fitness of generation g+1 minus that of g.
     pub realised: f64,
+    /// The sample variances of fitness in generations g and g+1 (zero with fewer than two values).
+    pub variances: [f64; 2],
+    /// Robots with a fitness in generations g and g+1.
+    pub counts: [usize; 2],
+    /// How unevenly generation g's robots were used as parents: Σ w_i² − 1/n over its n robots with a
+    /// fitness, w_i the share of the parent slots robot i filled (0 when every robot is used equally).
+    pub concentration: f64,
+}
+
+/// The sample variance of `values` (zero for fewer than two, which have no spread to measure).
+fn variance(values: &[f64]) -> f64 {
+    match mean(values) {
+        Some(m) if values.len() > 1 => {
+            values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (values.len() - 1) as f64
+        }
+        _ => 0.0,
+    }
 }
 
 /// The rows of one run, for every parent generation whose offspring generation is complete.
@@ -40,13 +57,23 @@ pub fn run_rows(run: &Run) -> Vec<BreederRow> {
     for g in 0..complete.saturating_sub(1) {
         let parents: Vec<f64> = run.generations[g].iter().filter_map(fitness).collect();
         let children: Vec<f64> = run.generations[g + 1].iter().filter_map(fitness).collect();
-        let selected: Vec<f64> = run.generations[g + 1]
+        let selected_robots: Vec<&crate::dataset::Individual> = run.generations[g + 1]
             .iter()
             .flat_map(|c| c.parents.iter())
             .filter_map(|&p| run.individual(p))
-            .filter(|p| p.status == Status::Ok)
-            .filter_map(fitness)
+            .filter(|p| p.status == Status::Ok && fitness(p).is_some())
             .collect();
+        let selected: Vec<f64> = selected_robots.iter().filter_map(|p| fitness(p)).collect();
+        let mut uses: std::collections::HashMap<i64, usize> = Default::default();
+        for p in &selected_robots {
+            *uses.entry(p.id).or_default() += 1;
+        }
+        let slots = selected_robots.len().max(1) as f64;
+        let concentration = uses
+            .values()
+            .map(|&c| (c as f64 / slots).powi(2))
+            .sum::<f64>()
+            - 1.0 / parents.len().max(1) as f64;
         let (Some(population_mean), Some(selected_mean), Some(offspring_mean)) =
             (mean(&parents), mean(&selected), mean(&children))
         else {
@@ -70,6 +97,9 @@ pub fn run_rows(run: &Run) -> Vec<BreederRow> {
             h2,
             predicted: h2.map(|h| h * s),
             realised: offspring_mean - population_mean,
+            variances: [variance(&parents), variance(&children)],
+            counts: [parents.len(), children.len()],
+            concentration,
         });
     }
     rows
@@ -246,6 +276,14 @@ mod tests {
         assert_eq!((r.population_mean, r.selected_mean), (2.5, 3.0));
         assert_eq!(r.selection_differential, 0.5);
         assert_eq!(r.realised, 1.0);
+        // Generation 0: squares 2.25 + 0.25 + 0.25 + 2.25 = 5 over 3; generation 1: mean 3.5, squares
+        // 0 + 0.25 + 0.25 over 2.
+        assert!((r.variances[0] - 5.0 / 3.0).abs() < 1e-12);
+        assert!((r.variances[1] - 0.25).abs() < 1e-12);
+        assert_eq!(r.counts, [4, 3]);
+        // Parent slots: robot 4 three times, 3 three times, 2 once, 1 once, of 8: shares 3/8, 3/8, 1/8, 1/8,
+        // squares (9 + 9 + 1 + 1) / 64 = 20/64, less 1/4.
+        assert!((r.concentration - (20.0 / 64.0 - 0.25)).abs() < 1e-12);
         let h2 = r.h2.unwrap();
         assert!((h2 - 1.5).abs() < 1e-12, "{h2}");
         assert!((r.predicted.unwrap() - 0.75).abs() < 1e-12);

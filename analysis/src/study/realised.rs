@@ -98,19 +98,24 @@ pub struct RealisedRow {
     pub cumulative_r: Option<f64>,
     /// The slope through the origin of cumulative R on cumulative S.
     pub h2: Option<f64>,
-    /// Lower end of its bootstrap interval (generations resampled within runs).
+    /// Its standard error under drift and the sampling error of generation means.
+    pub se: Option<f64>,
+    /// Lower end of its 95 % interval.
     pub ci_low: Option<f64>,
     /// Upper end of that interval.
     pub ci_high: Option<f64>,
     /// The slope through the origin of each generation's R on its S.
     pub h2_per_generation: Option<f64>,
-    /// Its least-squares standard error.
+    /// Its standard error under the same error model.
     pub se_per_generation: Option<f64>,
+    /// The drift variance of the genetic mean per generation the errors were computed with (the mean over
+    /// the generations).
+    pub drift_variance: Option<f64>,
     /// The paper's estimator of fitness (offspring on midparent, generation 1 on 0) over the same runs.
     pub midparent: Beside,
     /// The animal model's h² of fitness (REML, whole pedigree) over the same runs.
     pub animal: Beside,
-    /// Why the realised h² is not estimable, or why it has no interval (empty otherwise).
+    /// Why the realised h² is not estimable (empty otherwise).
     pub note: String,
 }
 
@@ -124,7 +129,6 @@ impl RealisedRow {
                 crate::format::number(l),
                 crate::format::number(u)
             ),
-            (Some(h), ..) => format!("realised h² {} ({})", crate::format::number(h), self.note),
             _ => self.note.clone(),
         }
     }
@@ -139,6 +143,9 @@ fn steps(rows: &[BreederRow]) -> Vec<Step> {
         .map(|r| Step {
             selection_differential: r.selection_differential,
             response: r.realised,
+            variances: r.variances,
+            counts: r.counts,
+            concentration: r.concentration,
         })
         .collect()
 }
@@ -147,12 +154,10 @@ fn row(
     encoding: &str,
     scope: Scope,
     runs: &[Vec<Step>],
-    bootstrap: &BootstrapConfig,
     midparent: Beside,
     animal: Beside,
 ) -> RealisedRow {
-    let mut rng = seed::stream(bootstrap.seed, &["realised", encoding, &scope.label()]);
-    let outcome = realised::estimate(runs, Some((bootstrap, &mut rng)));
+    let outcome = realised::estimate(runs);
     let with_steps: Vec<&Vec<Step>> = runs.iter().filter(|r| !r.is_empty()).collect();
     let total = |f: fn(&Step) -> f64| -> Option<f64> {
         let sums: Vec<f64> = with_steps.iter().map(|r| r.iter().map(f).sum()).collect();
@@ -165,10 +170,12 @@ fn row(
         cumulative_s: total(|s| s.selection_differential),
         cumulative_r: total(|s| s.response),
         h2: None,
+        se: None,
         ci_low: None,
         ci_high: None,
         h2_per_generation: None,
         se_per_generation: None,
+        drift_variance: None,
         midparent,
         animal,
         note: String::new(),
@@ -176,15 +183,12 @@ fn row(
     match outcome {
         Outcome::Estimated(e) => {
             out.h2 = Some(e.h2);
+            out.se = Some(e.se);
+            out.ci_low = Some(e.ci_low);
+            out.ci_high = Some(e.ci_high);
             out.h2_per_generation = Some(e.per_generation);
             out.se_per_generation = Some(e.per_generation_se);
-            match e.ci {
-                Ok(ci) => {
-                    out.ci_low = Some(ci.lower);
-                    out.ci_high = Some(ci.upper);
-                }
-                Err(why) => out.note = why.to_string(),
-            }
+            out.drift_variance = Some(e.drift_variance);
         }
         Outcome::NotEstimable(why) => out.note = format!("not estimable: {why}"),
     }
@@ -192,8 +196,8 @@ fn row(
 }
 
 /// The realised heritability of fitness for every run and, with two runs or more, every encoding's runs
-/// pooled, each with a bootstrap interval seeded from `bootstrap.seed`, the encoding and the scope. `animal`
-/// holds the animal model's rows of fitness to show beside (none: not computed).
+/// pooled. `bootstrap` is that of the paper's estimator beside it; `animal` holds the animal model's rows of
+/// fitness to show beside (none: not computed).
 pub fn realised_rows(
     dataset: &Dataset,
     bootstrap: &BootstrapConfig,
@@ -219,7 +223,6 @@ pub fn realised_rows(
                 &encoding,
                 scope,
                 std::slice::from_ref(steps),
-                bootstrap,
                 midparent,
                 animal,
             ));
@@ -239,7 +242,7 @@ pub fn realised_rows(
             Some((bootstrap, &mut rng)),
         ));
         let animal = Beside::animal(animal, &encoding, &scope);
-        rows.push(row(&encoding, scope, &all, bootstrap, midparent, animal));
+        rows.push(row(&encoding, scope, &all, midparent, animal));
     }
     rows
 }
@@ -257,10 +260,12 @@ pub fn realised_table(rows: &[RealisedRow]) -> Table {
             "cumulative_S",
             "cumulative_R",
             "h2_realised",
+            "se",
             "ci_low",
             "ci_high",
             "h2_per_generation",
-            "se",
+            "se_per_generation",
+            "drift_variance",
             "h2_midparent",
             "midparent_ci_low",
             "midparent_ci_high",
@@ -287,10 +292,12 @@ pub fn realised_table(rows: &[RealisedRow]) -> Table {
             Cell::opt(r.cumulative_s),
             Cell::opt(r.cumulative_r),
             Cell::opt(r.h2),
+            Cell::opt(r.se),
             Cell::opt(r.ci_low),
             Cell::opt(r.ci_high),
             Cell::opt(r.h2_per_generation),
             Cell::opt(r.se_per_generation),
+            Cell::opt(r.drift_variance),
             Cell::opt(r.midparent.h2),
             Cell::opt(r.midparent.ci_low),
             Cell::opt(r.midparent.ci_high),

@@ -1,6 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod breeding;
 pub mod synthetic;
 
 use std::path::PathBuf;
