@@ -254,9 +254,45 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Genetic correlations between traits per encoding, as a matrix (r_A with its 95 % interval, h² on the
+    /// diagonal), or JSON with --json.
+    ///
+    /// Falconer's estimator from midparent-offspring cross-covariances, symmetrised:
+    /// r_A = ½ [cov(X_mp, Y_o) + cov(Y_mp, X_o)] / √(cov(X_mp, X_o) cov(Y_mp, Y_o)), each run's offspring
+    /// generation centred on its own means, pooled over the runs of an encoding; the interval is a percentile
+    /// bootstrap over families (the offspring of one pair of parents). A pair whose trait has a
+    /// midparent-offspring covariance ≤ 0 is "not estimable", with the covariance. Offspring lacking a trait,
+    /// or with a failed parent, are left out and counted.
+    ///
+    /// Example: analysis genetic-correlations --db study/tree.sqlite --db study/lsystem.sqlite
+    /// Example: analysis genetic-correlations --db study/tree.sqlite --generations all --trait speed --trait size
+    GeneticCorrelations {
+        /// A run database; repeat for several (runs of one encoding are pooled, encodings compared).
+        #[arg(long = "db", required = true, value_name = "FILE")]
+        dbs: Vec<PathBuf>,
+        /// A trait of the matrix; repeat for several, at least two (default: the paper's six traits:
+        /// proportion, size, limbs, coverage, speed, balance).
+        #[arg(long = "trait", value_name = "NAME")]
+        traits: Vec<String>,
+        /// Which offspring: generation 1 on its parents in generation 0 (first, the paper's), or every
+        /// complete generation on its parents (all).
+        #[arg(long, value_enum, default_value_t = GeneticGenerations::First)]
+        generations: GeneticGenerations,
+        /// Bootstrap resamples per interval.
+        #[arg(long, default_value_t = 1000, value_name = "N")]
+        bootstrap: usize,
+        /// Seed of the bootstrap.
+        #[arg(long, default_value_t = DEFAULT_SEED, value_name = "N")]
+        seed: u64,
+        /// Print the matrices as JSON instead of tables.
+        #[arg(long)]
+        json: bool,
+    },
     /// Lists the trait names with their units.
     Traits,
 }
+
+use analysis::study::genetic_correlations::Generations as GeneticGenerations;
 
 /// A heritability estimator of `analysis heritability`.
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -702,6 +738,68 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             } else {
                 println!("{}\n", table.title);
                 print!("{}", table.to_markdown());
+            }
+        }
+        Command::GeneticCorrelations {
+            dbs,
+            traits,
+            generations,
+            bootstrap,
+            seed,
+            json,
+        } => {
+            use analysis::study::genetic_correlations as gc;
+            let traits = parse_traits(&traits)?;
+            let traits = if traits.is_empty() {
+                Trait::PAPER.to_vec()
+            } else {
+                traits
+            };
+            if traits.len() < 2 {
+                bail!("a genetic correlation needs two traits: give --trait at least twice");
+            }
+            let dataset = db::load_all(&dbs).await?;
+            if dataset.runs.is_empty() {
+                let dbs: Vec<String> = dbs.iter().map(|d| d.display().to_string()).collect();
+                bail!("no experiment run in {}", dbs.join(", "));
+            }
+            let config = BootstrapConfig {
+                replicates: bootstrap,
+                seed,
+                ..BootstrapConfig::default()
+            };
+            let matrices = gc::correlation_matrices(&dataset, &traits, generations, &config);
+            if json {
+                let out = serde_json::json!({
+                    "method": "parent-offspring cross-covariance",
+                    "databases": dbs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
+                    "bootstrap": config,
+                    "matrices": matrices,
+                });
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                for m in &matrices {
+                    let table = m.table();
+                    println!("{}\n", table.title);
+                    print!("{}", table.to_markdown());
+                    let notes: Vec<String> = m
+                        .pairs
+                        .iter()
+                        .filter(|p| !p.note.is_empty())
+                        .map(|p| format!("{} and {}: {}", p.trait_x, p.trait_y, p.note))
+                        .collect();
+                    if m.left_out.failed + m.left_out.missing > 0 {
+                        println!(
+                            "\nLeft out: {} offspring with a failed evaluation (theirs or a parent's), {} \
+                             lacking a trait.",
+                            m.left_out.failed, m.left_out.missing
+                        );
+                    }
+                    for n in notes {
+                        println!("- {n}");
+                    }
+                    println!();
+                }
             }
         }
         Command::Traits => {

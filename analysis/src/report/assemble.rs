@@ -90,7 +90,7 @@ pub fn default_traits(dataset: &Dataset) -> (Vec<Trait>, Option<String>) {
 }
 
 /// A file stem made of letters, digits, '-' and '_' only.
-pub(super) fn stem(parts: &[&str]) -> String {
+pub(crate) fn stem(parts: &[&str]) -> String {
     parts
         .iter()
         .map(|p| {

@@ -7,6 +7,7 @@ mod markdown;
 mod provenance;
 
 pub use assemble::{ReportOptions, ReportSummary, default_traits, write_report};
+pub(crate) use assemble::stem;
 
 use crate::plots::FigureFiles;
 use crate::table::Table;

@@ -3,6 +3,7 @@
 pub mod animal;
 pub mod bootstrap;
 pub mod diversity;
+pub mod genetic_correlation;
 pub mod heritability;
 pub mod ols;
 pub mod realised;

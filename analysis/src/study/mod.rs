@@ -7,6 +7,7 @@ pub mod animal;
 pub mod breeder;
 pub mod extremes;
 pub mod first_generation;
+pub mod genetic_correlations;
 pub mod overall;
 pub mod pairs;
 pub mod realised;
