@@ -720,7 +720,10 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                         &BootstrapConfig::default(),
                         animal.as_deref(),
                     );
-                    (realised::realised_table(&rows), serde_json::to_value(&rows)?)
+                    (
+                        realised::realised_table(&rows),
+                        serde_json::to_value(&rows)?,
+                    )
                 }
             };
             if json {

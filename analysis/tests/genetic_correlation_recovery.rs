@@ -26,11 +26,7 @@ const Y: Trait = Trait::PAPER[5];
 fn runs(label: &str, runs: u32, generations: usize) -> Vec<Run> {
     let (hx, hy): (f64, f64) = (0.5, 0.4);
     let gxy = R_A * (hx * hy).sqrt();
-    let genetic = cholesky(&[
-        vec![hx, gxy, 0.0],
-        vec![gxy, hy, 0.0],
-        vec![0.0, 0.0, 0.5],
-    ]);
+    let genetic = cholesky(&[vec![hx, gxy, 0.0], vec![gxy, hy, 0.0], vec![0.0, 0.0, 0.5]]);
     let exy = -0.3 * ((1.0 - hx) * (1.0 - hy)).sqrt();
     let environment = cholesky(&[
         vec![1.0 - hx, exy, 0.0],
@@ -79,7 +75,10 @@ fn recovers(generations: Generations, sets: usize, runs_per_set: u32, length: us
         let p = m.pair(X.name(), Y.name()).expect("the pair");
         let r = p.r.unwrap_or_else(|| panic!("set {set}: {p:?}"));
         sum += r;
-        let (low, high) = (p.ci_low.expect("an interval"), p.ci_high.expect("an interval"));
+        let (low, high) = (
+            p.ci_low.expect("an interval"),
+            p.ci_high.expect("an interval"),
+        );
         covered += usize::from(low <= R_A && R_A <= high);
     }
     let n = sets as f64;

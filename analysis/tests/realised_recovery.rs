@@ -140,7 +140,10 @@ fn recovers(h2: f64) {
         (0.85..=1.0).contains(&pooled_coverage),
         "h² = {h2}: pooled intervals cover the truth {pooled_coverage} of the time"
     );
-    assert!((pooled_mean - h2).abs() < 0.03, "h² = {h2}: pooled {pooled_mean}");
+    assert!(
+        (pooled_mean - h2).abs() < 0.03,
+        "h² = {h2}: pooled {pooled_mean}"
+    );
 }
 
 #[test]

@@ -114,6 +114,32 @@ async fn the_report_shows_every_table_and_figure() {
     // Every trait asked for, for each of the two encodings.
     assert_eq!(first.lines().count(), 1 + 2 * 2);
     assert!(!html.contains("NaN") && !md.contains("NaN"));
+
+    // Realised h²: each of the two runs and the pool, per encoding, each estimated from 3 generations.
+    let realised = read(&out.join("tables/realised_heritability.csv"));
+    let lines: Vec<&str> = realised.lines().collect();
+    assert!(
+        lines[0]
+            .starts_with("encoding,scope,generations,cumulative_S,cumulative_R,h2_realised,se,"),
+        "{}",
+        lines[0]
+    );
+    assert_eq!(lines.len(), 1 + 2 * 3, "{realised}");
+    assert!(
+        lines.iter().any(|l| l.contains("pooled (2 runs),6,")),
+        "{realised}"
+    );
+    assert!(html.contains("Realised heritability") && md.contains("Realised heritability"));
+    // Genetic correlations: a matrix per encoding and generations, and the long table of every pair.
+    for e in ["tree", "lsystem"] {
+        for g in ["first", "all"] {
+            let m = read(&out.join(format!("tables/genetic_correlations_{e}_{g}.md")));
+            assert!(m.contains("| trait | size | speed |"), "{m}");
+        }
+    }
+    let pairs = read(&out.join("tables/genetic_correlations.csv"));
+    assert_eq!(pairs.lines().count(), 1 + 2 * 2, "{pairs}");
+    assert!(html.contains("Genetic correlations"));
 }
 
 #[tokio::test]

@@ -14,9 +14,12 @@ use crate::stats::bootstrap::BootstrapConfig;
 use crate::stats::heritability::Heritability;
 use crate::study::extremes::{Extreme, extremes};
 use crate::study::first_generation::{HeritabilityRow, heritability_rows, heritability_table};
+use crate::study::genetic_correlations::{
+    Generations, correlation_matrices, pairs_table as correlation_pairs_table,
+};
 use crate::study::overall::{Space, overall_diversity, overall_table};
 use crate::study::series::{Metric, series_tables, trait_series};
-use crate::study::{breeder, series::EncodingSeries};
+use crate::study::{breeder, realised, series::EncodingSeries};
 use crate::table::{Cell, Table, write_file};
 use crate::traits::Trait;
 use crate::trajectory::Trajectories;
@@ -411,6 +414,82 @@ pub fn write_report(
     });
     tables.push((summary_table, None));
     tables.push((runs_table, None));
+
+    // Realised heritability, beside the paper's estimator and the animal model of fitness.
+    let animal = match crate::study::animal::animal_rows(dataset, &[Trait::FITNESS], |_| {}) {
+        Ok(rows) => Some(rows),
+        Err(e) => {
+            notes.push(format!(
+                "The realised heritability table has no animal model beside it: {e}"
+            ));
+            None
+        }
+    };
+    let realised_rows = realised::realised_rows(dataset, &options.bootstrap, animal.as_deref());
+    let realised_table = realised::realised_table(&realised_rows);
+    sections.push(Section {
+        title: "Realised heritability".into(),
+        intro: "The heritability of fitness the runs realised: the slope through the origin of the cumulative \
+                response on the cumulative selection differential over the generations (Falconer & Mackay, \
+                ch. 11), with its 95 % interval under drift and the sampling error of generation means, beside \
+                the paper's estimator (generation 1 on 0) and the animal model (REML, whole pedigree)."
+            .into(),
+        grid: false,
+        items: vec![table_item(
+            &realised_table,
+            "One row per run and, with two runs or more, per encoding pooled; cumulative S and R are those at \
+             the last generation (the mean over runs when pooled); the per-generation slope is Σ S R / Σ S².",
+            false,
+        )],
+    });
+    tables.push((realised_table, None));
+
+    // Genetic correlations between the paper's traits (those analysed), per encoding.
+    let shown: Vec<Trait> = options
+        .space
+        .iter()
+        .copied()
+        .filter(|t| traits.contains(t) || *t == Trait::SPEED)
+        .collect();
+    if shown.len() >= 2 {
+        let mut items = Vec::new();
+        let mut all = Vec::new();
+        for generations in [Generations::First, Generations::All] {
+            let matrices = correlation_matrices(dataset, &shown, generations, &options.bootstrap);
+            for m in &matrices {
+                let t = m.table();
+                items.push(table_item(
+                    &t,
+                    &format!(
+                        "r_A with its 95 % bootstrap interval over families, {}; \"not estimable\" where a \
+                         trait's midparent-offspring covariance is ≤ 0 (the long table says which).",
+                        generations.label()
+                    ),
+                    generations == Generations::All,
+                ));
+                tables.push((t, None));
+            }
+            all.extend(matrices);
+        }
+        let long = correlation_pairs_table(&all);
+        items.push(table_item(
+            &long,
+            "Every pair with its covariances, interval and notes.",
+            true,
+        ));
+        tables.push((long, None));
+        sections.push(Section {
+            title: "Genetic correlations".into(),
+            intro: "Falconer's estimator from midparent-offspring cross-covariances, symmetrised: \
+                    r_A = ½ [cov(X_mp, Y_o) + cov(Y_mp, X_o)] / √(cov(X_mp, X_o) cov(Y_mp, Y_o)), each run's \
+                    offspring generation centred on its own means, runs of an encoding pooled. Selection on \
+                    fitness changes the parents' covariances, so traits correlated with fitness are read with \
+                    care (see the README)."
+                .into(),
+            grid: false,
+            items,
+        });
+    }
 
     // Gallery.
     const BALANCE: Trait = Trait::PAPER[5];

@@ -6,8 +6,8 @@ mod html;
 mod markdown;
 mod provenance;
 
-pub use assemble::{ReportOptions, ReportSummary, default_traits, write_report};
 pub(crate) use assemble::stem;
+pub use assemble::{ReportOptions, ReportSummary, default_traits, write_report};
 
 use crate::plots::FigureFiles;
 use crate::table::Table;

@@ -41,7 +41,10 @@ impl Records {
 
     /// Adds one offspring's record.
     pub fn push(&mut self, group: usize, family: usize, midparent: &[f64], offspring: &[f64]) {
-        debug_assert_eq!((midparent.len(), offspring.len()), (self.traits, self.traits));
+        debug_assert_eq!(
+            (midparent.len(), offspring.len()),
+            (self.traits, self.traits)
+        );
         self.group.push(group);
         self.family.push(family);
         self.midparent.extend_from_slice(midparent);
@@ -232,10 +235,7 @@ fn centred(records: &Records) -> (Vec<f64>, Vec<f64>) {
 /// A resample in which either trait's covariance is at or below zero has no correlation; when more of them
 /// than a tail of the interval holds are like that the pair has no interval (the ends would depend on which
 /// side those resamples would have fallen), and the reason says how many.
-pub fn estimate(
-    records: &Records,
-    bootstrap: Option<(&BootstrapConfig, &mut StatsRng)>,
-) -> Matrix {
+pub fn estimate(records: &Records, bootstrap: Option<(&BootstrapConfig, &mut StatsRng)>) -> Matrix {
     let k = records.traits;
     let n = records.len();
     let (mp, o) = centred(records);
@@ -415,8 +415,11 @@ mod tests {
         );
         let few = estimate(&Records::new(3), None);
         assert_eq!(few.pairs.len(), 3);
-        assert!(few.pairs.iter().all(|p| p.value
-            == Err(NotEstimable::TooFewRecords { n: 0, needed: 3 })));
+        assert!(
+            few.pairs
+                .iter()
+                .all(|p| p.value == Err(NotEstimable::TooFewRecords { n: 0, needed: 3 }))
+        );
     }
 
     #[test]

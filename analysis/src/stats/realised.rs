@@ -97,7 +97,10 @@ impl fmt::Display for NotEstimable {
                 "{n} generations of selection with a response, at least {needed} needed"
             ),
             NotEstimable::NoSelectionDifferential { n } => {
-                write!(f, "the selection differential is zero in all {n} generations")
+                write!(
+                    f,
+                    "the selection differential is zero in all {n} generations"
+                )
             }
         }
     }
@@ -263,7 +266,10 @@ mod tests {
         assert!((r.h2 - r.ci_low - 1.959_964 * r.se).abs() < 1e-6);
         // Per generation: Σ S² (drift + 2 ε) less 2 Σ S_t S_t+1 ε for the mean successive responses share.
         let var = 6.0 * (drift + 2.0 * eps) - 2.0 * (2.0 + 2.0) * eps;
-        assert!((r.per_generation_se - var.sqrt() / 6.0).abs() < 1e-12, "{r:?}");
+        assert!(
+            (r.per_generation_se - var.sqrt() / 6.0).abs() < 1e-12,
+            "{r:?}"
+        );
         // Pooling a second run adds its cumulative points to the same sums, its sums restarting at zero:
         // S = 2, 2 and R = 1, 1 give points (2, 1), (4, 2): 2 + 8 = 10 and 4 + 16 = 20.
         let other = steps(&[(2.0, 1.0), (2.0, 1.0)]);
@@ -276,7 +282,9 @@ mod tests {
 
     #[test]
     fn uneven_use_of_parents_widens_the_interval_and_large_generations_narrow_it() {
-        let v: Vec<(f64, f64)> = (0..10).map(|t| (1.0, 0.5 + 0.01 * (t % 3) as f64)).collect();
+        let v: Vec<(f64, f64)> = (0..10)
+            .map(|t| (1.0, 0.5 + 0.01 * (t % 3) as f64))
+            .collect();
         let se = |n, kappa| {
             estimate(&[steps_with(&v, n, kappa)])
                 .estimate()
@@ -284,7 +292,10 @@ mod tests {
                 .se
         };
         assert!(se(100, 0.05) > 1.5 * se(100, 0.005), "more drift");
-        assert!(se(10_000, 0.0) < 0.1 * se(100, 0.0), "smaller sampling errors");
+        // Without uneven use every error variance is over the generation size: 100 times the robots, a tenth
+        // of the SE.
+        let ratio = se(10_000, 0.0) / se(100, 0.0);
+        assert!((ratio - 0.1).abs() < 1e-9, "{ratio}");
     }
 
     #[test]

@@ -243,7 +243,11 @@ impl CorrelationMatrix {
     /// The matrix as a table: one row and one column per trait, r_A with its interval off the diagonal, the
     /// offspring-on-midparent h² on it.
     pub fn table(&self) -> Table {
-        let name = crate::report::stem(&["genetic_correlations", &self.encoding, self.generations.stem()]);
+        let name = crate::report::stem(&[
+            "genetic_correlations",
+            &self.encoding,
+            self.generations.stem(),
+        ]);
         let title = format!(
             "Genetic correlations r_A [95 % interval], {} encoding, {} ({} offspring in {} families, {} runs); \
              diagonal: h²",
