@@ -157,8 +157,8 @@ impl Sums {
             self.mp[i] += mp[i];
             self.o[i] += o[i];
             self.mp_sq[i] += mp[i] * mp[i];
-            for j in 0..k {
-                self.cross[i * k + j] += mp[i] * o[j];
+            for (c, oj) in self.cross[i * k..(i + 1) * k].iter_mut().zip(o) {
+                *c += mp[i] * oj;
             }
         }
     }

@@ -39,6 +39,9 @@ pub fn correlated(l: &[Vec<f64>], scale: f64, rng: &mut ChaCha12Rng) -> Vec<f64>
         .collect()
 }
 
+/// A robot's trait values from its breeding values.
+pub type Phenotype<'a> = dyn Fn(&[f64], &mut ChaCha12Rng) -> [Option<f64>; Trait::COUNT] + 'a;
+
 /// How to breed a run.
 pub struct Breeding<'a> {
     /// Robots per generation.
@@ -54,7 +57,7 @@ pub struct Breeding<'a> {
     /// Called on every generation's breeding values once drawn (e.g. to hold their variance fixed).
     pub adjust: &'a dyn Fn(&mut [Vec<f64>]),
     /// A robot's trait values from its breeding values; [`Trait::FITNESS`] is what tournaments compare.
-    pub phenotype: &'a dyn Fn(&[f64], &mut ChaCha12Rng) -> [Option<f64>; Trait::COUNT],
+    pub phenotype: &'a Phenotype<'a>,
 }
 
 impl Breeding<'_> {
