@@ -233,11 +233,18 @@ enum Command {
     /// used, or why h² is not estimable. Robots whose evaluation failed stay in the pedigree without a record.
     /// A full study's pooled fit takes seconds per trait; --trait narrows it.
     ///
+    /// realised: of fitness (the selected trait) only, per run and over the runs of an encoding pooled: the
+    /// slope through the origin of the cumulative response on the cumulative selection differential over the
+    /// generations, with its standard error and 95 % interval under drift and the sampling error of the
+    /// generation means (both estimated from the runs), the per-generation slope of R on S, and beside them the
+    /// paper's estimator and the animal model's h² of fitness over the same runs.
+    ///
     /// --inheritance mosaic builds A from the shares crossover gave each parent (stored with every child
     /// since schema 4; for older runs recovered by breeding each child again, which this command does and
     /// reports) instead of half each.
     ///
     /// Example: analysis heritability --method animal --db study/tree.sqlite --trait speed --json
+    /// Example: analysis heritability --method realised --db study/tree.sqlite --db study/lsystem.sqlite
     Heritability {
         /// The estimator.
         #[arg(long, value_enum)]
@@ -255,9 +262,45 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Genetic correlations between traits per encoding, as a matrix (r_A with its 95 % interval, h² on the
+    /// diagonal), or JSON with --json.
+    ///
+    /// Falconer's estimator from midparent-offspring cross-covariances, symmetrised:
+    /// r_A = ½ [cov(X_mp, Y_o) + cov(Y_mp, X_o)] / √(cov(X_mp, X_o) cov(Y_mp, Y_o)), each run's offspring
+    /// generation centred on its own means, pooled over the runs of an encoding; the interval is a percentile
+    /// bootstrap over families (the offspring of one pair of parents). A pair whose trait has a
+    /// midparent-offspring covariance ≤ 0 is "not estimable", with the covariance. Offspring lacking a trait,
+    /// or with a failed parent, are left out and counted.
+    ///
+    /// Example: analysis genetic-correlations --db study/tree.sqlite --db study/lsystem.sqlite
+    /// Example: analysis genetic-correlations --db study/tree.sqlite --generations all --trait speed --trait size
+    GeneticCorrelations {
+        /// A run database; repeat for several (runs of one encoding are pooled, encodings compared).
+        #[arg(long = "db", required = true, value_name = "FILE")]
+        dbs: Vec<PathBuf>,
+        /// A trait of the matrix; repeat for several, at least two (default: the paper's six traits:
+        /// proportion, size, limbs, coverage, speed, balance).
+        #[arg(long = "trait", value_name = "NAME")]
+        traits: Vec<String>,
+        /// Which offspring: generation 1 on its parents in generation 0 (first, the paper's), or every
+        /// complete generation on its parents (all).
+        #[arg(long, value_enum, default_value_t = GeneticGenerations::First)]
+        generations: GeneticGenerations,
+        /// Bootstrap resamples per interval.
+        #[arg(long, default_value_t = 1000, value_name = "N")]
+        bootstrap: usize,
+        /// Seed of the bootstrap.
+        #[arg(long, default_value_t = DEFAULT_SEED, value_name = "N")]
+        seed: u64,
+        /// Print the matrices as JSON instead of tables.
+        #[arg(long)]
+        json: bool,
+    },
     /// Lists the trait names with their units.
     Traits,
 }
+
+use analysis::study::genetic_correlations::Generations as GeneticGenerations;
 
 /// A heritability estimator of `analysis heritability`.
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
@@ -266,6 +309,8 @@ enum Method {
     Animal,
     /// Offspring on midparent regression, generation 1 on 0 (the paper's).
     Midparent,
+    /// Cumulative response on cumulative selection differential, of fitness.
+    Realised,
 }
 
 /// Which robot a command works on: a stored individual, a body file or a genome file (exactly one; the
@@ -354,7 +399,9 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             let traits = parse_traits(&traits)?;
             let space = parse_traits(&space)?;
             let started = Instant::now();
-            let dataset = db::load_all(&dbs).await?;
+            let mut dataset = db::load_all(&dbs).await?;
+            // The report's mosaic animal model needs every child's shares.
+            report_recoveries(&db::recover_shares(&mut dataset).await?);
             let gallery = if no_gallery {
                 None
             } else {
@@ -607,8 +654,16 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             json,
         } => {
             let requested = parse_traits(&traits)?;
+            if method == Method::Realised && requested.iter().any(|&t| t != Trait::FITNESS) {
+                bail!(
+                    "--method realised estimates the heritability of fitness, the trait the runs selected \
+                     on, only: leave out --trait or give --trait fitness"
+                );
+            }
             let mut dataset = db::load_all(&dbs).await?;
-            let traits = if requested.is_empty() {
+            let traits = if method == Method::Realised {
+                vec![Trait::FITNESS]
+            } else if requested.is_empty() {
                 analysis::report::default_traits(&dataset).0
             } else {
                 requested
@@ -624,19 +679,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                 Method::Animal => {
                     use analysis::study::animal;
                     if inheritance.contains(&Inheritance::Mosaic) {
-                        for r in db::recover_shares(&mut dataset).await? {
-                            let problem = match (&r.problem, r.differed) {
-                                (Some(p), _) => format!(" ({p})"),
-                                (None, 0) => String::new(),
-                                (None, n) => {
-                                    format!("; {n} came out differently (bred by other operators)")
-                                }
-                            };
-                            eprintln!(
-                                "{}: parent shares of {} children recovered by breeding them again{problem}",
-                                r.run, r.recovered
-                            );
-                        }
+                        report_recoveries(&db::recover_shares(&mut dataset).await?);
                     }
                     let started = Instant::now();
                     let mut rows = Vec::new();
@@ -669,11 +712,48 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                         serde_json::to_value(&records)?,
                     )
                 }
+                Method::Realised => {
+                    use analysis::study::{animal, realised};
+                    let started = Instant::now();
+                    // The animal model is shown beside the realised h²; a pedigree it cannot take leaves
+                    // that column empty rather than the realised figures unprinted.
+                    let animal = animal::animal_rows(
+                        &dataset,
+                        &[Trait::FITNESS],
+                        Inheritance::Mendelian,
+                        |row| {
+                            eprintln!(
+                                "{} fitness {}: animal model {} ({:.1} s)",
+                                row.encoding,
+                                row.scope.label(),
+                                row.note_or_h2(),
+                                started.elapsed().as_secs_f64()
+                            )
+                        },
+                    );
+                    let animal = match animal {
+                        Ok(rows) => Some(rows),
+                        Err(e) => {
+                            eprintln!("warning: no animal model beside the realised h²: {e}");
+                            None
+                        }
+                    };
+                    let rows = realised::realised_rows(
+                        &dataset,
+                        &BootstrapConfig::default(),
+                        animal.as_deref(),
+                    );
+                    (
+                        realised::realised_table(&rows),
+                        serde_json::to_value(&rows)?,
+                    )
+                }
             };
             if json {
                 let method = match method {
                     Method::Animal => "animal",
                     Method::Midparent => "midparent",
+                    Method::Realised => "realised",
                 };
                 let out = serde_json::json!({
                     "method": method,
@@ -684,6 +764,68 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             } else {
                 println!("{}\n", table.title);
                 print!("{}", table.to_markdown());
+            }
+        }
+        Command::GeneticCorrelations {
+            dbs,
+            traits,
+            generations,
+            bootstrap,
+            seed,
+            json,
+        } => {
+            use analysis::study::genetic_correlations as gc;
+            let traits = parse_traits(&traits)?;
+            let traits = if traits.is_empty() {
+                Trait::PAPER.to_vec()
+            } else {
+                traits
+            };
+            if traits.len() < 2 {
+                bail!("a genetic correlation needs two traits: give --trait at least twice");
+            }
+            let dataset = db::load_all(&dbs).await?;
+            if dataset.runs.is_empty() {
+                let dbs: Vec<String> = dbs.iter().map(|d| d.display().to_string()).collect();
+                bail!("no experiment run in {}", dbs.join(", "));
+            }
+            let config = BootstrapConfig {
+                replicates: bootstrap,
+                seed,
+                ..BootstrapConfig::default()
+            };
+            let matrices = gc::correlation_matrices(&dataset, &traits, generations, &config);
+            if json {
+                let out = serde_json::json!({
+                    "method": "parent-offspring cross-covariance",
+                    "databases": dbs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
+                    "bootstrap": config,
+                    "matrices": matrices,
+                });
+                println!("{}", serde_json::to_string_pretty(&out)?);
+            } else {
+                for m in &matrices {
+                    let table = m.table();
+                    println!("{}\n", table.title);
+                    print!("{}", table.to_markdown());
+                    let notes: Vec<String> = m
+                        .pairs
+                        .iter()
+                        .filter(|p| !p.note.is_empty())
+                        .map(|p| format!("{} and {}: {}", p.trait_x, p.trait_y, p.note))
+                        .collect();
+                    if m.left_out.failed + m.left_out.missing > 0 {
+                        println!(
+                            "\nLeft out: {} offspring with a failed evaluation (theirs or a parent's), {} \
+                             lacking a trait.",
+                            m.left_out.failed, m.left_out.missing
+                        );
+                    }
+                    for n in notes {
+                        println!("- {n}");
+                    }
+                    println!();
+                }
             }
         }
         Command::Traits => {
@@ -710,5 +852,20 @@ mod tests {
         for t in Trait::ALL {
             assert!(help.contains(t.name()), "the help does not list {t}");
         }
+    }
+}
+
+/// Says on stderr how the parents' shares of each run without stored ones were recovered.
+fn report_recoveries(recoveries: &[db::Recovery]) {
+    for r in recoveries {
+        let problem = match (&r.problem, r.differed) {
+            (Some(p), _) => format!(" ({p})"),
+            (None, 0) => String::new(),
+            (None, n) => format!("; {n} came out differently (bred by other operators)"),
+        };
+        eprintln!(
+            "{}: parent shares of {} children recovered by breeding them again{problem}",
+            r.run, r.recovered
+        );
     }
 }

@@ -10,13 +10,18 @@ use crate::plots::{
 };
 use crate::render::{self, Render, Scene};
 use crate::robots::Bodies;
+use crate::stats::animal::Inheritance;
 use crate::stats::bootstrap::BootstrapConfig;
 use crate::stats::heritability::Heritability;
+use crate::study::animal::{self, AnimalRow};
 use crate::study::extremes::{Extreme, extremes};
 use crate::study::first_generation::{HeritabilityRow, heritability_rows, heritability_table};
+use crate::study::genetic_correlations::{
+    Generations, correlation_matrices, pairs_table as correlation_pairs_table,
+};
 use crate::study::overall::{Space, overall_diversity, overall_table};
 use crate::study::series::{Metric, series_tables, trait_series};
-use crate::study::{breeder, series::EncodingSeries};
+use crate::study::{breeder, realised, series::EncodingSeries};
 use crate::table::{Cell, Table, write_file};
 use crate::traits::Trait;
 use crate::trajectory::Trajectories;
@@ -90,7 +95,7 @@ pub fn default_traits(dataset: &Dataset) -> (Vec<Trait>, Option<String>) {
 }
 
 /// A file stem made of letters, digits, '-' and '_' only.
-pub(super) fn stem(parts: &[&str]) -> String {
+pub(crate) fn stem(parts: &[&str]) -> String {
     parts
         .iter()
         .map(|p| {
@@ -411,6 +416,115 @@ pub fn write_report(
     });
     tables.push((summary_table, None));
     tables.push((runs_table, None));
+
+    // The animal model of fitness and the paper's traits, under both relationship matrices; the Mendelian fit
+    // of fitness also stands beside the realised heritability.
+    let mut animal_traits = vec![Trait::FITNESS];
+    animal_traits.extend(
+        options
+            .space
+            .iter()
+            .copied()
+            .filter(|t| *t != Trait::FITNESS && (traits.contains(t) || *t == Trait::SPEED)),
+    );
+    let mut fits: Vec<(Inheritance, Vec<AnimalRow>)> = Vec::new();
+    for inheritance in [Inheritance::Mendelian, Inheritance::Mosaic] {
+        match animal::animal_rows(dataset, &animal_traits, inheritance, |_| {}) {
+            Ok(rows) => fits.push((inheritance, rows)),
+            Err(e) => notes.push(format!("No {} animal model: {e}", inheritance.name())),
+        }
+    }
+    let animal = fits
+        .iter()
+        .find(|(i, _)| *i == Inheritance::Mendelian)
+        .map(|(_, rows)| rows.clone());
+    if !fits.is_empty() {
+        let all: Vec<AnimalRow> = fits.into_iter().flat_map(|(_, rows)| rows).collect();
+        let animal_table = animal::animal_table(&all);
+        sections.push(Section {
+            title: "Animal model".into(),
+            intro: "Heritability by REML over each run's whole pedigree (generation a fixed effect) and over \
+                    the runs of an encoding pooled (run and generation fixed), with two relationship matrices: \
+                    Mendelian, each parent giving half of the child, and mosaic, each parent giving the share \
+                    of the child's genes crossover gave it (stored with each child, or recovered by breeding \
+                    it again). Both fits have the same records and parameters, so the higher log-likelihood \
+                    is the matrix the data support (analysis/README.md, \"The animal model\")."
+                .into(),
+            grid: false,
+            items: vec![table_item(
+                &animal_table,
+                "One row per trait, relationship matrix and run or pool; h² with its SE and 95 % \
+                 profile-likelihood interval, σ²_A, σ²_E and the log-likelihood, or why h² is not estimable.",
+                false,
+            )],
+        });
+        tables.push((animal_table, None));
+    }
+    let realised_rows = realised::realised_rows(dataset, &options.bootstrap, animal.as_deref());
+    let realised_table = realised::realised_table(&realised_rows);
+    sections.push(Section {
+        title: "Realised heritability".into(),
+        intro: "The heritability of fitness the runs realised: the slope through the origin of the cumulative \
+                response on the cumulative selection differential over the generations (Falconer & Mackay, \
+                ch. 11), with its 95 % interval under drift and the sampling error of generation means, beside \
+                the paper's estimator (generation 1 on 0) and the animal model (REML, whole pedigree)."
+            .into(),
+        grid: false,
+        items: vec![table_item(
+            &realised_table,
+            "One row per run and, with two runs or more, per encoding pooled; cumulative S and R are those at \
+             the last generation (the mean over runs when pooled); the per-generation slope is Σ S R / Σ S².",
+            false,
+        )],
+    });
+    tables.push((realised_table, None));
+
+    // Genetic correlations between the paper's traits (those analysed), per encoding.
+    let shown: Vec<Trait> = options
+        .space
+        .iter()
+        .copied()
+        .filter(|t| traits.contains(t) || *t == Trait::SPEED)
+        .collect();
+    if shown.len() >= 2 {
+        let mut items = Vec::new();
+        let mut all = Vec::new();
+        for generations in [Generations::First, Generations::All] {
+            let matrices = correlation_matrices(dataset, &shown, generations, &options.bootstrap);
+            for m in &matrices {
+                let t = m.table();
+                items.push(table_item(
+                    &t,
+                    &format!(
+                        "r_A with its 95 % bootstrap interval over families, {}; \"not estimable\" where a \
+                         trait's midparent-offspring covariance is ≤ 0 (the long table says which).",
+                        generations.label()
+                    ),
+                    generations == Generations::All,
+                ));
+                tables.push((t, None));
+            }
+            all.extend(matrices);
+        }
+        let long = correlation_pairs_table(&all);
+        items.push(table_item(
+            &long,
+            "Every pair with its covariances, interval and notes.",
+            true,
+        ));
+        tables.push((long, None));
+        sections.push(Section {
+            title: "Genetic correlations".into(),
+            intro: "Falconer's estimator from midparent-offspring cross-covariances, symmetrised: \
+                    r_A = ½ [cov(X_mp, Y_o) + cov(Y_mp, X_o)] / √(cov(X_mp, X_o) cov(Y_mp, Y_o)), each run's \
+                    offspring generation centred on its own means, runs of an encoding pooled. Selection on \
+                    fitness changes the parents' covariances, so traits correlated with fitness are read with \
+                    care (see the README)."
+                .into(),
+            grid: false,
+            items,
+        });
+    }
 
     // Gallery.
     const BALANCE: Trait = Trait::PAPER[5];

@@ -6,6 +6,7 @@ mod html;
 mod markdown;
 mod provenance;
 
+pub(crate) use assemble::stem;
 pub use assemble::{ReportOptions, ReportSummary, default_traits, write_report};
 
 use crate::plots::FigureFiles;

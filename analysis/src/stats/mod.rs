@@ -3,7 +3,9 @@
 pub mod animal;
 pub mod bootstrap;
 pub mod diversity;
+pub mod genetic_correlation;
 pub mod heritability;
 pub mod ols;
+pub mod realised;
 pub mod seed;
 pub mod summary;
