@@ -840,21 +840,6 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use clap::CommandFactory;
-
-    #[test]
-    fn the_command_line_is_well_formed_and_the_help_lists_the_traits() {
-        Cli::command().debug_assert();
-        let help = Cli::command().render_long_help().to_string();
-        for t in Trait::ALL {
-            assert!(help.contains(t.name()), "the help does not list {t}");
-        }
-    }
-}
-
 /// Says on stderr how the parents' shares of each run without stored ones were recovered.
 fn report_recoveries(recoveries: &[db::Recovery]) {
     for r in recoveries {
@@ -867,5 +852,20 @@ fn report_recoveries(recoveries: &[db::Recovery]) {
             "{}: parent shares of {} children recovered by breeding them again{problem}",
             r.run, r.recovered
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn the_command_line_is_well_formed_and_the_help_lists_the_traits() {
+        Cli::command().debug_assert();
+        let help = Cli::command().render_long_help().to_string();
+        for t in Trait::ALL {
+            assert!(help.contains(t.name()), "the help does not list {t}");
+        }
     }
 }
