@@ -1,5 +1,6 @@
 //! The runs of one or more databases, read into memory from one consistent snapshot each.
 
+use crate::stats::scale::{self, NotLoggable};
 use crate::traits::Trait;
 use robot::Shares;
 use std::collections::HashMap;
@@ -167,7 +168,58 @@ pub struct Dataset {
     pub runs: Vec<Run>,
 }
 
+/// One trait's log scale in a data set: its offset c, or why it has none.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LogScale {
+    /// The trait.
+    #[serde(rename = "trait", serialize_with = "trait_name")]
+    pub trait_: Trait,
+    /// The offset c of log(x + c), or why there is none.
+    pub offset: Result<f64, NotLoggable>,
+}
+
+fn trait_name<S: serde::Serializer>(t: &Trait, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(t.name())
+}
+
 impl Dataset {
+    /// The same data set with every trait value on the log scale ([`crate::stats::scale`]): log(x + c), with c
+    /// one hundredth of the trait's median over every evaluated robot of every run (one c for all encodings,
+    /// so that they stay comparable). A trait without a log scale is left without values; the returned
+    /// scales say which and why.
+    pub fn on_log_scale(&self) -> (Dataset, Vec<LogScale>) {
+        let scales: Vec<LogScale> = Trait::ALL
+            .iter()
+            .map(|&t| {
+                let values: Vec<f64> = self
+                    .runs
+                    .iter()
+                    .flat_map(|r| r.generations.iter().flatten())
+                    .filter_map(|i| i.get(t))
+                    .collect();
+                LogScale {
+                    trait_: t,
+                    offset: scale::log_offset(&values),
+                }
+            })
+            .collect();
+        let mut out = self.clone();
+        for i in out
+            .runs
+            .iter_mut()
+            .flat_map(|r| r.generations.iter_mut().flatten())
+        {
+            for s in &scales {
+                let v = &mut i.traits[s.trait_.index()];
+                *v = match s.offset {
+                    Ok(c) => v.and_then(|x| scale::log(x, c)),
+                    Err(_) => None,
+                };
+            }
+        }
+        (out, scales)
+    }
+
     /// The encodings present, sorted by name.
     pub fn encodings(&self) -> Vec<String> {
         let mut e: Vec<String> = self.runs.iter().map(|r| r.encoding.clone()).collect();

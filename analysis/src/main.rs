@@ -1,10 +1,12 @@
 //! `analysis`: heritability, diversity and evolutionary dynamics of heredity run databases.
 
+use analysis::dataset::LogScale;
 use analysis::db::{self, Database};
 use analysis::render;
 use analysis::report::{ReportOptions, write_report};
 use analysis::stats::animal::Inheritance;
 use analysis::stats::bootstrap::BootstrapConfig;
+use analysis::stats::scale::Scale;
 use analysis::stats::seed::DEFAULT_SEED;
 use analysis::{Trait, table::Table};
 use anyhow::{Context, bail};
@@ -252,6 +254,10 @@ enum Command {
         /// What the animal model's relationship matrix assumes; repeat for both.
         #[arg(long, value_enum, default_value = "mendelian")]
         inheritance: Vec<Inheritance>,
+        /// The scale of the trait values: raw, or log(x + c) with c 1 % of the trait's median over every
+        /// robot analysed (speed is strongly right-skewed; see analysis/README.md).
+        #[arg(long, value_enum, default_value_t = Scale::Raw)]
+        scale: Scale,
         /// A run database; repeat for several (runs of one encoding are pooled, encodings compared).
         #[arg(long = "db", required = true, value_name = "FILE")]
         dbs: Vec<PathBuf>,
@@ -292,6 +298,9 @@ enum Command {
         /// Seed of the bootstrap.
         #[arg(long, default_value_t = DEFAULT_SEED, value_name = "N")]
         seed: u64,
+        /// The scale of the trait values: raw, or log(x + c) with c 1 % of the trait's median.
+        #[arg(long, value_enum, default_value_t = Scale::Raw)]
+        scale: Scale,
         /// Print the matrices as JSON instead of tables.
         #[arg(long)]
         json: bool,
@@ -649,6 +658,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Heritability {
             method,
             inheritance,
+            scale,
             dbs,
             traits,
             json,
@@ -660,7 +670,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                      on, only: leave out --trait or give --trait fitness"
                 );
             }
-            let mut dataset = db::load_all(&dbs).await?;
+            let dataset = db::load_all(&dbs).await?;
             let traits = if method == Method::Realised {
                 vec![Trait::FITNESS]
             } else if requested.is_empty() {
@@ -675,6 +685,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                     dbs.join(", ")
                 );
             }
+            let (mut dataset, traits, offsets) = on_scale(dataset, traits, scale)?;
             let (table, rows) = match method {
                 Method::Animal => {
                     use analysis::study::animal;
@@ -757,6 +768,8 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                 };
                 let out = serde_json::json!({
                     "method": method,
+                    "scale": scale.name(),
+                    "log_offsets": offsets,
                     "databases": dbs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
                     "rows": rows,
                 });
@@ -772,6 +785,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             generations,
             bootstrap,
             seed,
+            scale,
             json,
         } => {
             use analysis::study::genetic_correlations as gc;
@@ -789,6 +803,10 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                 let dbs: Vec<String> = dbs.iter().map(|d| d.display().to_string()).collect();
                 bail!("no experiment run in {}", dbs.join(", "));
             }
+            let (dataset, traits, offsets) = on_scale(dataset, traits, scale)?;
+            if traits.len() < 2 {
+                bail!("fewer than two traits have a log scale: no matrix to show");
+            }
             let config = BootstrapConfig {
                 replicates: bootstrap,
                 seed,
@@ -798,6 +816,8 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             if json {
                 let out = serde_json::json!({
                     "method": "parent-offspring cross-covariance",
+                    "scale": scale.name(),
+                    "log_offsets": offsets,
                     "databases": dbs.iter().map(|d| d.display().to_string()).collect::<Vec<_>>(),
                     "bootstrap": config,
                     "matrices": matrices,
@@ -838,6 +858,35 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// The data set and traits on `scale`: on the log scale, every trait value as log(x + c) and the traits that
+/// have no log scale left out (said on stderr), with the offsets used (none on the raw scale).
+fn on_scale(
+    dataset: analysis::Dataset,
+    traits: Vec<Trait>,
+    scale: Scale,
+) -> anyhow::Result<(analysis::Dataset, Vec<Trait>, Vec<LogScale>)> {
+    if scale == Scale::Raw {
+        return Ok((dataset, traits, Vec::new()));
+    }
+    let (logged, scales) = dataset.on_log_scale();
+    let mut kept = Vec::new();
+    let mut used = Vec::new();
+    for t in traits {
+        let s = scales[t.index()];
+        match s.offset {
+            Ok(_) => {
+                kept.push(t);
+                used.push(s);
+            }
+            Err(why) => eprintln!("{} has no log scale ({why}): left out", t.name()),
+        }
+    }
+    if kept.is_empty() {
+        bail!("none of the traits asked for has a log scale");
+    }
+    Ok((logged, kept, used))
 }
 
 /// Says on stderr how the parents' shares of each run without stored ones were recovered.

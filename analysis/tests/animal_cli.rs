@@ -159,6 +159,50 @@ async fn both_methods_give_a_row_per_trait_and_scope() {
     assert_eq!(rows.len(), 1);
     assert_eq!(rows[0]["runs"], 2);
     assert!(rows[0]["h2"].as_f64().is_some(), "{out:#}");
+    // The influence diagnostic leaves out 1 % of the pairs, rounded up, and refits.
+    assert_eq!(rows[0]["influential"], 1, "{out:#}");
+    assert!(rows[0]["h2_without_influential"].as_f64().is_some());
+    assert_eq!(out["scale"], "raw");
+
+    // On the log scale: each estimator on log(size + c), c a hundredth of the median size.
+    for method in ["midparent", "animal"] {
+        let raw = json(&analysis(&[
+            "heritability",
+            "--method",
+            method,
+            "--db",
+            &db,
+            "--trait",
+            "size",
+            "--json",
+        ]));
+        let out = json(&analysis(&[
+            "heritability",
+            "--method",
+            method,
+            "--scale",
+            "log",
+            "--db",
+            &db,
+            "--trait",
+            "size",
+            "--json",
+        ]));
+        assert_eq!(out["scale"], "log");
+        let offset = &out["log_offsets"][0];
+        assert_eq!(offset["trait"], "size");
+        assert!(offset["offset"]["Ok"].as_f64().unwrap() > 0.0, "{out:#}");
+        let h2 = |o: &Value| {
+            o["rows"][0]["h2"]
+                .as_f64()
+                .or(o["rows"][0]["fit"]["outcome"]["h2"].as_f64())
+        };
+        assert_ne!(
+            h2(&out),
+            h2(&raw),
+            "{method}: the scale changes the estimate"
+        );
+    }
 }
 
 #[tokio::test]

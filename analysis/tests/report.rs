@@ -146,6 +146,17 @@ async fn the_report_shows_every_table_and_figure() {
         );
     }
     assert!(html.contains("Animal model") && md.contains("Animal model"));
+    // The paper's estimator on the log scale, and the influence diagnostic on both scales.
+    let log = read(&out.join("tables/first_generation_log.csv"));
+    assert_eq!(log.lines().count(), first.lines().count(), "{log}");
+    for name in ["influence", "influence_log"] {
+        let t = read(&out.join(format!("tables/{name}.csv")));
+        assert!(
+            t.starts_with("encoding,trait,n,h2,left_out,h2_without,shift,note\n"),
+            "{t}"
+        );
+        assert_eq!(t.lines().count(), 1 + 2 * 2, "{t}");
+    }
     // Genetic correlations: a matrix per encoding and generations, and the long table of every pair.
     for e in ["tree", "lsystem"] {
         for g in ["first", "all"] {

@@ -15,7 +15,9 @@ use crate::stats::bootstrap::BootstrapConfig;
 use crate::stats::heritability::Heritability;
 use crate::study::animal::{self, AnimalRow};
 use crate::study::extremes::{Extreme, extremes};
-use crate::study::first_generation::{HeritabilityRow, heritability_rows, heritability_table};
+use crate::study::first_generation::{
+    HeritabilityRow, heritability_rows, heritability_table, influence_table,
+};
 use crate::study::genetic_correlations::{
     Generations, correlation_matrices, pairs_table as correlation_pairs_table,
 };
@@ -256,6 +258,69 @@ pub fn write_report(
         items,
     });
     tables.push((first_table, None));
+
+    // The same estimator on the log scale, and how far each estimate moves without its most influential pairs.
+    let (logged, scales) = dataset.on_log_scale();
+    let log_traits: Vec<Trait> = traits
+        .iter()
+        .copied()
+        .filter(|t| scales[t.index()].offset.is_ok())
+        .collect();
+    let first_log = heritability_rows(&logged, &log_traits, 1, b);
+    let first_log_table = heritability_table(
+        "first_generation_log",
+        "Heritability between generation 0 and 1 on the log scale, pooled over runs",
+        &first_log,
+    );
+    let influence_raw = influence_table(
+        "influence",
+        "The first generation's h² without its 1 % most influential pairs",
+        &first,
+    );
+    let influence_log = influence_table(
+        "influence_log",
+        "The first generation's h² on the log scale without its 1 % most influential pairs",
+        &first_log,
+    );
+    let offsets: Vec<String> = log_traits
+        .iter()
+        .filter_map(|t| {
+            let c = scales[t.index()].offset.ok()?;
+            Some(format!("{} {}", t.name(), number(c)))
+        })
+        .collect();
+    sections.push(Section {
+        title: "Heritability on the log scale, and its most influential pairs".into(),
+        intro: format!(
+            "Speed is strongly right-skewed: most first-generation robots barely move and a few move fast, so \
+             on the raw scale a handful of high-leverage pairs can set the slope. The first table is the \
+             paper's estimator on log(x + c), c one hundredth of the trait's median over every robot \
+             analysed ({}; analysis/README.md says why); the others give h² without the 1 % of pairs whose \
+             removal alone moves the slope most (largest |DFBETA|), on each scale.",
+            offsets.join(", ")
+        ),
+        grid: false,
+        items: vec![
+            table_item(
+                &first_log_table,
+                &format!("As the first-generation table, on the log scale ({boot})."),
+                false,
+            ),
+            table_item(
+                &influence_raw,
+                "left_out pairs (1 %, rounded up) removed; shift = h2_without − h2.",
+                false,
+            ),
+            table_item(
+                &influence_log,
+                "As above, on the log scale.",
+                true,
+            ),
+        ],
+    });
+    tables.push((first_log_table, None));
+    tables.push((influence_raw, None));
+    tables.push((influence_log, None));
 
     // Generation 0 fitness.
     let hist = fitness_histogram(dataset, &encodings, &colour_of);

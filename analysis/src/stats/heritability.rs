@@ -1,6 +1,7 @@
 //! Narrow-sense heritability estimated as the slope of offspring on midparent values.
 
 use super::bootstrap::{self, BootstrapConfig, Interval, NoInterval};
+use super::influence::{self, Influence};
 use super::ols::{self, Degenerate, Fit};
 use super::seed::StatsRng;
 use serde::Serialize;
@@ -22,6 +23,8 @@ pub struct Estimate {
     pub fit: Fit,
     /// Bootstrap interval of the slope, or why there is none.
     pub ci: Result<Interval, NoInterval>,
+    /// The slope without the 1 % most influential pairs, when it can be fitted.
+    pub influence: Option<Influence>,
 }
 
 impl Estimate {
@@ -104,7 +107,8 @@ pub fn estimate(
                 Some((config, rng)) => bootstrap::slope_interval(&x, &y, config, rng),
                 None => Err(NoInterval::NoReplicates),
             };
-            Heritability::Defined(Estimate { fit, ci })
+            let influence = influence::without_most_influential(&x, &y);
+            Heritability::Defined(Estimate { fit, ci, influence })
         }
     }
 }

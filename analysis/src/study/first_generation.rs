@@ -111,6 +111,57 @@ pub fn heritability_table(name: &str, title: &str, rows: &[HeritabilityRow]) -> 
     t
 }
 
+/// The influence diagnostic of the rows: h² with and without the 1 % most influential pairs (largest
+/// |DFBETA| of the slope), and how far it moved.
+pub fn influence_table(name: &str, title: &str, rows: &[HeritabilityRow]) -> Table {
+    let mut t = Table::new(
+        name,
+        title,
+        &[
+            "encoding",
+            "trait",
+            "n",
+            "h2",
+            "left_out",
+            "h2_without",
+            "shift",
+            "note",
+        ],
+    );
+    for r in rows {
+        let mut cells = vec![
+            Cell::text(&r.encoding),
+            Cell::text(r.trait_.name()),
+            Cell::int(r.pairs.pairs.len() as i64),
+        ];
+        match &r.value {
+            Heritability::Defined(e) => {
+                cells.push(Cell::num(e.h2()));
+                match e.influence {
+                    Some(i) => cells.extend([
+                        Cell::int(i.left_out as i64),
+                        Cell::num(i.slope_without),
+                        Cell::num(i.slope_without - e.h2()),
+                        Cell::Empty,
+                    ]),
+                    None => cells.extend([
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::text("no slope without the most influential pairs"),
+                    ]),
+                }
+            }
+            Heritability::Undefined(why) => {
+                cells.extend([Cell::Empty, Cell::Empty, Cell::Empty, Cell::Empty]);
+                cells.push(Cell::text(format!("undefined: {why}")));
+            }
+        }
+        t.push(cells);
+    }
+    t
+}
+
 /// A row of the first-generation table for machine-readable output (`analysis heritability --json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HeritabilityRecord {
@@ -137,6 +188,10 @@ pub struct HeritabilityRecord {
     pub ci_high: Option<f64>,
     /// R² of the regression.
     pub r2: Option<f64>,
+    /// Pairs left out by the influence diagnostic (the 1 % most influential).
+    pub influential: Option<usize>,
+    /// The slope without them.
+    pub h2_without_influential: Option<f64>,
     /// Why the slope is undefined, or why it has no interval.
     pub note: Option<String>,
 }
@@ -157,6 +212,8 @@ pub fn heritability_records(rows: &[HeritabilityRow]) -> Vec<HeritabilityRecord>
                 ci_low: None,
                 ci_high: None,
                 r2: None,
+                influential: None,
+                h2_without_influential: None,
                 note: None,
             };
             match &r.value {
@@ -164,6 +221,8 @@ pub fn heritability_records(rows: &[HeritabilityRow]) -> Vec<HeritabilityRecord>
                     record.h2 = Some(e.h2());
                     record.se = Some(e.fit.slope_se).filter(|v| v.is_finite());
                     record.r2 = e.fit.r_squared;
+                    record.influential = e.influence.map(|i| i.left_out);
+                    record.h2_without_influential = e.influence.map(|i| i.slope_without);
                     match &e.ci {
                         Ok(ci) => {
                             record.ci_low = Some(ci.lower);
