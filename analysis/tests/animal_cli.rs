@@ -4,39 +4,10 @@
 
 mod common;
 
-use common::synthetic::{self, Spec};
+use common::cli::{analysis, json, text, tree_database as database};
 use common::{path_in, temp_dir};
 use lineage::testing;
 use serde_json::Value;
-use std::process::{Command, Output};
-
-fn analysis(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_analysis"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("run analysis")
-}
-
-fn text(o: &[u8]) -> String {
-    String::from_utf8_lossy(o).into_owned()
-}
-
-async fn database(dir: &tempfile::TempDir, name: &str, generations: u32) -> String {
-    let path = path_in(dir, name);
-    let spec = Spec {
-        population: 16,
-        generations,
-        ..Spec::tree(2)
-    };
-    synthetic::write_database(&path, &[spec]).await;
-    path.to_string_lossy().into_owned()
-}
-
-fn json(o: &Output) -> Value {
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    serde_json::from_slice(&o.stdout).expect("JSON on stdout")
-}
 
 #[tokio::test]
 async fn both_methods_give_a_row_per_trait_and_scope() {

@@ -2,20 +2,10 @@
 
 mod common;
 
+use common::cli::{analysis, text};
 use common::synthetic::{self, Spec};
 use common::{path_in, temp_dir};
-use std::process::{Command, Output};
-
-fn analysis(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_analysis"))
-        .args(args)
-        .output()
-        .expect("run analysis")
-}
-
-fn text(o: &[u8]) -> String {
-    String::from_utf8_lossy(o).into_owned()
-}
+use std::process::Command;
 
 async fn database(dir: &tempfile::TempDir) -> String {
     let path = path_in(dir, "run.sqlite");

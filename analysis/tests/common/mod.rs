@@ -2,6 +2,7 @@
 #![allow(dead_code)]
 
 pub mod breeding;
+pub mod cli;
 pub mod synthetic;
 
 use std::path::PathBuf;
