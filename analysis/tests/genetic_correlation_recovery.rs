@@ -7,8 +7,8 @@
 //!
 //! 200 data sets of 5 runs × 100 robots, generation 1 on 0, and 100 of 2 runs × 6 generations pooled: the mean
 //! estimate is within 0.05 of r_A (measured: +0.02, the ratio's small-sample bias) and the 95 % bootstrap
-//! intervals cover it at least 85 % of the time (measured: 90 % and 87 %, short of 95 % because families
-//! that share one parent are resampled apart).
+//! intervals cover it at least 85 % of the time (measured: 90 % and 87 %, short of 95 %; resampling whole
+//! first-parent families instead does not close the gap, analysis/README.md).
 
 mod common;
 
