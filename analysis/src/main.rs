@@ -246,6 +246,7 @@ enum Command {
     /// reports) instead of half each.
     ///
     /// Example: analysis heritability --method animal --db study/tree.sqlite --trait speed --json
+    ///
     /// Example: analysis heritability --method realised --db study/tree.sqlite --db study/lsystem.sqlite
     Heritability {
         /// The estimator.
