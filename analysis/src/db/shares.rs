@@ -11,6 +11,7 @@ use prost::Message;
 use robot::encoding::{Encoding, ExperimentEncoding, breed_at};
 use robot::{Genotype, Shares};
 use std::collections::HashMap;
+use std::path::PathBuf;
 
 /// What recovering the shares of one run found.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -27,57 +28,65 @@ pub struct Recovery {
 }
 
 /// Fills in the shares of every child without stored ones, in every run of `dataset`, by breeding it again;
-/// one [`Recovery`] per run that needed it.
+/// one [`Recovery`] per run that needed it. Each database is read once, whatever the number of its runs.
 pub async fn recover_shares(dataset: &mut Dataset) -> Result<Vec<Recovery>> {
-    let mut out = Vec::new();
-    let mut open: HashMap<std::path::PathBuf, Database> = HashMap::new();
-    for run in dataset.runs.iter_mut().filter(|r| lacks_shares(r)) {
-        if !open.contains_key(&run.source) {
-            open.insert(run.source.clone(), Database::open(&run.source).await?);
+    let mut sources: Vec<PathBuf> = Vec::new();
+    for run in dataset.runs.iter().filter(|r| lacks_shares(r)) {
+        if !sources.contains(&run.source) {
+            sources.push(run.source.clone());
         }
-        let db = &open[&run.source];
-        let mut snapshot = db.snapshot().await?;
-        let rows: Vec<IndividualRow> = snapshot
-            .individuals()
-            .await?
-            .into_iter()
-            .filter(|r| r.experiment_id == run.experiment_id)
-            .collect();
-        let generations: Vec<GenerationRow> = snapshot
-            .generations()
-            .await?
-            .into_iter()
-            .filter(|g| g.experiment_id == run.experiment_id)
-            .collect();
-        drop(snapshot);
-        let (shares, problem) = match breed_again(run, &rows, &generations) {
-            Ok(shares) => (shares, None),
-            Err(problem) => (HashMap::new(), Some(problem)),
-        };
-        let mut recovery = Recovery {
-            run: run.label(),
-            recovered: 0,
-            differed: 0,
-            problem,
-        };
-        for individual in run.generations.iter_mut().flatten() {
-            if individual.parents.is_empty() || individual.shares.is_some() {
-                continue;
-            }
-            match shares.get(&individual.id) {
-                Some(s) => {
-                    individual.shares = Some(*s);
-                    recovery.recovered += 1;
-                }
-                None => recovery.differed += 1,
-            }
-        }
-        out.push(recovery);
     }
-    for (_, db) in open {
+    let mut out = Vec::new();
+    for source in sources {
+        let db = Database::open(&source).await?;
+        let mut snapshot = db.snapshot().await?;
+        let rows = snapshot.individuals().await?;
+        let generations = snapshot.generations().await?;
+        drop(snapshot);
         db.close().await;
+        for run in dataset
+            .runs
+            .iter_mut()
+            .filter(|r| r.source == source && lacks_shares(r))
+        {
+            let own = |id: i64| id == run.experiment_id;
+            let rows: Vec<&IndividualRow> = rows.iter().filter(|r| own(r.experiment_id)).collect();
+            let generations: Vec<&GenerationRow> = generations
+                .iter()
+                .filter(|g| own(g.experiment_id))
+                .collect();
+            let outcome = breed_again(run, &rows, &generations);
+            out.push(fill_in(run, outcome));
+        }
     }
     Ok(out)
+}
+
+/// Gives the children of `run` without shares those bred again, and says how many were and were not.
+fn fill_in(run: &mut Run, outcome: std::result::Result<HashMap<i64, Shares>, String>) -> Recovery {
+    let (shares, problem) = match outcome {
+        Ok(shares) => (shares, None),
+        Err(problem) => (HashMap::new(), Some(problem)),
+    };
+    let mut recovery = Recovery {
+        run: run.label(),
+        recovered: 0,
+        differed: 0,
+        problem,
+    };
+    for individual in run.generations.iter_mut().flatten() {
+        if individual.parents.is_empty() || individual.shares.is_some() {
+            continue;
+        }
+        match shares.get(&individual.id) {
+            Some(s) => {
+                individual.shares = Some(*s);
+                recovery.recovered += 1;
+            }
+            None => recovery.differed += 1,
+        }
+    }
+    recovery
 }
 
 /// Whether some child of `run` has parents but no shares.
@@ -94,16 +103,16 @@ pub fn lacks_shares(run: &Run) -> bool {
 /// the master bred them, since a CPPN's innovation registry changes from one child to the next.
 fn breed_again(
     run: &Run,
-    rows: &[IndividualRow],
-    generations: &[GenerationRow],
+    rows: &[&IndividualRow],
+    generations: &[&GenerationRow],
 ) -> std::result::Result<HashMap<i64, Shares>, String> {
     let experiment: ExperimentEncoding = toml::from_str(&run.config)
         .map_err(|e| format!("its config does not name an encoding with valid settings: {e}"))?;
     let mut encoding = experiment.encoding.build(&experiment.params);
     let max_modules = encoding.decode_settings().max_modules;
-    let by_id: HashMap<i64, &IndividualRow> = rows.iter().map(|r| (r.id, r)).collect();
+    let by_id: HashMap<i64, &IndividualRow> = rows.iter().map(|r| (r.id, *r)).collect();
     let mut by_generation: Vec<Vec<&IndividualRow>> = Vec::new();
-    for r in rows {
+    for &r in rows {
         let g = r.generation as usize;
         if by_generation.len() <= g {
             by_generation.resize(g + 1, Vec::new());

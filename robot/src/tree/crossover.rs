@@ -42,15 +42,12 @@ impl Graft {
     /// (brain; the body's share when the child has no joint).
     pub fn shares(&self) -> Shares {
         let grafted = self.child.at(&self.slot_path);
-        let modules = |n: Option<&Node<Gene>>| n.map_or(0, Node::size) as f64;
-        let joints = |n: Option<&Node<Gene>>| n.map_or(0, count_joints) as f64;
-        let body = Shares::fraction(
-            modules(Some(&self.child)) - modules(grafted),
-            modules(Some(&self.child)),
-        );
-        let all_joints = joints(Some(&self.child));
-        let brain = if all_joints > 0.0 {
-            Shares::fraction(all_joints - joints(grafted), all_joints)
+        let (modules, joints) = (self.child.size(), count_joints(&self.child));
+        let (grafted_modules, grafted_joints) =
+            grafted.map_or((0, 0), |g| (g.size(), count_joints(g)));
+        let body = Shares::fraction((modules - grafted_modules) as f64, modules as f64);
+        let brain = if joints > 0 {
+            Shares::fraction((joints - grafted_joints) as f64, joints as f64)
         } else {
             body
         };
