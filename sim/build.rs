@@ -1,10 +1,14 @@
 //! Computes the engine identity (`sim::ENGINE`): a hash of every source that decides what a simulation
 //! returns, so that workers built from different code can never serve one experiment unnoticed.
 //!
-//! No tool can tell which edits change results, so every edit of those sources counts, comments included.
+//! No tool can tell which code edits change results, so every edit of a token counts; comments, docs and
+//! whitespace do not (`build/code_only.rs`), so a doc fix does not make a user's database refuse to resume.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+#[path = "build/code_only.rs"]
+mod code_only;
 
 /// FNV-1a, 64 bits: stable across Rust versions and platforms, unlike `DefaultHasher`.
 struct Fnv(u64);
@@ -56,12 +60,22 @@ fn main() {
     files.push(lock);
     files.sort();
 
+    println!("cargo:rerun-if-changed={}", here.join("build").display());
+
     let mut h = Fnv(0xcbf2_9ce4_8422_2325);
     for f in &files {
         // The path relative to the workspace, so the same checkout anywhere gives the same identity.
         let rel = f.strip_prefix(&root).unwrap_or(f);
         h.write(rel.to_string_lossy().as_bytes());
-        h.write(&std::fs::read(f).unwrap_or_default());
+        let bytes = std::fs::read(f).unwrap_or_default();
+        match (
+            f.extension().is_some_and(|x| x == "rs"),
+            String::from_utf8(bytes),
+        ) {
+            (true, Ok(text)) => h.write(code_only::code_only(&text).as_bytes()),
+            (_, Ok(text)) => h.write(text.as_bytes()),
+            (_, Err(e)) => h.write(e.as_bytes()),
+        }
     }
     // The compiler may compile the same source to other arithmetic.
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
