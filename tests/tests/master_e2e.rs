@@ -428,14 +428,29 @@ fn local_workers_run_an_experiment_and_die_with_a_killed_master() {
         !workers.iter().any(|w| alive(*w))
     });
     assert!(gone, "local workers outlived their master");
-    // The stopped run resumes on fresh local workers and ends complete.
-    run_master(&[
-        "resume",
-        "--db",
-        db.to_str().unwrap(),
-        "--local-workers",
-        "2",
-    ]);
+    // The stopped run resumes on fresh local workers and ends complete, although the master's environment
+    // holds a remote worker's settings: a metrics port already taken (two local workers inheriting it
+    // could not both bind it), TLS files and a token file that do not exist.
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let out = std::process::Command::new(support::binary("master"))
+        .args([
+            "resume",
+            "--db",
+            db.to_str().unwrap(),
+            "--local-workers",
+            "2",
+        ])
+        .env("WORKER_METRICS", taken.local_addr().unwrap().to_string())
+        .env("WORKER_TLS_CERT", dir.path().join("missing.pem"))
+        .env("WORKER_TLS_KEY", dir.path().join("missing.key"))
+        .env("WORKER_TOKEN_FILE", dir.path().join("missing.token"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "resume on local workers failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert_integrity(&db);
 }
 

@@ -2,13 +2,11 @@
 //! line, where `ps` shows it), sent by the master as `authorization: Bearer TOKEN` on every call, and checked
 //! here in constant time. The master reads its token with the same function.
 
+use crate::env::TOKEN as TOKEN_ENV;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use subtle::ConstantTimeEq;
 use tonic::{Request, Status};
-
-/// The environment variable that may hold the token.
-pub const TOKEN_ENV: &str = "HEREDITY_TOKEN";
 
 /// The fewest characters a token may have: a guessable token protects nothing.
 pub const MIN_TOKEN_CHARS: usize = 16;

@@ -1,5 +1,6 @@
 //! Command-line arguments.
 
+use crate::env;
 use clap::{Args, Parser, Subcommand};
 use std::num::NonZeroUsize;
 use std::path::PathBuf;
@@ -40,13 +41,13 @@ pub enum Command {
 pub struct ServeArgs {
     /// Address to listen on; port 0 picks a free port. The bound address is printed on stdout as
     /// "listening on ADDR".
-    #[arg(long, env = "WORKER_LISTEN", default_value = "0.0.0.0:50051")]
+    #[arg(long, env = env::LISTEN, default_value = "0.0.0.0:50051")]
     pub listen: String,
     /// Simulations run at once; further requests get RESOURCE_EXHAUSTED. Defaults to the number of cores.
-    #[arg(long, env = "WORKER_CONCURRENCY")]
+    #[arg(long, env = env::CONCURRENCY)]
     pub concurrency: Option<NonZeroUsize>,
     /// Largest request accepted, in bytes; larger ones get INVALID_ARGUMENT.
-    #[arg(long, env = "WORKER_MAX_MESSAGE_BYTES", default_value_t = crate::limits::DEFAULT_MAX_MESSAGE_BYTES)]
+    #[arg(long, env = env::MAX_MESSAGE_BYTES, default_value_t = crate::limits::DEFAULT_MAX_MESSAGE_BYTES)]
     pub max_message_bytes: usize,
     /// Stop (finishing in-flight work) when stdin closes: a master that starts local workers passes a pipe,
     /// so its workers never outlive it, even after a kill -9.
@@ -54,11 +55,11 @@ pub struct ServeArgs {
     pub exit_with_parent: bool,
     /// Seconds in-flight evaluations get to finish after SIGTERM (or ctrl-c, or a closed stdin); then they
     /// are abandoned (their callers get UNAVAILABLE and retry elsewhere) and the process exits.
-    #[arg(long, env = "WORKER_GRACE_SECONDS", default_value_t = 10.0, value_parser = grace_seconds)]
+    #[arg(long, env = env::GRACE_SECONDS, default_value_t = 10.0, value_parser = grace_seconds)]
     pub grace_seconds: f64,
     /// Serve Prometheus metrics over HTTP at http://ADDR/metrics (e.g. 0.0.0.0:9090; port 0 picks one,
     /// printed on stdout as "metrics on ADDR"). Off by default; unauthenticated, read-only.
-    #[arg(long, env = "WORKER_METRICS", value_name = "ADDR")]
+    #[arg(long, env = env::METRICS, value_name = "ADDR")]
     pub metrics: Option<String>,
     /// Who may call, and over what: TLS, client certificates, the shared token.
     #[command(flatten)]
@@ -72,7 +73,7 @@ pub struct SecurityArgs {
     /// Serve TLS with this certificate chain (PEM); needs --tls-key.
     #[arg(
         long,
-        env = "WORKER_TLS_CERT",
+        env = env::TLS_CERT,
         value_name = "FILE",
         requires = "tls_key"
     )]
@@ -80,7 +81,7 @@ pub struct SecurityArgs {
     /// The private key (PEM) of --tls-cert.
     #[arg(
         long,
-        env = "WORKER_TLS_KEY",
+        env = env::TLS_KEY,
         value_name = "FILE",
         requires = "tls_cert"
     )]
@@ -88,14 +89,14 @@ pub struct SecurityArgs {
     /// Require a client certificate signed by this CA (PEM): mutual TLS. Needs --tls-cert.
     #[arg(
         long,
-        env = "WORKER_CLIENT_CA",
+        env = env::CLIENT_CA,
         value_name = "FILE",
         requires = "tls_cert"
     )]
     pub client_ca: Option<PathBuf>,
     /// Require the shared token in this file on every call (else UNAUTHENTICATED); the token may instead
     /// come from the HEREDITY_TOKEN environment variable, never from the command line.
-    #[arg(long, env = "WORKER_TOKEN_FILE", value_name = "FILE")]
+    #[arg(long, env = env::TOKEN_FILE, value_name = "FILE")]
     pub token_file: Option<PathBuf>,
     /// Listen on a non-loopback address without TLS and without a token (a trusted network only).
     #[arg(long)]

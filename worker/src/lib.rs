@@ -4,9 +4,11 @@
 
 pub mod auth;
 mod cli;
+pub mod env;
 mod eval_cmd;
 mod evaluate;
 mod limits;
+pub mod local;
 mod metrics;
 mod serve;
 mod service;

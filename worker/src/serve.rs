@@ -57,7 +57,7 @@ pub async fn serve(args: &ServeArgs) -> Result<()> {
     };
 
     // Tests and the master read this line to learn the port when listening on port 0.
-    println!("listening on {local}");
+    println!("{}{local}", crate::local::LISTENING);
     std::io::stdout()
         .flush()
         .context("cannot write to stdout")?;
@@ -153,7 +153,7 @@ fn check_exposure(addr: SocketAddr, tls: bool, token: bool, insecure: bool) -> R
             "refusing to listen on {addr} without TLS or a token: anyone who can reach it could use this \
              worker. Give --tls-cert and --tls-key, a token (--token-file FILE or {}), or --insecure on a \
              trusted network",
-            auth::TOKEN_ENV
+            crate::env::TOKEN
         ),
         (false, false, true) => {
             tracing::warn!(%addr, "--insecure: serving plaintext without a token; keep this network trusted")

@@ -15,8 +15,9 @@ pub struct LocalWorkers {
 }
 
 impl LocalWorkers {
-    /// Starts `count` workers by running `program` with `args` (which must make it listen on 127.0.0.1:0 and
-    /// print `listening on ADDR`), each with `concurrency` simulation slots.
+    /// Starts `count` workers by running `program` with `args` (which must lead to the worker's command line,
+    /// as `local-worker` does in the master) and the worker's own serve arguments, each with `concurrency`
+    /// simulation slots.
     pub async fn start(
         count: usize,
         program: PathBuf,
@@ -28,16 +29,16 @@ impl LocalWorkers {
             urls: Vec::new(),
         };
         for i in 0..count {
-            let mut child = Command::new(&program)
+            let mut command = Command::new(&program);
+            command
                 .args(args)
-                .arg("--concurrency")
-                .arg(concurrency.to_string())
-                // TLS and a token in the environment are for remote workers; these are plaintext on loopback.
-                .env_remove(worker::auth::TOKEN_ENV)
-                .env_remove("WORKER_TOKEN_FILE")
-                .env_remove("WORKER_TLS_CERT")
-                .env_remove("WORKER_TLS_KEY")
-                .env_remove("WORKER_CLIENT_CA")
+                .args(worker::local::serve_args(concurrency));
+            // TLS, a token and a metrics address in the environment are for remote workers; these are
+            // plaintext on loopback, and would all try to bind one metrics port.
+            for name in worker::local::remote_only_env() {
+                command.env_remove(name);
+            }
+            let mut child = command
                 .stdin(Stdio::piped())
                 .stdout(Stdio::piped())
                 .stderr(Stdio::inherit())
@@ -48,8 +49,8 @@ impl LocalWorkers {
             let mut lines = BufReader::new(stdout).lines();
             let addr = tokio::time::timeout(Duration::from_secs(30), async {
                 while let Some(line) = lines.next_line().await? {
-                    if let Some(addr) = line.strip_prefix("listening on ") {
-                        return Ok::<_, std::io::Error>(Some(addr.trim().to_string()));
+                    if let Some(addr) = worker::local::announced_address(&line) {
+                        return Ok::<_, std::io::Error>(Some(addr.to_string()));
                     }
                 }
                 Ok(None)

@@ -32,14 +32,7 @@ impl Workers {
                 n => n as usize,
             };
             let exe = std::env::current_exe().context("cannot find the master executable")?;
-            let args = [
-                "local-worker",
-                "serve",
-                "--listen",
-                "127.0.0.1:0",
-                "--exit-with-parent",
-            ]
-            .map(String::from);
+            let args = ["local-worker".to_string()];
             let started = LocalWorkers::start(n, exe, &args, 1).await?;
             tracing::info!(workers = n, "started local workers");
             let urls = started.urls().iter().cloned().map(Target::Url).collect();
