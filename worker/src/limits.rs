@@ -9,8 +9,8 @@ use tonic::server::NamedService;
 use tonic::{Code, Status};
 
 /// The most decode work one request may ask for, in the units of `robot::Genotype::decode_work` (CPPN node
-/// and link evaluations): some hundred times what a paper-setup genome needs, and a few tens of
-/// milliseconds of CPU (docs/performance.md, "Bounds on one request").
+/// and link evaluations): thousands of times what a paper-setup genome needs (about 4e4), and at most about
+/// 0.1 s of CPU at the densest measured 1.2 ns a unit (docs/performance.md, "Bounds on one request").
 pub const MAX_DECODE_WORK: u64 = 100_000_000;
 
 /// The most simulated steps times modules one request may ask for: 50 modules for 100 s at 1/4000 s, a
