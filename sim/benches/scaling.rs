@@ -13,7 +13,7 @@
 //! `--export-bodies DIR [--export-evolved tree|lsystem]` writes each body (of the fidelity gate's evolved
 //! fixture of that encoding, if given) as a body file (`bodies/*.json`'s format, `DIR/<name>.json`, with
 //! its size and joint count in `DIR/index.tsv`) instead of timing, so that another simulator can be timed
-//! on the very same bodies (`docs/performance.md`, "Revolve2 on this host").
+//! on the very same bodies (`docs/performance.md`, "Against Revolve2 on the same bodies").
 //!
 //! `--size N` runs only the bodies of N modules. `--digest true` also prints a hash of every evaluation's traits (their exact bits), so that an engine
 //! change meant to change no result can be checked against the build before it.

@@ -299,7 +299,7 @@ fn bad_genes_and_settings_are_errors_not_numbers() {
 /// The spider has four-fold symmetry: with every joint in phase its exact motion cannot carry the core
 /// anywhere (it may turn it), so the speed it shows is the solver's bias. Symmetric sweeps with every sweep
 /// soft (no rigid sweep) keep that bias under a tenth of the wave's speed, where one-way sweeps do not
-/// (docs/performance.md, "Symmetric sweeps"). What the option does, not a recommendation: without a rigid
+/// (docs/fidelity.md, "Symmetric sweeps"). What the option does, not a recommendation: without a rigid
 /// sweep the speeds do not converge as the step shrinks, which is why it is off by default.
 #[test]
 fn symmetric_soft_sweeps_keep_a_symmetric_gait_from_drifting() {

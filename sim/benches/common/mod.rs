@@ -378,7 +378,7 @@ pub enum ReferenceSolve {
     Forward,
     /// Every other sweep backwards and every sweep soft (`symmetric_sweeps`, no rigid sweep), so that a
     /// candidate with that solve is judged against its own step-to-zero limit. It has none: without the
-    /// rigid sweep speeds keep changing as the step shrinks (docs/performance.md, "Symmetric sweeps").
+    /// rigid sweep speeds keep changing as the step shrinks (docs/fidelity.md, "Symmetric sweeps").
     Symmetric,
 }
 

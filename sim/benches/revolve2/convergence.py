@@ -5,8 +5,8 @@ Each input is ``FILE`` or ``FILE:COLUMN``: a TSV with a ``name`` column, either 
 ``revolve2_timing.py`` (its ``displacement_m`` over 30 s, the default column) or the per-robot file of the
 fidelity bench's ``--dump`` (a speed column in cm/s: ``reference``, ``reference_halved``, ``candidate`` or
 ``candidate_nudged``). Robots missing or not finite in either input are left out. For example, MuJoCo's
-step halving and one evaluation's own noise on the evolved tree bodies (docs/performance.md, "MuJoCo on
-the same evolved bodies")::
+step halving and one evaluation's own noise on the evolved tree bodies (docs/fidelity.md, "Why ranks are
+judged against the engine's own repeatability")::
 
     python3 sim/benches/revolve2/convergence.py ms1.tsv half.tsv
     python3 sim/benches/revolve2/convergence.py dump.tsv:candidate dump.tsv:candidate_nudged --only ms1.tsv
