@@ -19,7 +19,7 @@ Sections:
 - choices: the modelling choices changed one at a time on the moving sample (friction cone, servo, contact
   softness, self-collisions, friction), each as rho against heredity's reference.
 - peer: MuJoCo as a MuJoCo user would run it (the model's position actuators, C stepping between control
-  ticks) at Euler and implicitfast, 2 ms and 1 ms, on the evolved robots of 20 modules or more: its rho
+  ticks) at Euler and implicitfast, 4, 2 and 1 ms, on the evolved robots of 20 modules or more: its rho
   against itself at 0.25 ms and its CPU seconds per 30-s evaluation beside heredity's default.
 
 MuJoCo's results are cached in OUT/mujoco-cache.tsv by robot and configuration.
@@ -291,7 +291,8 @@ def peer(out, cache, processes, every):
         modules[r["stem"]] = xml.count("<geom name=\"m") - xml.count("_servo\"")
     big = [r for r in rows if modules[r["stem"]] >= 20][:: every]
     fine = Config(servo="position", timestep=0.00025)
-    settings = [Config(servo="position", integrator=i, timestep=t) for i in ("euler", "implicitfast") for t in (0.002, 0.001)]
+    # 4 ms too: the coarsest step that still resolves a 60-Hz control tick, to find where MuJoCo stops converging.
+    settings = [Config(servo="position", integrator=i, timestep=t) for i in ("euler", "implicitfast") for t in (0.004, 0.002, 0.001)]
     # One process: CPU seconds per evaluation on one core, as heredity's are measured.
     run_all(cache, out / "fidelity", [(r["stem"], c) for r in big for c in [fine] + settings], 1)
     f = np.array([cache.get(r["stem"], fine) for r in big])
@@ -300,12 +301,25 @@ def peer(out, cache, processes, every):
     ours_cpu = np.array([float(r.get("candidate_cpu_s", "nan")) for r in big])
     print(f"peer: {len(big)} evolved robots of 20 modules or more (median {np.median([modules[r['stem']] for r in big]):.0f}); "
           f"MuJoCo with position actuators, C stepping between control ticks, one process")
-    print(f"  heredity default: rho vs its reference {spearman(ours, ref):.3f}, {np.nanmedian(ours_cpu):.3f} CPU s per evaluation (median)")
+    # Which settings converge "as well" is read with the sampling error of rho over these robots: 95 % bootstrap
+    # intervals over robots, and of each setting's rho minus heredity's on the same resamples.
+    rng = np.random.default_rng(3)
+    boot = [rng.integers(0, len(big), len(big)) for _ in range(BOOTSTRAP)]
+    ours_rho = np.array([spearman(ours[b], ref[b]) for b in boot])
+
+    def interval(x):
+        lo, hi = np.nanpercentile(x, [2.5, 97.5])
+        return f"{lo:.3f} to {hi:.3f}"
+
+    print(f"  heredity default: rho vs its reference {spearman(ours, ref):.3f} ({interval(ours_rho)}), "
+          f"{np.nanmedian(ours_cpu):.3f} CPU s per evaluation (median)")
     for c in settings:
         m = np.array([cache.get(r["stem"], c) for r in big])
         cpu = np.array([cache.get(r["stem"], c, 2) for r in big])
-        print(f"  MuJoCo {c.label():<36} rho vs itself at 0.25 ms {spearman(m, f):.3f}, {np.nanmedian(cpu):.3f} CPU s per "
-              f"evaluation (median), {np.nanmedian(cpu / ours_cpu):.2f}x heredity's")
+        theirs = np.array([spearman(m[b], f[b]) for b in boot])
+        print(f"  MuJoCo {c.label():<36} rho vs itself at 0.25 ms {spearman(m, f):.3f} ({interval(theirs)}; minus heredity's "
+              f"{spearman(m, f) - spearman(ours, ref):+.3f}, {interval(theirs - ours_rho)}), {np.nanmedian(cpu):.3f} CPU s per "
+              f"evaluation (median), {np.nanmedian(cpu / ours_cpu):.2f}x heredity's, failed {int(np.isnan(m).sum())}")
 
 
 def main():
