@@ -42,9 +42,15 @@ fn main() {
         .parent()
         .expect("sim sits in the workspace")
         .to_path_buf();
-    // What decodes a genotype, what simulates the phenotype, the patched engine, and the exact versions
-    // of every other dependency (parry, nalgebra) through the lock file.
-    let trees = ["robot/src", "sim/src", "vendor/rapier3d/src"];
+    // What decodes a genotype, the settings' defaults and the traits' definitions, what simulates the
+    // phenotype, the patched engine, and the exact versions of every other dependency (parry, nalgebra)
+    // through the lock file.
+    let trees = [
+        "robot/src",
+        "evaluation/src",
+        "sim/src",
+        "vendor/rapier3d/src",
+    ];
     let mut files = Vec::new();
     for t in trees {
         let dir = root.join(t);
@@ -55,6 +61,10 @@ fn main() {
     // them leaves every result, and the identity, as it was.
     let export = root.join("sim/src/export");
     files.retain(|f| !f.starts_with(&export));
+    // The config reader decides which settings an experiment has; they are stored with it and sent with
+    // every evaluation, so what a worker returns for given settings does not depend on it.
+    let config = root.join("sim/src/config.rs");
+    files.retain(|f| *f != config);
     let lock = root.join("Cargo.lock");
     println!("cargo:rerun-if-changed={}", lock.display());
     files.push(lock);

@@ -2,7 +2,7 @@
 //! migrations, the schema version and the check that a file is a heredity database, the master's write API
 //! ([`Store`]) and the read-only snapshot API analysis and tests read through ([`Reader`]).
 //!
-//! The trait columns come from the trait schema ([`sim::TRAITS`]), so writer and readers cannot disagree on
+//! The trait columns come from the trait schema ([`evaluation::TRAITS`]), so writer and readers cannot disagree on
 //! them.
 
 mod error;

@@ -4,7 +4,7 @@
 use crate::identify::{Identity, identify, read_only_pool};
 use crate::rows::{ExperimentRow, FailureCode, GenerationRow, IndividualRow, ParentShares, Status};
 use crate::{Error, Result};
-use sim::{TRAITS, TraitDescriptor};
+use evaluation::{TRAITS, TraitDescriptor};
 use sqlx::sqlite::SqliteRow;
 use sqlx::{Column as _, Row, SqliteConnection, SqlitePool, ValueRef};
 use std::path::{Path, PathBuf};
@@ -59,7 +59,7 @@ pub struct TraitRow {
     pub status: Status,
     /// Fitness, when stored and finite.
     pub fitness: Option<f64>,
-    /// Trait values in [`sim::TRAITS`] order, when stored and finite.
+    /// Trait values in [`evaluation::TRAITS`] order, when stored and finite.
     pub traits: Vec<Option<f64>>,
 }
 

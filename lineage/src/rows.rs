@@ -1,6 +1,6 @@
 //! The rows the database holds, as Rust types.
 
-use sim::{FitnessTrait, Traits};
+use evaluation::{FitnessTrait, Traits};
 
 /// Evaluation status of an individual.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -248,7 +248,7 @@ pub struct IndividualRow {
     pub failure: Option<(Option<FailureCode>, String)>,
     /// Fitness, when evaluated.
     pub fitness: Option<f64>,
-    /// Trait values in [`sim::TRAITS`] order, when evaluated.
+    /// Trait values in [`evaluation::TRAITS`] order, when evaluated.
     pub traits: Vec<Option<f64>>,
     /// Attempts made.
     pub attempts: u32,

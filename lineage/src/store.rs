@@ -7,8 +7,8 @@ use crate::identify::identify_file;
 use crate::read::experiment_rows;
 use crate::rows::{EvalRecord, ExperimentRow, NewExperiment, NewIndividual, StoredIndividual};
 use crate::{Error, Result, Status};
-use sim::schema::Storage;
-use sim::{FitnessTrait, TRAITS};
+use evaluation::schema::Storage;
+use evaluation::{FitnessTrait, TRAITS};
 use sqlx::sqlite::{
     SqliteArguments, SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteRow,
     SqliteSynchronous,

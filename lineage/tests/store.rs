@@ -1,12 +1,12 @@
 //! The write API round-trips what the master stores, the read API sees it, and files that are not heredity
 //! databases are refused without a byte of them changing.
 
+use evaluation::{FitnessTrait, TRAITS, Traits};
 use lineage::{
     EvalRecord, Failure, FailureCode, NewExperiment, NewIndividual, ParentShares, Reader, Status,
     Store,
 };
 use robot::Morphology;
-use sim::{FitnessTrait, TRAITS, Traits};
 use std::path::Path;
 
 async fn fresh() -> (tempfile::TempDir, Store) {

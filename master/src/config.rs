@@ -156,6 +156,15 @@ impl Config {
         }
     }
 
+    /// What this config says about decoding and simulating robots, as workers and analysis read it.
+    pub fn evaluation(&self) -> sim::EvaluationConfig {
+        sim::EvaluationConfig {
+            encoding: self.encoding,
+            params: self.encoding_params(),
+            sim: self.sim.clone(),
+        }
+    }
+
     /// Reads and validates a config file.
     pub fn load(path: &Path) -> anyhow::Result<(Config, String)> {
         let text = std::fs::read_to_string(path)
@@ -209,10 +218,7 @@ impl Config {
         if !(1..=MAX_RUNS).contains(&self.runs) {
             bail!("runs = {}: must be in [1, {MAX_RUNS}]", self.runs);
         }
-        self.sim
-            .validate()
-            .map_err(|e| anyhow::anyhow!("sim.{} = {}: {}", e.name, e.value, e.expected))?;
-        self.encoding_params().validate()?;
+        self.evaluation().validate()?;
         let d = &self.dispatch;
         if !(d.deadline > 0.0 && d.deadline <= MAX_DEADLINE) {
             bail!(

@@ -2,11 +2,11 @@
 
 mod common;
 
+use evaluation::Settings;
 use proto::convert::*;
 use proto::v1;
 use robot::body::MAX_MODULES;
 use robot::{BodyError, Genotype};
-use sim::Settings;
 
 const CORE: i32 = v1::ModuleKind::Core as i32;
 const BRICK: i32 = v1::ModuleKind::Brick as i32;

@@ -3,13 +3,13 @@
 
 mod common;
 
+use evaluation::Settings;
 use proptest::prelude::*;
 use prost::Message;
 use proto::convert::*;
 use proto::v1;
 use robot::Genotype;
 use robot::body::MAX_MODULES;
-use sim::Settings;
 
 /// Decodes and converts every message type from the same bytes; each step may fail, none may panic.
 fn feed(bytes: &[u8]) {

@@ -196,7 +196,7 @@ fn decode_settings_travel_and_zeros_are_rejected() {
         seed: 5,
         genotype: Genotype::LSystem(evolved(8, 10)),
         decode,
-        settings: sim::Settings::default(),
+        settings: evaluation::Settings::default(),
     };
     let req = wire(&evaluate_request(&job));
     assert_eq!(job_from_proto(&req).unwrap(), job);

@@ -3,6 +3,7 @@
 mod common;
 
 use common::{random_body, reference_bodies, with_random_genes};
+use evaluation::{Evaluation, Pose, Settings, SimFailure, Traits};
 use proptest::prelude::*;
 use prost::Message;
 use proto::convert::*;
@@ -11,7 +12,6 @@ use robot::body::MAX_MODULES;
 use robot::brain::Oscillator;
 use robot::rng::{Purpose, stream};
 use robot::{Genotype, Morphology, TreeGenome, TreeParams};
-use sim::{Evaluation, Pose, Settings, SimFailure, Traits};
 
 /// Through the wire format too, so that the encoding (not only the structs) is exercised.
 fn wire<M: Message + Default>(m: &M) -> M {
@@ -76,11 +76,11 @@ fn settings_round_trip() {
             control_rate: 10_000.0,
             sample_rate: 0.1,
             record_trajectory: true,
-            cpg_output: sim::CpgOutput::FourTanhPositionMotor,
+            cpg_output: evaluation::CpgOutput::FourTanhPositionMotor,
             servo_speed_limit: 1.0,
         },
         Settings {
-            cpg_output: sim::CpgOutput::FourTanh,
+            cpg_output: evaluation::CpgOutput::FourTanh,
             ..Settings::default()
         },
     ];

@@ -4,6 +4,7 @@
 //! traits (or the reason the run failed) out, bit-identical for the same inputs and binary. [`export`] writes the
 //! same robot as models other simulators load (MJCF, URDF) with its gait.
 
+pub mod config;
 mod controller;
 mod episode;
 pub mod export;
@@ -12,21 +13,22 @@ pub mod layout;
 mod measure;
 mod physics;
 mod record;
-pub mod schema;
 pub mod servo;
-mod settings;
 mod world;
 
+pub use config::{ConfigError, EvaluationConfig};
 pub use layout::{Layout, PartPose, PlacedBox, PlacedHinge, Side};
 pub use physics::{JointModel, Physics};
 pub use record::{Recorded, RecordedFrame, Recording, record};
-pub use schema::{FitnessTrait, TRAITS, TraitDescriptor};
-pub use settings::{CpgOutput, Settings, SettingsError};
+// The vocabulary of an evaluation, re-exported so that users of the engine need one crate.
+pub use evaluation::{
+    CpgOutput, Evaluation, FitnessTrait, Pose, Settings, SettingsError, SimFailure, TRAITS,
+    TraitDescriptor, Traits, schema,
+};
 pub use world::World;
 
 use controller::{BrainError, Controller};
 use robot::{Morphology, Phenotype};
-use serde::{Deserialize, Serialize};
 use std::panic::AssertUnwindSafe;
 
 /// How far the simulator's results are reproducible.
@@ -65,99 +67,7 @@ pub const DETERMINISM: Determinism = if cfg!(feature = "enhanced-determinism") {
 /// bit-identical results; the master refuses workers of another one.
 pub const ENGINE: &str = env!("HEREDITY_ENGINE");
 
-/// Pose of the core at one sample time.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Pose {
-    /// Seconds since the start.
-    pub t: f64,
-    /// Core position (m).
-    pub position: [f64; 3],
-    /// Core roll, pitch, yaw (rad).
-    pub rpy: [f64; 3],
-}
-
-/// Every trait of docs/conventions.md for one evaluated robot.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Traits {
-    /// Traits of the body.
-    pub morphology: Morphology,
-    /// Straight-line x-y displacement of the core over the evaluation time, cm/s: the fitness.
-    pub speed: f64,
-    /// 1 - mean(|roll| + |pitch|) / 360 over samples, angles folded into [0, 180] degrees.
-    pub balance: f64,
-}
-
-/// A finished evaluation.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Evaluation {
-    /// The robot's traits.
-    pub traits: Traits,
-    /// Sampled core poses, when the settings ask for them.
-    pub trajectory: Vec<Pose>,
-}
-
-/// Why a simulation was stopped without a result.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum SimFailure {
-    /// A position or velocity became NaN or infinite.
-    #[error("non-finite state at t = {t:.3} s")]
-    NonFinite {
-        /// Simulated time of detection.
-        t: f64,
-    },
-    /// A part went far below the ground.
-    #[error("a part fell through the ground (z = {z:.3} m) at t = {t:.3} s")]
-    FellThrough {
-        /// Simulated time of detection.
-        t: f64,
-        /// Lowest part height.
-        z: f64,
-    },
-    /// A part moved implausibly fast.
-    #[error("runaway velocity {speed:.1} m/s at t = {t:.3} s")]
-    Runaway {
-        /// Simulated time of detection.
-        t: f64,
-        /// Speed of the fastest part.
-        speed: f64,
-    },
-    /// The brain does not drive the body's joints.
-    #[error("brain drives {brain} joints but the body has {body}")]
-    BrainMismatch {
-        /// Joints in the brain.
-        brain: usize,
-        /// Joints in the body.
-        body: usize,
-    },
-    /// A brain gene or weight that cannot drive a servo (non-finite, a non-positive period, a bad index).
-    #[error("invalid brain: {reason}")]
-    InvalidBrain {
-        /// What is wrong, naming the oscillator or connection.
-        reason: String,
-    },
-    /// The physics engine could not build the body.
-    #[error("invalid body: {reason}")]
-    InvalidBody {
-        /// What the engine refused.
-        reason: String,
-    },
-    /// The physics engine gave up on the run (it panicked on a broken state).
-    #[error("physics engine failure: {reason}")]
-    Engine {
-        /// The engine's message.
-        reason: String,
-    },
-    /// A setting outside its sane range.
-    #[error(transparent)]
-    InvalidSettings(#[from] SettingsError),
-    /// The caller asked the run to stop (its requester went away, or the worker is shutting down).
-    #[error("stopped at t = {t:.3} s on request")]
-    Stopped {
-        /// Simulated time when it stopped.
-        t: f64,
-    },
-}
-
+// A brain that cannot drive the body is the failure an evaluation reports.
 impl From<BrainError> for SimFailure {
     fn from(e: BrainError) -> Self {
         match e {

@@ -18,8 +18,8 @@ use rapier3d::prelude::*;
 
 /// Stall torque (N m): 1.8 kg cm.
 pub const TORQUE_LIMIT: f64 = 0.177;
-/// No-load speed (rad/s): 60 degrees in 0.2 s.
-pub const SPEED_LIMIT: f64 = 5.24;
+/// No-load speed (rad/s).
+pub const SPEED_LIMIT: f64 = evaluation::SERVO_SPEED_LIMIT;
 /// Angle error below which the servo's drive falls proportionally (rad), about 6 degrees.
 pub const PROPORTIONAL_BAND: f64 = 0.1;
 /// Gain from angle error to asked speed (1/s).

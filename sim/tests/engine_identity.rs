@@ -11,9 +11,14 @@ fn sources() -> Vec<(String, String)> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
     let mut out = Vec::new();
     // The trees `sim/build.rs` hashes.
-    let mut dirs: Vec<_> = ["robot/src", "sim/src", "vendor/rapier3d/src"]
-        .map(|t| root.join(t))
-        .into();
+    let mut dirs: Vec<_> = [
+        "robot/src",
+        "evaluation/src",
+        "sim/src",
+        "vendor/rapier3d/src",
+    ]
+    .map(|t| root.join(t))
+    .into();
     while let Some(d) = dirs.pop() {
         for e in std::fs::read_dir(&d).unwrap().flatten() {
             let p = e.path();

@@ -1,5 +1,5 @@
 //! The layering ARCHITECTURE.md promises, checked on the source tree: `robot` and `sim` know nothing of gRPC,
-//! SQL or async IO; only `lineage` speaks SQL; domain-proto conversion lives in `proto/src/convert`; encoding
+//! SQL or async IO; the wire and the database do not compile the engine; only `lineage` speaks SQL; domain-proto conversion lives in `proto/src/convert`; encoding
 //! names are spelled only by the encodings themselves.
 
 use std::path::{Path, PathBuf};
@@ -37,8 +37,17 @@ fn sources(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// The workspace's crates (the vendored rapier is not ours).
-const CRATES: [&str; 9] = [
-    "robot", "sim", "proto", "lineage", "worker", "master", "analysis", "tests", "metrics",
+const CRATES: [&str; 10] = [
+    "robot",
+    "evaluation",
+    "sim",
+    "proto",
+    "lineage",
+    "worker",
+    "master",
+    "analysis",
+    "tests",
+    "metrics",
 ];
 
 /// A source file without its unit-test module (`#[cfg(test)] mod ...`, which may spell anything and by
@@ -61,10 +70,52 @@ fn robot_and_sim_know_nothing_of_grpc_sql_or_async_io() {
         "heredity-proto",
         "lineage",
     ];
-    for krate in ["robot", "sim"] {
+    for krate in ["robot", "evaluation", "sim"] {
         let deps = dependencies(krate);
         for f in forbidden {
             assert!(!deps.iter().any(|d| d == f), "{krate} depends on {f}");
+        }
+    }
+}
+
+/// Every package in `package`'s normal dependency tree, as `cargo tree` resolves it.
+fn dependency_tree(package: &str) -> Vec<String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = std::process::Command::new(cargo)
+        .args([
+            "tree",
+            "--offline",
+            "-e",
+            "normal",
+            "--prefix",
+            "none",
+            "-p",
+            package,
+        ])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next().map(String::from))
+        .collect()
+}
+
+#[test]
+fn the_wire_and_the_database_do_not_compile_the_engine() {
+    for package in ["lineage", "heredity-proto", "evaluation"] {
+        let tree = dependency_tree(package);
+        assert!(tree.iter().any(|p| p == "serde"), "{package}: {tree:?}");
+        for engine in ["sim", "rapier3d", "parry3d", "nalgebra"] {
+            assert!(
+                !tree.iter().any(|p| p == engine),
+                "{package} depends on {engine}"
+            );
         }
     }
 }

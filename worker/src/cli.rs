@@ -119,7 +119,8 @@ fn grace_seconds(s: &str) -> Result<f64, String> {
 #[derive(Debug, Clone, Args)]
 #[command(group(clap::ArgGroup::new("input").required(true).args(["body", "genome"])))]
 pub struct EvalArgs {
-    /// A body file (see bodies/); its joints are driven by the fixed reference gait.
+    /// A body file (see bodies/); its joints are driven by the fixed reference gait. Any valid body
+    /// evaluates, a joint on a joint included: the encodings' rules are for what variation may make.
     #[arg(long, value_name = "FILE")]
     pub body: Option<PathBuf>,
     /// A genome file as the master stores it (`genotype_json`): a tree genome (the body format with an
@@ -128,23 +129,24 @@ pub struct EvalArgs {
     #[arg(long, value_name = "FILE")]
     pub genome: Option<PathBuf>,
     /// An experiment config: decode with its settings (module limit, and for CPPN brains
-    /// neighbour_distance and weight_scale) instead of the defaults; a --genome must be of its encoding.
-    /// Only the encoding and the encodings' sections are read.
+    /// neighbour_distance and weight_scale) and simulate with its [sim] section instead of the defaults
+    /// (the flags below override single settings); a --genome must be of its encoding. Other sections are
+    /// ignored.
     #[arg(long, value_name = "FILE")]
     pub config: Option<PathBuf>,
     /// Seed of the individual (reported; the simulation itself is deterministic).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Simulated seconds (default 30).
+    /// Simulated seconds (default: the --config experiment's, else 30).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// Physics step in seconds (default: the simulator's).
+    /// Physics step in seconds (default: the --config experiment's, else the simulator's).
     #[arg(long, value_name = "S")]
     pub timestep: Option<f64>,
-    /// Controller updates per second (default 8).
+    /// Controller updates per second (default: the --config experiment's, else 8).
     #[arg(long, value_name = "HZ")]
     pub control_rate: Option<f64>,
-    /// Pose samples per second (default 5).
+    /// Pose samples per second (default: the --config experiment's, else 5).
     #[arg(long, value_name = "HZ")]
     pub sample_rate: Option<f64>,
     /// Most modules the body may have (default: the --config experiment's, else 50).

@@ -4,9 +4,8 @@ use crate::cli::EvalArgs;
 use crate::evaluate;
 use anyhow::{Context, Result};
 use robot::brain::reference_gait;
-use robot::encoding::ExperimentEncoding;
 use robot::{Body, DecodeSettings, Genotype, TreeGenome};
-use sim::{Evaluation, Settings};
+use sim::{Evaluation, EvaluationConfig, Settings};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -15,20 +14,21 @@ const FAILED: u8 = 2;
 
 /// Runs the evaluation and prints it; a failed simulation exits with status 2.
 pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
-    let decode = decode_settings(args)?;
-    let (path, genome) = load(args, &decode)?;
-    let settings = settings(args)?;
-    if let (Some((config, experiment)), Some(_)) = (&decode.experiment, &args.genome) {
+    let experiment = experiment(args)?;
+    let (path, genome) = load(args, &experiment)?;
+    let settings = settings(args, &experiment)?;
+    if let (Some(config), Some(_)) = (&experiment.config, &args.genome) {
         anyhow::ensure!(
-            genome.encoding() == *experiment,
-            "{} is a {} genome, but {} is a {experiment} experiment",
+            genome.encoding() == config.encoding,
+            "{} is a {} genome, but {} is a {} experiment",
             path.display(),
             genome.encoding(),
-            config.display()
+            experiment.path.display(),
+            config.encoding
         );
     }
     let phenotype = genome
-        .decode(&decode.settings)
+        .decode(&experiment.decode_for(args))
         .with_context(|| format!("{} does not decode into a robot", path.display()))?;
     let (result, wall) = evaluate::run(&phenotype, &settings);
     let name = path.display().to_string();
@@ -46,41 +46,50 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     })
 }
 
-/// How the genome is decoded, and the experiment config (and its encoding) the settings came from.
-struct Decode {
-    settings: DecodeSettings,
-    experiment: Option<(PathBuf, robot::EncodingKind)>,
+/// The experiment config of `--config`, if one is given.
+struct Experiment {
+    path: PathBuf,
+    config: Option<EvaluationConfig>,
 }
 
-/// The experiment's decode settings with `--config`, else the defaults; `--max-modules` overrides either.
-fn decode_settings(args: &EvalArgs) -> Result<Decode> {
-    let (settings, experiment) = match &args.config {
-        None => (DecodeSettings::default(), None),
-        Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read config {}", path.display()))?;
-            let e: ExperimentEncoding = toml::from_str(&text)
-                .map_err(|e| anyhow::anyhow!("{e}"))
-                .with_context(|| format!("in config {}", path.display()))?;
-            e.params
-                .validate()
-                .with_context(|| format!("in config {}", path.display()))?;
-            let settings = e.encoding.build(&e.params).decode_settings();
-            (settings, Some((path.clone(), e.encoding)))
+impl Experiment {
+    /// How the robot decodes: the experiment's decode settings (else the defaults), `--max-modules`
+    /// overriding them. A body file is not a genome: the encodings' rules (no joint on a joint) are for
+    /// what variation may make, so any valid body evaluates.
+    fn decode_for(&self, args: &EvalArgs) -> DecodeSettings {
+        let mut settings = self
+            .config
+            .as_ref()
+            .map_or_else(DecodeSettings::default, EvaluationConfig::decode_settings);
+        if let Some(n) = args.max_modules {
+            settings = settings.with_max_modules(n);
         }
+        if args.body.is_some() {
+            settings.allow_joint_on_joint = true;
+        }
+        settings
+    }
+}
+
+fn experiment(args: &EvalArgs) -> Result<Experiment> {
+    let Some(path) = &args.config else {
+        return Ok(Experiment {
+            path: PathBuf::new(),
+            config: None,
+        });
     };
-    let settings = match args.max_modules {
-        Some(n) => settings.with_max_modules(n),
-        None => settings,
-    };
-    Ok(Decode {
-        settings,
-        experiment,
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read config {}", path.display()))?;
+    let config =
+        EvaluationConfig::parse(&text).with_context(|| format!("in config {}", path.display()))?;
+    Ok(Experiment {
+        path: path.clone(),
+        config: Some(config),
     })
 }
 
 /// The genome to evaluate and the file it came from.
-fn load<'a>(args: &'a EvalArgs, decode: &Decode) -> Result<(&'a Path, Genotype)> {
+fn load<'a>(args: &'a EvalArgs, experiment: &Experiment) -> Result<(&'a Path, Genotype)> {
     let read = |p: &Path| {
         std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))
     };
@@ -88,7 +97,7 @@ fn load<'a>(args: &'a EvalArgs, decode: &Decode) -> Result<(&'a Path, Genotype)>
         (Some(p), _) => {
             let tree = robot::body::from_json(&read(p)?)
                 .with_context(|| format!("{} is not a valid body file", p.display()))?;
-            let joints = Body::build_with_limit(&tree, decode.settings.max_modules)
+            let joints = Body::build_with_limit(&tree, experiment.decode_for(args).max_modules)
                 .with_context(|| format!("{} is not a valid body", p.display()))?
                 .joint_count();
             let genome = TreeGenome::from_body(&tree, &reference_gait(joints))
@@ -105,8 +114,12 @@ fn load<'a>(args: &'a EvalArgs, decode: &Decode) -> Result<(&'a Path, Genotype)>
     }
 }
 
-fn settings(args: &EvalArgs) -> Result<Settings> {
-    let d = Settings::default();
+/// The experiment's `[sim]` settings (else the defaults), each given flag overriding its setting.
+fn settings(args: &EvalArgs, experiment: &Experiment) -> Result<Settings> {
+    let d = experiment
+        .config
+        .as_ref()
+        .map_or_else(Settings::default, |c| c.sim.clone());
     let s = Settings {
         duration: args.duration.unwrap_or(d.duration),
         timestep: args.timestep.unwrap_or(d.timestep),

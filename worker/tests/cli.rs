@@ -289,3 +289,64 @@ fn eval_with_a_config_decodes_with_the_experiments_settings() {
         "{help}"
     );
 }
+
+/// `worker eval --json` of `args`: its settings and traits.
+fn eval_json(args: &[&str]) -> serde_json::Value {
+    let out = worker(args);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn eval_with_a_config_simulates_with_its_sim_section() {
+    let spider = [
+        "eval",
+        "--body",
+        "bodies/spider.json",
+        "--json",
+        "--duration",
+        "3",
+    ];
+    let revolve = [
+        &spider[..],
+        &["--config", "experiments/paper-tree-revolve.toml"],
+    ]
+    .concat();
+    let (default, theirs) = (eval_json(&spider), eval_json(&revolve));
+    // The file's servo limit (1 rad/s, Revolve's) is in effect, and a flag still overrides its duration.
+    assert_eq!(theirs["settings"]["servo_speed_limit"], 1.0);
+    assert_eq!(theirs["settings"]["duration"], 3.0);
+    let settings: sim::Settings = serde_json::from_value(theirs["settings"].clone()).unwrap();
+    let tree = robot::body::from_json(include_str!("../../bodies/spider.json")).unwrap();
+    let joints = Body::build(&tree).unwrap().joint_count();
+    let genome = TreeGenome::from_body(&tree, &reference_gait(joints)).unwrap();
+    let expected = sim::evaluate(&genome.decode(50).unwrap(), &settings)
+        .unwrap()
+        .traits;
+    let traits: sim::Traits = serde_json::from_value(theirs["traits"].clone()).unwrap();
+    assert_eq!(traits, expected);
+    assert_ne!(
+        default["traits"], theirs["traits"],
+        "the servo limit changes the gait"
+    );
+}
+
+#[test]
+fn a_body_file_with_a_joint_on_a_joint_evaluates_without_a_config() {
+    let dir = tempfile::tempdir().unwrap();
+    // Revolve2's standard bodies put joints on joints; the encodings' operators forbid it, a body file may.
+    let body = scratch(
+        &dir,
+        "joints.json",
+        r#"{"module":"core","children":{"front":{"module":"joint","rotation":0,"children":{"front":{"module":"joint","rotation":90,"children":{"front":{"module":"brick","rotation":0}}}}}}}"#,
+    );
+    let v = eval_json(&[
+        "eval",
+        "--body",
+        body.to_str().unwrap(),
+        "--json",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(v["status"], "ok", "{v}");
+}

@@ -4,10 +4,9 @@ use super::Database;
 use crate::error::{AnalysisError, Result};
 use lineage::{ExperimentRow, IndividualRow, Status};
 use prost::Message;
-use robot::encoding::ExperimentEncoding;
 use robot::genotype::DecodeSettings;
 use robot::{Body, Genotype, Phenotype};
-use serde::Deserialize;
+use sim::{ConfigError, EvaluationConfig};
 use std::collections::HashMap;
 
 /// A stored individual, ready to decode.
@@ -89,13 +88,6 @@ impl StoredGenotype {
     }
 }
 
-/// The part of a stored config that sets the simulation (other keys are ignored).
-#[derive(Deserialize)]
-struct SimSection {
-    #[serde(default)]
-    sim: sim::Settings,
-}
-
 /// The settings one experiment decodes and simulates its individuals with.
 #[derive(Debug, Clone)]
 struct ExperimentSettings {
@@ -170,20 +162,13 @@ fn experiment_settings(
         .iter()
         .find(|e| e.id == row.experiment_id)
         .ok_or_else(|| bad(format!("its experiment {} is missing", row.experiment_id)))?;
-    let encoding: ExperimentEncoding = toml::from_str(&experiment.config_text)
-        .map_err(|e| bad(format!("its experiment's config does not parse: {e}")))?;
-    let section: SimSection = toml::from_str(&experiment.config_text).map_err(|e| {
-        bad(format!(
-            "its experiment's [sim] section does not parse: {e}"
-        ))
+    let config = EvaluationConfig::parse(&experiment.config_text).map_err(|e| match e {
+        ConfigError::Parse(e) => bad(format!("its experiment's config does not parse: {e}")),
+        invalid => bad(format!("its experiment's config is invalid: {invalid}")),
     })?;
-    section
-        .sim
-        .validate()
-        .map_err(|e| bad(format!("its experiment's [sim] section is invalid: {e}")))?;
     Ok(ExperimentSettings {
-        decode: encoding.encoding.build(&encoding.params).decode_settings(),
-        sim: section.sim,
+        decode: config.decode_settings(),
+        sim: config.sim,
     })
 }
 

@@ -8,8 +8,9 @@ use crate::dataset::{Dataset, Run};
 use crate::error::Result;
 use lineage::{GenerationRow, IndividualRow};
 use prost::Message;
-use robot::encoding::{Encoding, ExperimentEncoding, breed_at};
+use robot::encoding::{Encoding, breed_at};
 use robot::{Genotype, Shares};
+use sim::EvaluationConfig;
 use std::collections::HashMap;
 use std::path::PathBuf;
 
@@ -106,7 +107,7 @@ fn breed_again(
     rows: &[&IndividualRow],
     generations: &[&GenerationRow],
 ) -> std::result::Result<HashMap<i64, Shares>, String> {
-    let experiment: ExperimentEncoding = toml::from_str(&run.config)
+    let experiment = EvaluationConfig::parse(&run.config)
         .map_err(|e| format!("its config does not name an encoding with valid settings: {e}"))?;
     let mut encoding = experiment.encoding.build(&experiment.params);
     let max_modules = encoding.decode_settings().max_modules;

@@ -2,9 +2,9 @@
 
 use crate::db::{Database, StoredGenotype, stored_genotype};
 use crate::error::{AnalysisError, Result};
-use robot::encoding::ExperimentEncoding;
 use robot::genotype::DecodeSettings;
 use robot::{Body, Genotype, Phenotype};
+use sim::EvaluationConfig;
 use std::path::{Path, PathBuf};
 
 /// A robot to draw.
@@ -112,13 +112,6 @@ fn read_body(path: &Path) -> Result<Body> {
     Body::build(&tree).map_err(|e| bad_file(path, format!("not a valid body: {e}")))
 }
 
-/// The part of an experiment config that sets the simulation (other keys are ignored).
-#[derive(serde::Deserialize)]
-struct SimSection {
-    #[serde(default)]
-    sim: sim::Settings,
-}
-
 /// A genome file with the decode and simulation settings of `config` (the defaults without one).
 fn read_genome(
     genome: &Path,
@@ -127,18 +120,8 @@ fn read_genome(
     let (decode, settings) = match config {
         None => (DecodeSettings::default(), sim::Settings::default()),
         Some(c) => {
-            let text = read(c)?;
-            let e: ExperimentEncoding = toml::from_str(&text)
-                .map_err(|e| bad_file(c, format!("not an experiment config: {e}")))?;
-            e.params
-                .validate()
-                .map_err(|e| bad_file(c, format!("invalid: {e}")))?;
-            let s: SimSection = toml::from_str(&text)
-                .map_err(|e| bad_file(c, format!("its [sim] section does not parse: {e}")))?;
-            s.sim
-                .validate()
-                .map_err(|e| bad_file(c, format!("its [sim] section is invalid: {e}")))?;
-            (e.encoding.build(&e.params).decode_settings(), s.sim)
+            let e = EvaluationConfig::parse(&read(c)?).map_err(|e| bad_file(c, e))?;
+            (e.decode_settings(), e.sim)
         }
     };
     let g = Genotype::from_json(&read(genome)?)

@@ -1,7 +1,7 @@
 //! Why a message cannot become a domain value.
 
+use evaluation::SettingsError;
 use robot::BodyError;
-use sim::SettingsError;
 use thiserror::Error;
 
 /// A proto message that does not describe a valid domain value; every variant names the problem and,

@@ -7,8 +7,8 @@ use super::settings::{
 };
 use super::tree::{genotype_from_proto, genotype_to_proto};
 use crate::v1;
+use evaluation::{Evaluation, Pose, Settings, SimFailure, Traits};
 use robot::{DecodeSettings, Genotype, Morphology};
-use sim::{Evaluation, Pose, Settings, SimFailure, Traits};
 
 /// Everything one evaluation needs: what an `EvaluateRequest` carries, checked.
 #[derive(Debug, Clone, PartialEq)]

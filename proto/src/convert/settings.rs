@@ -2,8 +2,8 @@
 
 use super::ConvertError;
 use crate::v1;
+use evaluation::{CpgOutput, Settings};
 use robot::{DecodeSettings, NeighbourRule, WeightMapping};
-use sim::{CpgOutput, Settings};
 
 pub use robot::genotype::MAX_DECODE_MODULES;
 
@@ -50,7 +50,7 @@ pub fn sim_settings_from_proto(settings: &v1::SimSettings) -> Result<Settings, C
         cpg_output,
         // Zero is what an older master sends: the motor's own limit, as before the setting existed.
         servo_speed_limit: if settings.servo_speed_limit == 0.0 {
-            sim::servo::SPEED_LIMIT
+            evaluation::SERVO_SPEED_LIMIT
         } else {
             settings.servo_speed_limit
         },

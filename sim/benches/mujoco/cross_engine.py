@@ -301,25 +301,39 @@ def peer(out, cache, processes, every):
     ours_cpu = np.array([float(r.get("candidate_cpu_s", "nan")) for r in big])
     print(f"peer: {len(big)} evolved robots of 20 modules or more (median {np.median([modules[r['stem']] for r in big]):.0f}); "
           f"MuJoCo with position actuators, C stepping between control ticks, one process")
-    # Which settings converge "as well" is read with the sampling error of rho over these robots: 95 % bootstrap
-    # intervals over robots, and of each setting's rho minus heredity's on the same resamples.
+    # Convergence two ways, each with the sampling error over these robots (95 % bootstrap intervals over
+    # robots, and of each setting's figure minus heredity's on the same resamples): rho of speed against a
+    # fine step (chaos caps it for both engines), and the median relative speed error of robots faster than
+    # 0.5 cm/s there (heredity's against one reference evaluation, as MuJoCo's is against one fine run).
     rng = np.random.default_rng(3)
     boot = [rng.integers(0, len(big), len(big)) for _ in range(BOOTSTRAP)]
-    ours_rho = np.array([spearman(ours[b], ref[b]) for b in boot])
+    ref_one = np.array([float(r["reference"]) for r in big])
+
+    def error(v, r):
+        ok = r > MOVING
+        return float(np.median(np.abs(v[ok] - r[ok]) / r[ok]))
+
+    def convergence(v, r):
+        return (spearman(v, r), error(v, r)), np.array([(spearman(v[b], r[b]), error(v[b], r[b])) for b in boot])
 
     def interval(x):
         lo, hi = np.nanpercentile(x, [2.5, 97.5])
         return f"{lo:.3f} to {hi:.3f}"
 
-    print(f"  heredity default: rho vs its reference {spearman(ours, ref):.3f} ({interval(ours_rho)}), "
-          f"{np.nanmedian(ours_cpu):.3f} CPU s per evaluation (median)")
+    (ours_rho, ours_err), ours_boot = convergence(ours, ref)
+    ours_err = error(ours, ref_one)
+    ours_boot[:, 1] = [error(ours[b], ref_one[b]) for b in boot]
+    print(f"  heredity default: rho vs its reference {ours_rho:.3f} ({interval(ours_boot[:, 0])}), speed error "
+          f"{ours_err:.3f} ({interval(ours_boot[:, 1])}), {np.nanmedian(ours_cpu):.3f} CPU s per evaluation (median)")
     for c in settings:
         m = np.array([cache.get(r["stem"], c) for r in big])
         cpu = np.array([cache.get(r["stem"], c, 2) for r in big])
-        theirs = np.array([spearman(m[b], f[b]) for b in boot])
-        print(f"  MuJoCo {c.label():<36} rho vs itself at 0.25 ms {spearman(m, f):.3f} ({interval(theirs)}; minus heredity's "
-              f"{spearman(m, f) - spearman(ours, ref):+.3f}, {interval(theirs - ours_rho)}), {np.nanmedian(cpu):.3f} CPU s per "
-              f"evaluation (median), {np.nanmedian(cpu / ours_cpu):.2f}x heredity's, failed {int(np.isnan(m).sum())}")
+        (rho, err), theirs = convergence(m, f)
+        d = theirs - ours_boot
+        print(f"  MuJoCo {c.label():<36} vs itself at 0.25 ms: rho {rho:.3f} ({interval(theirs[:, 0])}; minus heredity's "
+              f"{rho - ours_rho:+.3f}, {interval(d[:, 0])}), speed error {err:.3f} ({interval(theirs[:, 1])}; minus "
+              f"heredity's {err - ours_err:+.3f}, {interval(d[:, 1])}); {np.nanmedian(cpu):.3f} CPU s per evaluation "
+              f"(median), {np.nanmedian(cpu / ours_cpu):.2f}x heredity's, failed {int(np.isnan(m).sum())}")
 
 
 def main():

@@ -3,6 +3,10 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+/// The servo motor's no-load speed (rad/s), 60 degrees in 0.2 s: the default and the highest
+/// `servo_speed_limit` (`sim::servo` models the motor).
+pub const SERVO_SPEED_LIMIT: f64 = 5.24;
+
 /// How one evaluation is simulated.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -23,7 +27,7 @@ pub struct Settings {
     #[serde(skip_serializing_if = "CpgOutput::is_default")]
     pub cpg_output: CpgOutput,
     /// Fastest speed a servo asks of its motor (rad/s), at most the motor's no-load speed
-    /// ([`crate::servo::SPEED_LIMIT`], the default); the original code's PID clamp made it 1 rad/s.
+    /// ([`SERVO_SPEED_LIMIT`], the default); the original code's PID clamp made it 1 rad/s.
     #[serde(skip_serializing_if = "is_motor_speed")]
     pub servo_speed_limit: f64,
 }
@@ -59,7 +63,7 @@ impl CpgOutput {
 }
 
 fn is_motor_speed(v: &f64) -> bool {
-    *v == crate::servo::SPEED_LIMIT
+    *v == SERVO_SPEED_LIMIT
 }
 
 impl Default for Settings {
@@ -72,7 +76,7 @@ impl Default for Settings {
             sample_rate: 5.0,
             record_trajectory: false,
             cpg_output: CpgOutput::Clamp,
-            servo_speed_limit: crate::servo::SPEED_LIMIT,
+            servo_speed_limit: SERVO_SPEED_LIMIT,
         }
     }
 }
@@ -133,7 +137,7 @@ impl Settings {
         check(
             "servo_speed_limit",
             self.servo_speed_limit,
-            self.servo_speed_limit > 0.0 && self.servo_speed_limit <= crate::servo::SPEED_LIMIT,
+            self.servo_speed_limit > 0.0 && self.servo_speed_limit <= SERVO_SPEED_LIMIT,
             "0 < servo_speed_limit <= 5.24 rad/s (the motor's no-load speed)",
         )?;
         Ok(())
