@@ -174,7 +174,7 @@ async fn workers_follow_the_names_addresses_and_no_job_is_lost_or_done_twice() {
 
     // A name that stops resolving keeps its last addresses; one that comes back is followed again.
     name.fail();
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    resolved_again(&name).await;
     let (tx, mut rx) = mpsc::unbounded_channel();
     pool.run(jobs[..8].to_vec(), tx).await;
     let mut n = 0;
@@ -188,13 +188,27 @@ async fn workers_follow_the_names_addresses_and_no_job_is_lost_or_done_twice() {
         sorted(vec![url(&w[1]), url(&w[2])])
     );
     name.set(vec![w[2].addr]);
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    resolved_again(&name).await;
     let (tx, mut rx) = mpsc::unbounded_channel();
     pool.run(jobs[..4].to_vec(), tx).await;
     while let Ok(r) = rx.try_recv() {
         assert_eq!(r.worker.as_deref(), Some(url(&w[2]).as_str()));
     }
     assert_eq!(sorted(pool.alive_urls()), sorted(vec![url(&w[2])]));
+}
+
+/// Waits until the pool has resolved its name twice more, so that one whole resolution began after the
+/// test changed the name's answer and was applied before the next began.
+async fn resolved_again(name: &ManualResolver) {
+    let seen = name.resolutions();
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    while name.resolutions() < seen + 2 {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the pool stopped resolving its name"
+        );
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
 }
 
 async fn individuals(db: &std::path::Path) -> Vec<String> {
@@ -225,6 +239,8 @@ async fn individuals(db: &std::path::Path) -> Vec<String> {
 
 /// Waits until `db` holds at least `n` evaluated (or failed) individuals and returns how many it holds then.
 async fn wait_for_results(db: &std::path::Path, n: usize) -> usize {
+    // Generous, so that only a run that stopped making progress fails here; it fails instead of hanging.
+    let deadline = std::time::Instant::now() + Duration::from_secs(300);
     loop {
         let done = individuals(db)
             .await
@@ -234,6 +250,10 @@ async fn wait_for_results(db: &std::path::Path, n: usize) -> usize {
         if done >= n {
             return done;
         }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "only {done} of {n} results stored after 300 s"
+        );
         tokio::time::sleep(Duration::from_millis(2)).await;
     }
 }

@@ -5,7 +5,8 @@
 //! exec` mounts over /etc/hosts). Mid-run one worker is killed and a third appears behind the name; the
 //! database is still the one an undisturbed run gives, bit for bit.
 //!
-//! Needs root and `ip netns` (CI and the test machines have both); anywhere else it says why and skips.
+//! Needs root and `ip netns` (CI and the test machines have both); anywhere else it says why and skips, unless
+//! `HEREDITY_REQUIRE_NETNS` is set, as `.ci/run` does: there a machine that cannot make the hosts fails.
 
 mod support;
 
@@ -138,6 +139,10 @@ fn master_and_workers_on_separate_hosts_over_tls_survive_a_kill_and_a_join_bit_f
     let net = match Net::new(&hosts) {
         Ok(n) => n,
         Err(why) => {
+            assert!(
+                std::env::var_os("HEREDITY_REQUIRE_NETNS").is_none(),
+                "cannot make network namespaces ({why}) and HEREDITY_REQUIRE_NETNS is set"
+            );
             println!(
                 "SKIPPED multi-host test: cannot make network namespaces ({why}); run as root with iproute2"
             );

@@ -31,6 +31,7 @@ impl Resolve for SystemResolver {
 #[derive(Debug, Clone, Default)]
 pub struct ManualResolver {
     answer: Arc<Mutex<Option<Vec<SocketAddr>>>>,
+    resolutions: Arc<std::sync::atomic::AtomicUsize>,
 }
 
 impl ManualResolver {
@@ -50,10 +51,18 @@ impl ManualResolver {
     pub fn fail(&self) {
         *self.answer.lock().unwrap_or_else(|e| e.into_inner()) = None;
     }
+
+    /// How many times a name has been resolved, so that a test can wait for the pool to see a change
+    /// instead of sleeping for a time it hopes is long enough.
+    pub fn resolutions(&self) -> usize {
+        self.resolutions.load(std::sync::atomic::Ordering::SeqCst)
+    }
 }
 
 impl Resolve for ManualResolver {
     fn resolve<'a>(&'a self, host: &'a str, _port: u16) -> Resolving<'a> {
+        self.resolutions
+            .fetch_add(1, std::sync::atomic::Ordering::SeqCst);
         let answer = self
             .answer
             .lock()
