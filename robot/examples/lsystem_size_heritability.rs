@@ -13,7 +13,10 @@
 //! a reading rule changes how every grammar, the parents' too, develops. Slopes are ordinary least
 //! squares with the analytic standard error (children sharing a parent are treated as independent).
 
+mod common;
+
 use clap::Parser;
+use common::{Bred, breed_random_pairs, mean, ols, sd};
 use rand::RngExt;
 use robot::LSystemParams;
 use robot::lsystem::operators::{crossover_grammar, mutate_grammar, random_grammar};
@@ -58,83 +61,25 @@ impl Variant {
     }
 }
 
-/// Ordinary least squares of `y` on `x`: (slope, standard error of the slope).
-fn ols(x: &[f64], y: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let (mx, my) = (mean(x), mean(y));
-    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let slope = sxy / sxx;
-    let ssr: f64 = x
-        .iter()
-        .zip(y)
-        .map(|(a, b)| (b - my - slope * (a - mx)).powi(2))
-        .sum();
-    (slope, (ssr / (n - 2.0) / sxx).sqrt())
-}
-
-fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len() as f64
-}
-
-fn sd(x: &[f64]) -> f64 {
-    let m = mean(x);
-    (x.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (x.len() as f64 - 1.0)).sqrt()
-}
-
 fn size(g: &Grammar, var: &Variant) -> f64 {
     read_with(&rewrite(g), var.max_modules, var.rules).0.size() as f64
 }
 
-/// Parent and child sizes of one bred generation.
-struct Bred {
-    gen0: Vec<f64>,
-    xa: Vec<f64>,
-    xb: Vec<f64>,
-    mid: Vec<f64>,
-    y: Vec<f64>,
-}
-
 fn breed(gen0: &[Grammar], var: &Variant, args: &Args) -> Bred {
     let p = LSystemParams::default();
-    let sizes: Vec<f64> = gen0.iter().map(|g| size(g, var)).collect();
-    let n = gen0.len() as u64;
-    let mut out = Bred {
-        gen0: sizes.clone(),
-        xa: Vec::new(),
-        xb: Vec::new(),
-        mid: Vec::new(),
-        y: Vec::new(),
-    };
-    for j in 0..args.children {
-        let mut pick = stream(args.seed, Purpose::Selection, 1, j);
-        let a = pick.random_range(0..n);
-        let b = loop {
-            let b = pick.random_range(0..n);
-            if b != a {
-                break b;
-            }
-        };
-        let (ga, gb) = (&gen0[a as usize], &gen0[b as usize]);
-        let mut cross = stream(args.seed, Purpose::Crossover, 1, j);
-        let mut mutate = stream(args.seed, Purpose::Mutation, 1, j);
+    let child = |a: &Grammar, b: &Grammar, cross: &mut StreamRng, mutate: &mut StreamRng| {
         let crossed = if var.crossover {
-            crossover_grammar(ga, gb, &mut cross).0
+            crossover_grammar(a, b, cross).0
         } else {
-            ga.clone()
+            a.clone()
         };
-        let child = if var.mutation {
-            mutate_grammar(&crossed, p.p_mutation, &mut mutate).0
+        if var.mutation {
+            mutate_grammar(&crossed, p.p_mutation, mutate).0
         } else {
             crossed
-        };
-        let (sa, sb) = (sizes[a as usize], sizes[b as usize]);
-        out.xa.push(sa);
-        out.xb.push(sb);
-        out.mid.push((sa + sb) / 2.0);
-        out.y.push(size(&child, var));
-    }
-    out
+        }
+    };
+    breed_random_pairs(gen0, |g| size(g, var), child, args.seed, args.children)
 }
 
 fn main() {
@@ -375,34 +320,15 @@ mod six_rules {
                 random(st, p.max_segments, &mut rng)
             })
             .collect();
-        let sizes: Vec<f64> = gen0.iter().map(|g| size(g, p.max_modules)).collect();
-        let n = gen0.len() as u64;
-        let mut out = Bred {
-            gen0: sizes.clone(),
-            xa: Vec::new(),
-            xb: Vec::new(),
-            mid: Vec::new(),
-            y: Vec::new(),
+        let child = |a: &Rules, b: &Rules, cross: &mut StreamRng, mutation: &mut StreamRng| {
+            mutate(&crossover(a, b, cross), st, p.p_mutation, mutation)
         };
-        for j in 0..args.children {
-            let mut pick = stream(args.seed, Purpose::Selection, 1, j);
-            let a = pick.random_range(0..n);
-            let b = loop {
-                let b = pick.random_range(0..n);
-                if b != a {
-                    break b;
-                }
-            };
-            let mut cross = stream(args.seed, Purpose::Crossover, 1, j);
-            let mut mutation = stream(args.seed, Purpose::Mutation, 1, j);
-            let crossed = crossover(&gen0[a as usize], &gen0[b as usize], &mut cross);
-            let child = mutate(&crossed, st, p.p_mutation, &mut mutation);
-            let (sa, sb) = (sizes[a as usize], sizes[b as usize]);
-            out.xa.push(sa);
-            out.xb.push(sb);
-            out.mid.push((sa + sb) / 2.0);
-            out.y.push(size(&child, p.max_modules));
-        }
-        out
+        breed_random_pairs(
+            &gen0,
+            |g| size(g, p.max_modules),
+            child,
+            args.seed,
+            args.children,
+        )
     }
 }

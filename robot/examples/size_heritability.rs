@@ -20,7 +20,10 @@
 //! slope(child on A) + slope(child on B) up to sampling noise: a clone of A scores exactly 1, and what
 //! the operators add or remove is measured by how the change (child − A) grows with A and with B.
 
+mod common;
+
 use clap::Parser;
+use common::{Bred, mean, ols};
 use rand::RngExt;
 use robot::body::Node;
 use robot::rng::{Purpose, stream};
@@ -65,25 +68,6 @@ struct Variant {
     pairing: Pairing,
 }
 
-/// Ordinary least squares of `y` on `x`: (slope, standard error of the slope).
-fn ols(x: &[f64], y: &[f64]) -> (f64, f64) {
-    let n = x.len() as f64;
-    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
-    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
-    let slope = sxy / sxx;
-    let ssr: f64 = x
-        .iter()
-        .zip(y)
-        .map(|(a, b)| (b - my - slope * (a - mx)).powi(2))
-        .sum();
-    (slope, (ssr / (n - 2.0) / sxx).sqrt())
-}
-
-fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len() as f64
-}
-
 /// Sizes of every non-core subtree, and the number of slots (occupied or free) of the whole body.
 fn subtree_sizes(root: &Node<Gene>) -> (Vec<usize>, usize) {
     fn walk(node: &Node<Gene>, out: &mut Vec<usize>, slots: &mut usize) -> usize {
@@ -101,14 +85,6 @@ fn subtree_sizes(root: &Node<Gene>) -> (Vec<usize>, usize) {
     (out, slots)
 }
 
-/// Parent and child sizes of one bred generation.
-struct Bred {
-    xa: Vec<f64>,
-    xb: Vec<f64>,
-    mid: Vec<f64>,
-    y: Vec<f64>,
-}
-
 /// Breeds `children` children of `gen0` as `TreeEncoding::breed` does (crossover, then mutation).
 fn breed(gen0: &[TreeGenome], var: &Variant, seed: u64, children: u64) -> Bred {
     let n = gen0.len() as u64;
@@ -118,12 +94,7 @@ fn breed(gen0: &[TreeGenome], var: &Variant, seed: u64, children: u64) -> Bred {
         Pairing::NoiseTournament => fitness(i),
         _ => size_of(i),
     };
-    let mut out = Bred {
-        xa: Vec::new(),
-        xb: Vec::new(),
-        mid: Vec::new(),
-        y: Vec::new(),
-    };
+    let mut out = Bred::default();
     for j in 0..children {
         let mut pick = stream(seed, Purpose::Selection, 1, j);
         let mut draw = |exclude: Option<u64>| loop {
@@ -151,11 +122,7 @@ fn breed(gen0: &[TreeGenome], var: &Variant, seed: u64, children: u64) -> Bred {
             pa.clone()
         }
         .mutate(&var.params, &mut mutate);
-        let (sa, sb) = (size_of(a), size_of(b));
-        out.xa.push(sa);
-        out.xb.push(sb);
-        out.mid.push((sa + sb) / 2.0);
-        out.y.push(child.root.size() as f64);
+        out.push(size_of(a), size_of(b), child.root.size() as f64);
     }
     out
 }
