@@ -310,7 +310,7 @@ def peer(out, cache, processes, every):
     ref_one = np.array([float(r["reference"]) for r in big])
 
     def error(v, r):
-        ok = r > MOVING
+        ok = (r > MOVING) & np.isfinite(v)
         return float(np.median(np.abs(v[ok] - r[ok]) / r[ok]))
 
     def convergence(v, r):
