@@ -3,7 +3,6 @@
 use analysis::dataset::LogScale;
 use analysis::db::{self, Database};
 use analysis::render;
-use analysis::report::{ReportOptions, write_report};
 use analysis::stats::animal::Inheritance;
 use analysis::stats::bootstrap::BootstrapConfig;
 use analysis::stats::scale::Scale;
@@ -35,10 +34,16 @@ enum Command {
     /// Writes every table (Markdown + CSV) and figure (PNG + SVG) with index.html and report.md.
     ///
     /// Example: analysis report --db runs/quick-tree.sqlite --db runs/quick-lsystem.sqlite --out report/
+    #[command(group(clap::ArgGroup::new("databases").required(true).args(["dbs", "profiles"])))]
     Report {
         /// A run database; repeat for several (runs of one encoding are pooled, encodings compared).
-        #[arg(long = "db", required = true, value_name = "FILE")]
+        #[arg(long = "db", value_name = "FILE")]
         dbs: Vec<PathBuf>,
+        /// A run database of a named profile (a set of settings), as `master study` reports its arms; repeat
+        /// for several. One profile's report goes into --out; several get one each in OUT/PROFILE/ and
+        /// their first-generation heritability side by side in OUT/sensitivity.md.
+        #[arg(long = "profile", value_name = "NAME=FILE", value_parser = profile_database, conflicts_with = "dbs")]
+        profiles: Vec<(String, PathBuf)>,
         /// Directory to write (created if missing; files in it are overwritten).
         #[arg(long, value_name = "DIR", default_value = "report")]
         out: PathBuf,
@@ -397,6 +402,7 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Report {
             dbs,
+            profiles,
             out,
             traits,
             space,
@@ -406,64 +412,35 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
             no_trajectories,
             no_replays,
         } => {
-            let traits = parse_traits(&traits)?;
-            let space = parse_traits(&space)?;
-            let started = Instant::now();
-            let mut dataset = db::load_all(&dbs).await?;
-            // The report's mosaic animal model needs every child's shares.
-            report_recoveries(&db::recover_shares(&mut dataset).await?);
-            let gallery = if no_gallery {
-                None
-            } else {
-                Some(analysis::gallery::load(&dataset).await?)
-            };
-            let bodies = if no_gallery {
-                None
-            } else {
-                let shown = if traits.is_empty() {
-                    analysis::report::default_traits(&dataset).0
-                } else {
-                    traits.clone()
-                };
-                let ids = analysis::study::extremes::first_generation_ids(&dataset, &shown);
-                Some(analysis::robots::Bodies::load(&dataset, &ids).await?)
-            };
-            let loaded = started.elapsed();
-            let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-            let trajectories = if no_gallery || no_trajectories {
-                None
-            } else {
-                let simulating = Instant::now();
-                let t = analysis::trajectory::load(&dataset, threads).await?;
-                eprintln!(
-                    "simulated {} robots again for the trajectories in {:.2} s",
-                    t.paths.len(),
-                    simulating.elapsed().as_secs_f64()
-                );
-                Some(t)
-            };
-            let options = ReportOptions {
-                traits: (!traits.is_empty()).then_some(traits),
+            let request = analysis::report::ReportRequest {
+                traits: parse_traits(&traits)?,
                 space: if space.is_empty() {
                     Trait::PAPER.to_vec()
                 } else {
-                    space
+                    parse_traits(&space)?
                 },
                 bootstrap: BootstrapConfig {
                     replicates: bootstrap,
                     seed,
                     ..BootstrapConfig::default()
                 },
-                gallery,
-                bodies,
-                trajectories,
-                threads,
+                robots: !no_gallery,
+                trajectories: !no_trajectories,
                 replays: !no_replays,
             };
-            let summary = match write_report(&dataset, &out, &options) {
+            let profiles = if profiles.is_empty() {
+                vec![(String::new(), dbs)]
+            } else {
+                by_profile(profiles)
+            };
+            let written = match analysis::report::report_profiles(&profiles, &out, &request).await {
                 // Nothing to analyse is about the databases, not about where the report goes.
                 Err(e @ analysis::AnalysisError::NoData(_)) => {
-                    let dbs: Vec<String> = dbs.iter().map(|d| d.display().to_string()).collect();
+                    let dbs: Vec<String> = profiles
+                        .iter()
+                        .flat_map(|(_, d)| d)
+                        .map(|d| d.display().to_string())
+                        .collect();
                     return Err(anyhow::Error::new(e)
                         .context(format!("nothing to report in {}", dbs.join(", "))));
                 }
@@ -471,18 +448,9 @@ async fn run(cli: Cli) -> anyhow::Result<()> {
                     r.with_context(|| format!("cannot write the report into {}", out.display()))?
                 }
             };
-            for n in &summary.notes {
-                eprintln!("note: {n}");
+            for w in &written {
+                print_written(w);
             }
-            println!(
-                "wrote {} tables and {} figures to {} in {:.2} s (reading {:.2} s): open {}",
-                summary.tables.len() / 2,
-                summary.figures.len(),
-                out.display(),
-                started.elapsed().as_secs_f64(),
-                loaded.as_secs_f64(),
-                summary.index.display()
-            );
         }
         Command::Lineage {
             db,
@@ -891,6 +859,58 @@ fn on_scale(
 }
 
 /// Says on stderr how the parents' shares of each run without stored ones were recovered.
+/// `NAME=FILE` of `report --profile`.
+fn profile_database(s: &str) -> Result<(String, PathBuf), String> {
+    match s.split_once('=') {
+        Some((name, file)) if !name.trim().is_empty() && !file.is_empty() => {
+            Ok((name.trim().to_string(), PathBuf::from(file)))
+        }
+        _ => Err(format!(
+            "{s:?} is not NAME=FILE (a profile's name and one of its databases)"
+        )),
+    }
+}
+
+/// The databases of each profile, the profiles in the order they first appear.
+fn by_profile(pairs: Vec<(String, PathBuf)>) -> Vec<(String, Vec<PathBuf>)> {
+    let mut out: Vec<(String, Vec<PathBuf>)> = Vec::new();
+    for (name, db) in pairs {
+        match out.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, dbs)) => dbs.push(db),
+            None => out.push((name, vec![db])),
+        }
+    }
+    out
+}
+
+/// What `analysis report` says about one written report.
+fn print_written(w: &analysis::report::Written) {
+    report_recoveries(&w.recoveries);
+    if let Some((robots, seconds)) = w.simulated {
+        eprintln!("simulated {robots} robots again for the trajectories in {seconds:.2} s");
+    }
+    for n in &w.summary.notes {
+        eprintln!("note: {n}");
+    }
+    let profile = w
+        .profile
+        .as_ref()
+        .map(|p| format!("profile {p}: "))
+        .unwrap_or_default();
+    println!(
+        "{profile}wrote {} tables and {} figures to {} in {:.2} s (reading {:.2} s): open {}",
+        w.summary.tables.len() / 2,
+        w.summary.figures.len(),
+        w.summary
+            .index
+            .parent()
+            .map_or_else(String::new, |d| d.display().to_string()),
+        w.seconds,
+        w.loading_seconds,
+        w.summary.index.display()
+    );
+}
+
 fn report_recoveries(recoveries: &[db::Recovery]) {
     for r in recoveries {
         let problem = match (&r.problem, r.differed) {

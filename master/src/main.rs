@@ -305,7 +305,7 @@ async fn study(
         progress.finish();
         workers.stop().await;
     }
-    let report = study::write_reports(&arms, out).await?;
+    let report = study::write_reports(&arms, out)?;
     tracing::info!(report = %report.display(), "study complete");
     Ok(())
 }

@@ -266,39 +266,60 @@ pub async fn run_arms(
     Ok(())
 }
 
-/// Writes the analysis report of the study into `out/report`: one report for a study of one profile; for
-/// several, one report per profile in `out/report/<profile>/` and the side-by-side table of their
-/// first-generation heritability in `out/report/sensitivity.md` (and `.csv`).
-pub async fn write_reports(arms: &[Arm], out: &Path) -> anyhow::Result<PathBuf> {
-    use analysis::report::{ReportOptions, write_report};
-    let report = out.join("report");
-    let profiles = profiles(arms);
-    let options = ReportOptions::default();
-    let mut datasets = Vec::new();
-    for p in &profiles {
-        let dbs: Vec<&Path> = arms
-            .iter()
-            .filter(|a| &a.profile == p)
-            .map(|a| a.config.database.as_path())
-            .collect();
-        let dataset = analysis::db::load_all(&dbs).await?;
-        let dir = if profiles.len() == 1 {
-            report.clone()
-        } else {
-            report.join(p)
-        };
-        let summary = write_report(&dataset, &dir, &options)
-            .with_context(|| format!("cannot write the report of profile {p:?}"))?;
-        for note in &summary.notes {
-            tracing::info!(profile = %p, "{note}");
-        }
-        datasets.push((p.clone(), dataset));
+/// The `analysis report` arguments that report the study into `out/report`: every arm's database under its
+/// profile (one profile's report in `out/report`; several get one each and a side-by-side table).
+pub fn report_args(arms: &[Arm], out: &Path) -> Vec<std::ffi::OsString> {
+    let mut args: Vec<std::ffi::OsString> =
+        vec!["report".into(), "--out".into(), out.join("report").into()];
+    for a in arms {
+        let mut profile = std::ffi::OsString::from(format!("{}=", a.profile));
+        profile.push(&a.config.database);
+        args.push("--profile".into());
+        args.push(profile);
     }
-    if profiles.len() > 1 {
-        let table = analysis::study::sensitivity::sensitivity_table(&datasets, &options.bootstrap);
-        table.write(&report)?;
+    args
+}
+
+/// The analysis program: `HEREDITY_ANALYSIS` if set, else the `analysis` binary beside this one (cargo
+/// builds them into one folder), else `analysis` on the PATH.
+fn analysis_program() -> PathBuf {
+    if let Some(p) = std::env::var_os("HEREDITY_ANALYSIS") {
+        return PathBuf::from(p);
     }
-    Ok(report)
+    let name = format!("analysis{}", std::env::consts::EXE_SUFFIX);
+    std::env::current_exe()
+        .ok()
+        .map(|exe| exe.with_file_name(&name))
+        .filter(|p| p.is_file())
+        .unwrap_or_else(|| PathBuf::from(name))
+}
+
+/// Writes the study's report into `out/report` with the analysis program (`analysis report`, so the report
+/// is the one `analysis report` writes of the same databases, and the master does not carry the plotting
+/// code). Without the program, the study's databases stand and the error says how to write the report.
+pub fn write_reports(arms: &[Arm], out: &Path) -> anyhow::Result<PathBuf> {
+    let program = analysis_program();
+    let args = report_args(arms, out);
+    let shown: Vec<String> = args
+        .iter()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    let command = format!("analysis {}", shown.join(" "));
+    let status = std::process::Command::new(&program)
+        .args(&args)
+        .status()
+        .with_context(|| {
+            format!(
+                "the study's databases are complete, but the report needs the analysis program ({}): \
+                 build it (cargo build --release -p analysis) and run: {command}",
+                program.display()
+            )
+        })?;
+    anyhow::ensure!(
+        status.success(),
+        "the study's databases are complete, but `{command}` failed ({status})"
+    );
+    Ok(out.join("report"))
 }
 
 #[cfg(test)]

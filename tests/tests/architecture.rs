@@ -1,5 +1,5 @@
 //! The layering ARCHITECTURE.md promises, checked on the source tree: `robot` and `sim` know nothing of gRPC,
-//! SQL or async IO; the wire and the database do not compile the engine; only `lineage` speaks SQL; domain-proto conversion lives in `proto/src/convert`; encoding
+//! SQL or async IO; the wire and the database do not compile the engine, nor the master the plotting code; only `lineage` speaks SQL; domain-proto conversion lives in `proto/src/convert`; encoding
 //! names are spelled only by the encodings themselves.
 
 use std::path::{Path, PathBuf};
@@ -117,6 +117,17 @@ fn the_wire_and_the_database_do_not_compile_the_engine() {
                 "{package} depends on {engine}"
             );
         }
+    }
+}
+
+#[test]
+fn the_master_does_not_carry_the_plotting_code() {
+    let tree = dependency_tree("master");
+    for heavy in ["analysis", "plotters", "gif", "png"] {
+        assert!(
+            !tree.iter().any(|p| p == heavy),
+            "master depends on {heavy}"
+        );
     }
 }
 

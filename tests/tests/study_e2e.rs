@@ -1,13 +1,14 @@
 //! `master study --scale smoke` with two local workers: every encoding of the paper study gets a database and
 //! the report has a finite first-generation estimate and interval for every trait of every encoding; a study
-//! killed with kill -9 and run again gives the databases of an uninterrupted study.
+//! killed with kill -9 and run again gives the databases of an uninterrupted study; the report `master study`
+//! writes is the one `analysis report` writes of the same databases.
 
 mod support;
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 use support::db::{contents, evaluated};
-use support::{master, spawn_master, wait_until};
+use support::{analysis, binary, spawn_master, wait_until};
 
 const ARMS: [&str; 3] = ["tree", "lsystem", "hybrid"];
 
@@ -29,13 +30,35 @@ fn study_args(out: &Path) -> Vec<String> {
 }
 
 fn run_study(out: &Path) {
-    let args = study_args(out);
-    let o = master(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    // The master reports through the analysis program; the one this test run built.
+    let o = std::process::Command::new(binary("master"))
+        .args(study_args(out))
+        .env("HEREDITY_ANALYSIS", binary("analysis"))
+        .output()
+        .unwrap();
     assert!(
         o.status.success(),
         "master study failed:\n{}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+/// Every file under `dir`, relative to it, sorted.
+fn files(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push(p.strip_prefix(dir).unwrap().display().to_string());
+            }
+        }
+    }
+    out.sort();
+    out
 }
 
 fn db(out: &Path, arm: &str) -> PathBuf {
@@ -69,6 +92,29 @@ fn a_smoke_study_reports_every_trait_and_resumes_exactly_after_a_kill() {
         }
     }
     assert!(calm.join("report/index.html").is_file());
+
+    // `analysis report` of the same databases writes the same files, the gallery's replays included.
+    let direct = dir.path().join("direct");
+    let profiles: Vec<String> = ARMS
+        .iter()
+        .map(|a| format!("default={}", db(&calm, a).display()))
+        .collect();
+    let mut args = vec!["report", "--out", direct.to_str().unwrap()];
+    for p in &profiles {
+        args.extend(["--profile", p]);
+    }
+    let o = analysis(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let listed = files(&calm.join("report"));
+    assert!(
+        listed.iter().any(|f| f.starts_with("replays/")),
+        "{listed:?}"
+    );
+    assert_eq!(listed, files(&direct));
+    assert_eq!(
+        std::fs::read_to_string(direct.join("tables/first_generation.csv")).unwrap(),
+        first
+    );
 
     // Killed in the middle (the second arm has begun), then run again to the end.
     let cut = dir.path().join("cut");

@@ -2,12 +2,14 @@
 //! that show each with one line of explanation.
 
 mod assemble;
+mod databases;
 mod html;
 mod markdown;
 mod provenance;
 
 pub(crate) use assemble::stem;
 pub use assemble::{ReportOptions, ReportSummary, default_traits, write_report};
+pub use databases::{ReportRequest, Written, report_databases, report_profiles};
 
 use crate::plots::FigureFiles;
 use crate::table::Table;
