@@ -10,7 +10,8 @@
 # to the submit directory. `run` without --db writes SUBMIT_DIR/<config name>.sqlite. Submitting the same
 # command again after a timeout or a failure continues the experiment where it stopped.
 #
-# Environment: HEREDITY_BIN (folder of the worker and master binaries, default target/release),
+# Environment: HEREDITY_BIN (folder of the worker and master binaries, and of analysis for a study's report;
+# default target/release),
 # HEREDITY_PORT (gRPC port of the workers, default 50051), HEREDITY_METRICS_PORT (serve Prometheus metrics
 # on every worker at this port and on the master at the next; off when unset), HEREDITY_STARTUP_SECONDS (how long workers may take to
 # listen, default 120).
