@@ -189,17 +189,6 @@ impl StudyConfig {
     }
 }
 
-/// The profiles of `arms`, in the order they first appear.
-pub fn profiles(arms: &[Arm]) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for a in arms {
-        if !out.contains(&a.profile) {
-            out.push(a.profile.clone());
-        }
-    }
-    out
-}
-
 /// Refuses, before anything is written, an output folder whose databases belong to other experiments.
 pub async fn check_databases(arms: &[Arm], engine: crate::run::EngineChange) -> anyhow::Result<()> {
     for a in arms {
@@ -376,7 +365,9 @@ mod tests {
         let arms = study
             .arms(&path, Scale::Small, &[], Path::new("o"))
             .unwrap();
-        assert_eq!(profiles(&arms), ["default", "revolve"]);
+        let mut profiles: Vec<&str> = arms.iter().map(|a| a.profile.as_str()).collect();
+        profiles.dedup();
+        assert_eq!(profiles, ["default", "revolve"]);
         for p in ["default", "revolve"] {
             let kinds: Vec<_> = arms
                 .iter()

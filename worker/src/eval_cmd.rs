@@ -17,13 +17,13 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     let experiment = experiment(args)?;
     let (path, genome) = load(args, &experiment)?;
     let settings = settings(args, &experiment)?;
-    if let (Some(config), Some(_)) = (&experiment.config, &args.genome) {
+    if let (Some((file, config)), Some(_)) = (&experiment.config, &args.genome) {
         anyhow::ensure!(
             genome.encoding() == config.encoding,
             "{} is a {} genome, but {} is a {} experiment",
             path.display(),
             genome.encoding(),
-            experiment.path.display(),
+            file.display(),
             config.encoding
         );
     }
@@ -46,10 +46,9 @@ pub fn eval(args: &EvalArgs) -> Result<ExitCode> {
     })
 }
 
-/// The experiment config of `--config`, if one is given.
+/// The experiment config of `--config` and its file, if one is given.
 struct Experiment {
-    path: PathBuf,
-    config: Option<EvaluationConfig>,
+    config: Option<(PathBuf, EvaluationConfig)>,
 }
 
 impl Experiment {
@@ -60,7 +59,7 @@ impl Experiment {
         let mut settings = self
             .config
             .as_ref()
-            .map_or_else(DecodeSettings::default, EvaluationConfig::decode_settings);
+            .map_or_else(DecodeSettings::default, |(_, c)| c.decode_settings());
         if let Some(n) = args.max_modules {
             settings = settings.with_max_modules(n);
         }
@@ -73,18 +72,14 @@ impl Experiment {
 
 fn experiment(args: &EvalArgs) -> Result<Experiment> {
     let Some(path) = &args.config else {
-        return Ok(Experiment {
-            path: PathBuf::new(),
-            config: None,
-        });
+        return Ok(Experiment { config: None });
     };
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read config {}", path.display()))?;
     let config =
         EvaluationConfig::parse(&text).with_context(|| format!("in config {}", path.display()))?;
     Ok(Experiment {
-        path: path.clone(),
-        config: Some(config),
+        config: Some((path.clone(), config)),
     })
 }
 
@@ -119,7 +114,7 @@ fn settings(args: &EvalArgs, experiment: &Experiment) -> Result<Settings> {
     let d = experiment
         .config
         .as_ref()
-        .map_or_else(Settings::default, |c| c.sim.clone());
+        .map_or_else(Settings::default, |(_, c)| c.sim.clone());
     let s = Settings {
         duration: args.duration.unwrap_or(d.duration),
         timestep: args.timestep.unwrap_or(d.timestep),
