@@ -6,6 +6,7 @@ mod databases;
 mod html;
 mod markdown;
 mod provenance;
+mod sections;
 
 pub(crate) use assemble::stem;
 pub use assemble::{ReportOptions, ReportSummary, default_traits, write_report};
