@@ -125,86 +125,15 @@ pub async fn run_one(
     study: Option<&StudyProgress>,
 ) -> anyhow::Result<()> {
     let seed = run_seed(config.seed, run);
-    let existing = store
-        .experiments()
-        .await?
-        .into_iter()
-        .find(|e| e.run == run);
-    let experiment_id = match existing {
-        Some(e) if e.finished => {
-            tracing::info!(run, "run already complete");
-            return Ok(());
-        }
-        Some(e) => {
-            anyhow::ensure!(
-                e.seed == seed,
-                "run {run} in the database has seed {}, but the config gives {seed}",
-                e.seed
-            );
-            tracing::info!(run, experiment = e.id, "resuming run");
-            // check_compatible refused a foreign engine unless the user allowed it: record who goes on.
-            if e.engine.as_deref().is_some_and(|t| t != sim::ENGINE) {
-                store.set_engine(e.id, sim::ENGINE).await?;
-            }
-            e.id
-        }
-        None => {
-            let json = result_defining_json(config)?;
-            store
-                .create_experiment(&NewExperiment {
-                    name: &config.name,
-                    encoding: config.encoding.name(),
-                    run,
-                    runs: config.runs,
-                    seed,
-                    population_size: config.population_size,
-                    generations: config.generations,
-                    fitness: config.fitness,
-                    config_text,
-                    config_json: &json,
-                    engine: sim::ENGINE,
-                })
-                .await?
-        }
+    let Some(experiment_id) = open_experiment(store, config, config_text, run, seed).await? else {
+        return Ok(());
     };
     let mut breeder = Breeder::new(config, seed);
-    let mut generation = match store.last_generation(experiment_id).await? {
-        Some(g) => {
-            let state = store.encoding_state(experiment_id, g).await?;
-            breeder
-                .restore(state.as_deref())
-                .with_context(|| format!("resuming run {run} after generation {g}"))?;
-            g
-        }
-        None => {
-            let t = Instant::now();
-            let born: Vec<_> = (0..config.population_size)
-                .map(|p| Born {
-                    genotype: breeder.genesis(p),
-                    parents: None,
-                    shares: None,
-                })
-                .collect();
-            write_generation(store, &breeder, experiment_id, 0, born).await?;
-            store
-                .add_master_seconds(experiment_id, 0, t.elapsed().as_secs_f64())
-                .await?;
-            0
-        }
-    };
+    let mut generation =
+        first_generation_to_evaluate(store, &mut breeder, config, experiment_id, run).await?;
     loop {
-        let individuals = store.load_generation(experiment_id, generation).await?;
-        let in_order = individuals
-            .iter()
-            .enumerate()
-            .all(|(i, ind)| ind.position as usize == i);
-        if individuals.len() != config.population_size as usize || !in_order {
-            bail!(
-                "generation {generation} of run {run} has {} individuals (positions in order: {in_order}), expected {}: the database is damaged",
-                individuals.len(),
-                config.population_size
-            );
-        }
+        let individuals =
+            load_whole_generation(store, config, (experiment_id, run, generation)).await?;
         evaluate_generation(
             store,
             pool,
@@ -219,32 +148,149 @@ pub async fn run_one(
         if next >= config.generations {
             break;
         }
-        let t = Instant::now();
-        // Reloaded: the rows now hold this generation's fitness.
-        let evaluated = store.load_generation(experiment_id, generation).await?;
-        let parents: Vec<(Genotype, Fitness)> = evaluated
-            .iter()
-            .map(|p| Ok((decode_stored(p, &breeder)?, p.fitness)))
-            .collect::<anyhow::Result<_>>()?;
-        let born: Vec<_> = breeder
-            .breed(next, config.population_size, &parents)?
-            .into_iter()
-            .map(|o| Born {
-                genotype: o.genotype,
-                parents: Some((evaluated[o.parents.0].id, evaluated[o.parents.1].id)),
-                shares: Some(ParentShares {
-                    body: o.shares.body,
-                    brain: o.shares.brain,
-                }),
-            })
-            .collect();
-        write_generation(store, &breeder, experiment_id, next, born).await?;
-        store
-            .add_master_seconds(experiment_id, next, t.elapsed().as_secs_f64())
-            .await?;
+        breed_generation(store, &mut breeder, config, experiment_id, next).await?;
         generation = next;
     }
     store.finish_experiment(experiment_id).await?;
+    Ok(())
+}
+
+/// The experiment row of run `run`, created if the database has none; none when the run is complete.
+async fn open_experiment(
+    store: &Store,
+    config: &Config,
+    config_text: &str,
+    run: u32,
+    seed: u64,
+) -> anyhow::Result<Option<i64>> {
+    let existing = store
+        .experiments()
+        .await?
+        .into_iter()
+        .find(|e| e.run == run);
+    match existing {
+        Some(e) if e.finished => {
+            tracing::info!(run, "run already complete");
+            Ok(None)
+        }
+        Some(e) => {
+            anyhow::ensure!(
+                e.seed == seed,
+                "run {run} in the database has seed {}, but the config gives {seed}",
+                e.seed
+            );
+            tracing::info!(run, experiment = e.id, "resuming run");
+            // check_compatible refused a foreign engine unless the user allowed it: record who goes on.
+            if e.engine.as_deref().is_some_and(|t| t != sim::ENGINE) {
+                store.set_engine(e.id, sim::ENGINE).await?;
+            }
+            Ok(Some(e.id))
+        }
+        None => {
+            let json = result_defining_json(config)?;
+            let id = store
+                .create_experiment(&NewExperiment {
+                    name: &config.name,
+                    encoding: config.encoding.name(),
+                    run,
+                    runs: config.runs,
+                    seed,
+                    population_size: config.population_size,
+                    generations: config.generations,
+                    fitness: config.fitness,
+                    config_text,
+                    config_json: &json,
+                    engine: sim::ENGINE,
+                })
+                .await?;
+            Ok(Some(id))
+        }
+    }
+}
+
+/// The last generation written, with the breeder restored to the state it was saved in after it; or
+/// generation 0, written from the breeder's genesis, in a new run.
+async fn first_generation_to_evaluate(
+    store: &Store,
+    breeder: &mut Breeder,
+    config: &Config,
+    experiment_id: i64,
+    run: u32,
+) -> anyhow::Result<u32> {
+    if let Some(g) = store.last_generation(experiment_id).await? {
+        let state = store.encoding_state(experiment_id, g).await?;
+        breeder
+            .restore(state.as_deref())
+            .with_context(|| format!("resuming run {run} after generation {g}"))?;
+        return Ok(g);
+    }
+    let t = Instant::now();
+    let born: Vec<_> = (0..config.population_size)
+        .map(|p| Born {
+            genotype: breeder.genesis(p),
+            parents: None,
+            shares: None,
+        })
+        .collect();
+    write_generation(store, breeder, experiment_id, 0, born).await?;
+    store
+        .add_master_seconds(experiment_id, 0, t.elapsed().as_secs_f64())
+        .await?;
+    Ok(0)
+}
+
+/// A stored generation, refused unless it holds the whole population in position order.
+async fn load_whole_generation(
+    store: &Store,
+    config: &Config,
+    (experiment_id, run, generation): (i64, u32, u32),
+) -> anyhow::Result<Vec<StoredIndividual>> {
+    let individuals = store.load_generation(experiment_id, generation).await?;
+    let in_order = individuals
+        .iter()
+        .enumerate()
+        .all(|(i, ind)| ind.position as usize == i);
+    if individuals.len() != config.population_size as usize || !in_order {
+        bail!(
+            "generation {generation} of run {run} has {} individuals (positions in order: {in_order}), expected {}: the database is damaged",
+            individuals.len(),
+            config.population_size
+        );
+    }
+    Ok(individuals)
+}
+
+/// Breeds generation `next` from the stored, evaluated generation before it and writes it.
+async fn breed_generation(
+    store: &Store,
+    breeder: &mut Breeder,
+    config: &Config,
+    experiment_id: i64,
+    next: u32,
+) -> anyhow::Result<()> {
+    let t = Instant::now();
+    // Reloaded: the rows now hold the parents' fitness.
+    let evaluated = store.load_generation(experiment_id, next - 1).await?;
+    let parents: Vec<(Genotype, Fitness)> = evaluated
+        .iter()
+        .map(|p| Ok((decode_stored(p, breeder)?, p.fitness)))
+        .collect::<anyhow::Result<_>>()?;
+    let born: Vec<_> = breeder
+        .breed(next, config.population_size, &parents)?
+        .into_iter()
+        .map(|o| Born {
+            genotype: o.genotype,
+            parents: Some((evaluated[o.parents.0].id, evaluated[o.parents.1].id)),
+            shares: Some(ParentShares {
+                body: o.shares.body,
+                brain: o.shares.brain,
+            }),
+        })
+        .collect();
+    write_generation(store, breeder, experiment_id, next, born).await?;
+    store
+        .add_master_seconds(experiment_id, next, t.elapsed().as_secs_f64())
+        .await?;
     Ok(())
 }
 
@@ -320,20 +366,77 @@ async fn evaluate_generation(
         .iter()
         .filter(|i| i.status == Status::Pending)
         .collect();
-    let mut fitness: Vec<f64> = individuals.iter().filter_map(|i| i.fitness).collect();
-    let mut failed = individuals
-        .iter()
-        .filter(|i| i.status == Status::Failed)
-        .count();
     if pending.is_empty() {
         return Ok(());
     }
-    let done = || {
-        if let Some(s) = study {
-            s.generation_done();
-        }
+    let tally = Tally {
+        fitness: individuals.iter().filter_map(|i| i.fitness).collect(),
+        failed: individuals
+            .iter()
+            .filter(|i| i.status == Status::Failed)
+            .count(),
     };
     let started = Instant::now();
+    let jobs = jobs_of(&pending, breeder, config)?;
+    let progress =
+        GenerationProgress::new(run, generation, config.generations, pending.len(), study);
+    let (tx, rx) = mpsc::unbounded_channel::<JobResult>();
+    let alive = pool.alive_counter();
+    let metrics = crate::metrics::get();
+    metrics.watch_workers(alive.clone());
+    metrics.run.set(run.into());
+    metrics.generation.set(generation.into());
+    metrics.in_flight.set(pending.len() as i64);
+    let writer = store_results(store, config, rx, tally, |t: &Tally| {
+        progress.advance(
+            &t.fitness,
+            t.failed,
+            alive.load(std::sync::atomic::Ordering::Relaxed),
+        )
+    });
+    let dispatch = async {
+        pool.run(jobs, tx).await;
+    };
+    let ((), db_seconds) = tokio::join!(dispatch, writer);
+    let db_seconds = db_seconds?;
+    let wall = started.elapsed().as_secs_f64();
+    let summary = progress.finish();
+    store
+        .complete_generation(experiment_id, generation, wall)
+        .await?;
+    metrics.generations_done.inc();
+    store
+        .add_master_seconds(experiment_id, generation, db_seconds)
+        .await?;
+    if let Some(s) = study {
+        s.generation_done();
+    }
+    tracing::info!(
+        run,
+        generation,
+        evaluated = pending.len(),
+        failed = summary.failed,
+        best = %fmt_speed(summary.best),
+        median = %fmt_speed(summary.median),
+        wall_s = format!("{wall:.2}"),
+        evals_per_s = format!("{:.1}", pending.len() as f64 / wall.max(1e-9)),
+        "generation done"
+    );
+    Ok(())
+}
+
+/// The generation's fitness values and failures so far, for its progress line.
+struct Tally {
+    fitness: Vec<f64>,
+    failed: usize,
+}
+
+/// The evaluation jobs of the pending individuals, largest body first.
+fn jobs_of(
+    pending: &[&StoredIndividual],
+    breeder: &Breeder,
+    config: &Config,
+) -> anyhow::Result<Vec<Job>> {
     let decode = breeder.decode_settings();
     let mut jobs = pending
         .iter()
@@ -354,89 +457,59 @@ async fn evaluate_generation(
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     longest_first(&mut jobs);
-    let jobs: Vec<Job> = jobs.into_iter().map(|(_, job)| job).collect();
-    let progress =
-        GenerationProgress::new(run, generation, config.generations, pending.len(), study);
-    let (tx, mut rx) = mpsc::unbounded_channel::<JobResult>();
-    let alive = pool.alive_counter();
+    Ok(jobs.into_iter().map(|(_, job)| job).collect())
+}
+
+/// Stores the results as they arrive, in batches of `FLUSH_ROWS` or every `FLUSH_EVERY`, until the
+/// dispatcher closes the channel; `advance` sees the tally after each. Gives the seconds spent writing.
+async fn store_results(
+    store: &Store,
+    config: &Config,
+    mut rx: mpsc::UnboundedReceiver<JobResult>,
+    mut tally: Tally,
+    advance: impl Fn(&Tally),
+) -> anyhow::Result<f64> {
     let metrics = crate::metrics::get();
-    metrics.watch_workers(alive.clone());
-    metrics.run.set(run.into());
-    metrics.generation.set(generation.into());
-    metrics.in_flight.set(pending.len() as i64);
-    let writer = async {
-        let mut batch = Vec::new();
-        let mut db_seconds = 0.0;
-        let mut last_flush = Instant::now();
-        let mut ticker = tokio::time::interval(FLUSH_EVERY);
-        loop {
-            tokio::select! {
-                r = rx.recv() => match r {
-                    Some(r) => {
-                        metrics.in_flight.dec();
-                        let record = to_record(r);
-                        match &record.outcome {
-                            Ok(t) => fitness.push(config.fitness.of(t)),
-                            Err(_) => failed += 1,
-                        }
-                        progress.advance(&fitness, failed, alive.load(std::sync::atomic::Ordering::Relaxed));
-                        batch.push(record);
-                        if batch.len() >= FLUSH_ROWS {
-                            let t = Instant::now();
-                            store.record_results(config.fitness, &batch).await?;
-                            metrics.stored(&batch);
-                            db_seconds += t.elapsed().as_secs_f64();
-                            batch.clear();
-                            last_flush = Instant::now();
-                        }
-                    }
-                    None => break,
-                },
-                _ = ticker.tick() => {
-                    if !batch.is_empty() && last_flush.elapsed() >= FLUSH_EVERY {
-                        let t = Instant::now();
-                        store.record_results(config.fitness, &batch).await?;
-                        metrics.stored(&batch);
-                        db_seconds += t.elapsed().as_secs_f64();
-                        batch.clear();
-                        last_flush = Instant::now();
-                    }
+    let mut batch = Vec::new();
+    let mut db_seconds = 0.0;
+    let mut last_flush = Instant::now();
+    let mut ticker = tokio::time::interval(FLUSH_EVERY);
+    loop {
+        tokio::select! {
+            r = rx.recv() => {
+                let Some(r) = r else { break };
+                metrics.in_flight.dec();
+                let record = to_record(r);
+                match &record.outcome {
+                    Ok(t) => tally.fitness.push(config.fitness.of(t)),
+                    Err(_) => tally.failed += 1,
+                }
+                advance(&tally);
+                batch.push(record);
+                if batch.len() >= FLUSH_ROWS {
+                    db_seconds += flush(store, config, &mut batch).await?;
+                    last_flush = Instant::now();
+                }
+            },
+            _ = ticker.tick() => {
+                if !batch.is_empty() && last_flush.elapsed() >= FLUSH_EVERY {
+                    db_seconds += flush(store, config, &mut batch).await?;
+                    last_flush = Instant::now();
                 }
             }
         }
-        let t = Instant::now();
-        store.record_results(config.fitness, &batch).await?;
-        metrics.stored(&batch);
-        db_seconds += t.elapsed().as_secs_f64();
-        anyhow::Ok(db_seconds)
-    };
-    let dispatch = async {
-        pool.run(jobs, tx).await;
-    };
-    let ((), db_seconds) = tokio::join!(dispatch, writer);
-    let db_seconds = db_seconds?;
-    let wall = started.elapsed().as_secs_f64();
-    let summary = progress.finish();
-    store
-        .complete_generation(experiment_id, generation, wall)
-        .await?;
-    metrics.generations_done.inc();
-    store
-        .add_master_seconds(experiment_id, generation, db_seconds)
-        .await?;
-    done();
-    tracing::info!(
-        run,
-        generation,
-        evaluated = pending.len(),
-        failed = summary.failed,
-        best = %fmt_speed(summary.best),
-        median = %fmt_speed(summary.median),
-        wall_s = format!("{wall:.2}"),
-        evals_per_s = format!("{:.1}", pending.len() as f64 / wall.max(1e-9)),
-        "generation done"
-    );
-    Ok(())
+    }
+    db_seconds += flush(store, config, &mut batch).await?;
+    Ok(db_seconds)
+}
+
+/// Writes and empties `batch`; gives the seconds it took.
+async fn flush(store: &Store, config: &Config, batch: &mut Vec<EvalRecord>) -> anyhow::Result<f64> {
+    let t = Instant::now();
+    store.record_results(config.fitness, batch).await?;
+    crate::metrics::get().stored(batch);
+    batch.clear();
+    Ok(t.elapsed().as_secs_f64())
 }
 
 fn fmt_speed(v: Option<f64>) -> String {
