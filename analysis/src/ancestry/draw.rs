@@ -118,6 +118,19 @@ pub fn svg(tree: &FamilyTree, layout: &Layout) -> String {
             top + cell / 2.0
         );
     }
+    svg_edges(&mut out, tree, layout);
+    let render = picture_render(layout);
+    for n in tree.nodes.values() {
+        if let Some(&[x, y]) = layout.boxes.get(&n.id) {
+            svg_node(&mut out, tree, layout, &render, n, (x, y));
+        }
+    }
+    out.push_str("</svg>\n");
+    out
+}
+
+/// The edges from parents to children, as cubic curves.
+fn svg_edges(out: &mut String, tree: &FamilyTree, layout: &Layout) {
     for &(p, c) in &tree.edges {
         let Some((a, b)) = layout.edge(p, c) else {
             continue;
@@ -137,91 +150,95 @@ pub fn svg(tree: &FamilyTree, layout: &Layout) -> String {
             hex(EDGE)
         );
     }
-    let render = picture_render(layout);
+}
+
+/// One member at (x, y): its picture (or a box saying why there is none), its label and its frame.
+fn svg_node(
+    out: &mut String,
+    tree: &FamilyTree,
+    layout: &Layout,
+    render: &Render,
+    n: &Node,
+    (x, y): (f64, f64),
+) {
+    let cell = f64::from(layout.cell);
     let font = layout.font;
     let line = (f64::from(font) * 1.3).ceil();
-    for n in tree.nodes.values() {
-        let Some(&[x, y]) = layout.boxes.get(&n.id) else {
-            continue;
-        };
-        let root = n.id == tree.root;
-        let _ = writeln!(
-            out,
-            "<g class=\"node\" data-id=\"{}\" data-generation=\"{}\" data-picture=\"{}\">",
-            n.id,
-            n.generation,
-            if n.body.is_ok() { "yes" } else { "no" }
-        );
-        match &n.body {
-            Ok(body) => {
-                let picture = render::svg(&Scene::of_body(body), &render);
-                // The render's document becomes an element of this one: placed by x and y.
-                match picture.find("<svg") {
-                    Some(at) => {
-                        out.push_str(&picture[..at + 4]);
-                        let _ = write!(out, " x=\"{x:.1}\" y=\"{y:.1}\"");
-                        out.push_str(picture[at + 4..].trim_end());
-                        out.push('\n');
-                    }
-                    None => out.push_str(&picture),
+    let root = n.id == tree.root;
+    let _ = writeln!(
+        out,
+        "<g class=\"node\" data-id=\"{}\" data-generation=\"{}\" data-picture=\"{}\">",
+        n.id,
+        n.generation,
+        if n.body.is_ok() { "yes" } else { "no" }
+    );
+    match &n.body {
+        Ok(body) => {
+            let picture = render::svg(&Scene::of_body(body), render);
+            // The render's document becomes an element of this one: placed by x and y.
+            match picture.find("<svg") {
+                Some(at) => {
+                    out.push_str(&picture[..at + 4]);
+                    let _ = write!(out, " x=\"{x:.1}\" y=\"{y:.1}\"");
+                    out.push_str(picture[at + 4..].trim_end());
+                    out.push('\n');
                 }
-            }
-            Err(reason) => {
-                // The whole reason as the node's tooltip; the box shows as much as fits.
-                let _ = writeln!(
-                    out,
-                    "<title>#{}: cannot draw: {}</title>",
-                    n.id,
-                    esc(reason)
-                );
-                let _ = writeln!(
-                    out,
-                    "<rect class=\"placeholder\" x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell}\" height=\"{cell}\" fill=\"{}\"/>",
-                    hex(PLACEHOLDER)
-                );
-                for (k, l) in placeholder_lines(reason, layout).iter().enumerate() {
-                    let _ = writeln!(
-                        out,
-                        "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{font}\" fill=\"#555\">{}</text>",
-                        x + 6.0,
-                        y + 8.0 + line * (k as f64 + 1.0),
-                        esc(l)
-                    );
-                }
+                None => out.push_str(&picture),
             }
         }
-        for (k, l) in label_lines(n, layout).iter().enumerate() {
-            let weight = if k == 0 { " font-weight=\"bold\"" } else { "" };
+        Err(reason) => {
+            // The whole reason as the node's tooltip; the box shows as much as fits.
             let _ = writeln!(
                 out,
-                "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{font}\" text-anchor=\"middle\"{weight}>{}</text>",
-                x + cell / 2.0,
-                y + cell + line * (k as f64 + 1.0),
-                esc(l)
+                "<title>#{}: cannot draw: {}</title>",
+                n.id,
+                esc(reason)
             );
-        }
-        let _ = writeln!(
-            out,
-            "<rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell}\" height=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\"/>",
-            layout.cell + layout.label,
-            hex(if root { ROOT } else { BORDER }),
-            if root { 3 } else { 1 }
-        );
-        if tree.has_hidden_parents(n.id) {
-            // Older ancestors exist beyond the depth: a dashed stub upwards says so.
             let _ = writeln!(
                 out,
-                "<line class=\"more\" x1=\"{0:.1}\" y1=\"{1:.1}\" x2=\"{0:.1}\" y2=\"{2:.1}\" stroke=\"{3}\" stroke-dasharray=\"3 3\"/>",
-                x + cell / 2.0,
-                y,
-                y - 14.0,
-                hex(EDGE)
+                "<rect class=\"placeholder\" x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell}\" height=\"{cell}\" fill=\"{}\"/>",
+                hex(PLACEHOLDER)
             );
+            for (k, l) in placeholder_lines(reason, layout).iter().enumerate() {
+                let _ = writeln!(
+                    out,
+                    "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{font}\" fill=\"#555\">{}</text>",
+                    x + 6.0,
+                    y + 8.0 + line * (k as f64 + 1.0),
+                    esc(l)
+                );
+            }
         }
-        out.push_str("</g>\n");
     }
-    out.push_str("</svg>\n");
-    out
+    for (k, l) in label_lines(n, layout).iter().enumerate() {
+        let weight = if k == 0 { " font-weight=\"bold\"" } else { "" };
+        let _ = writeln!(
+            out,
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"{font}\" text-anchor=\"middle\"{weight}>{}</text>",
+            x + cell / 2.0,
+            y + cell + line * (k as f64 + 1.0),
+            esc(l)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "<rect x=\"{x:.1}\" y=\"{y:.1}\" width=\"{cell}\" height=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"{}\"/>",
+        layout.cell + layout.label,
+        hex(if root { ROOT } else { BORDER }),
+        if root { 3 } else { 1 }
+    );
+    if tree.has_hidden_parents(n.id) {
+        // Older ancestors exist beyond the depth: a dashed stub upwards says so.
+        let _ = writeln!(
+            out,
+            "<line class=\"more\" x1=\"{0:.1}\" y1=\"{1:.1}\" x2=\"{0:.1}\" y2=\"{2:.1}\" stroke=\"{3}\" stroke-dasharray=\"3 3\"/>",
+            x + cell / 2.0,
+            y,
+            y - 14.0,
+            hex(EDGE)
+        );
+    }
+    out.push_str("</g>\n");
 }
 
 /// The family tree as a PNG file's bytes.

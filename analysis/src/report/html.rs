@@ -1,6 +1,6 @@
 //! `index.html`: a single page with every table and figure, no scripts, no external resources.
 
-use super::{Item, Section};
+use super::{Item, Section, Thumbnail};
 use crate::table::html_escape as esc;
 use std::fmt::Write;
 
@@ -62,87 +62,8 @@ pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
                 in_grid = false;
             }
             match item {
-                Item::Table {
-                    shown,
-                    explanation,
-                    md,
-                    csv,
-                    folded,
-                } => {
-                    let links = format!(
-                        "(<a href=\"{}\">Markdown</a>, <a href=\"{}\">CSV</a>)",
-                        esc(md),
-                        esc(csv)
-                    );
-                    if *folded {
-                        let _ = writeln!(
-                            out,
-                            "<details><summary>{}: {} rows</summary>\n<p class=\"explain\">{} {links}</p>\n<div class=\"wide\">{}</div></details>",
-                            esc(&shown.title),
-                            shown.rows.len(),
-                            esc(explanation),
-                            shown.to_html()
-                        );
-                    } else {
-                        let _ = writeln!(
-                            out,
-                            "<h3>{}</h3>\n<p class=\"explain\">{} {links}</p>\n<div class=\"wide\">{}</div>",
-                            esc(&shown.title),
-                            esc(explanation),
-                            shown.to_html()
-                        );
-                    }
-                }
-                Item::Figure {
-                    title,
-                    explanation,
-                    png,
-                    svg,
-                    pictures,
-                    links,
-                } => {
-                    let more: String = links
-                        .iter()
-                        .map(|(label, href)| {
-                            format!(", <a href=\"{}\">{}</a>", esc(href), esc(label))
-                        })
-                        .collect();
-                    let _ = write!(
-                        out,
-                        "<figure><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption><b>{}.</b> {} (<a href=\"{}\">SVG</a>{more})</figcaption>",
-                        esc(png),
-                        esc(title),
-                        esc(title),
-                        esc(explanation),
-                        esc(svg)
-                    );
-                    if !pictures.is_empty() {
-                        out.push_str("\n<div class=\"thumbs\">");
-                        for p in pictures {
-                            match &p.files {
-                                Some((png, svg)) => {
-                                    let _ = write!(
-                                        out,
-                                        "<figure><a href=\"{}\"><img src=\"{}\" alt=\"{}\" loading=\"lazy\"></a><figcaption>{}</figcaption></figure>",
-                                        esc(svg),
-                                        esc(png),
-                                        esc(&p.caption),
-                                        esc(&p.caption)
-                                    );
-                                }
-                                None => {
-                                    let _ = write!(
-                                        out,
-                                        "<figure><figcaption>{}</figcaption></figure>",
-                                        esc(&p.caption)
-                                    );
-                                }
-                            }
-                        }
-                        out.push_str("</div>");
-                    }
-                    out.push_str("</figure>\n");
-                }
+                Item::Table { .. } => table(&mut out, item),
+                Item::Figure { .. } => figure(&mut out, item),
             }
         }
         if in_grid {
@@ -151,4 +72,97 @@ pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
     }
     out.push_str("</body>\n</html>\n");
     out
+}
+
+fn table(out: &mut String, item: &Item) {
+    let Item::Table {
+        shown,
+        explanation,
+        md,
+        csv,
+        folded,
+    } = item
+    else {
+        return;
+    };
+    let links = format!(
+        "(<a href=\"{}\">Markdown</a>, <a href=\"{}\">CSV</a>)",
+        esc(md),
+        esc(csv)
+    );
+    if *folded {
+        let _ = writeln!(
+            out,
+            "<details><summary>{}: {} rows</summary>\n<p class=\"explain\">{} {links}</p>\n<div class=\"wide\">{}</div></details>",
+            esc(&shown.title),
+            shown.rows.len(),
+            esc(explanation),
+            shown.to_html()
+        );
+    } else {
+        let _ = writeln!(
+            out,
+            "<h3>{}</h3>\n<p class=\"explain\">{} {links}</p>\n<div class=\"wide\">{}</div>",
+            esc(&shown.title),
+            esc(explanation),
+            shown.to_html()
+        );
+    }
+}
+
+fn figure(out: &mut String, item: &Item) {
+    let Item::Figure {
+        title,
+        explanation,
+        png,
+        svg,
+        pictures,
+        links,
+    } = item
+    else {
+        return;
+    };
+    let more: String = links
+        .iter()
+        .map(|(label, href)| format!(", <a href=\"{}\">{}</a>", esc(href), esc(label)))
+        .collect();
+    let _ = write!(
+        out,
+        "<figure><img src=\"{}\" alt=\"{}\" loading=\"lazy\"><figcaption><b>{}.</b> {} (<a href=\"{}\">SVG</a>{more})</figcaption>",
+        esc(png),
+        esc(title),
+        esc(title),
+        esc(explanation),
+        esc(svg)
+    );
+    if !pictures.is_empty() {
+        out.push_str("\n<div class=\"thumbs\">");
+        for p in pictures {
+            thumbnail(out, p);
+        }
+        out.push_str("</div>");
+    }
+    out.push_str("</figure>\n");
+}
+
+fn thumbnail(out: &mut String, p: &Thumbnail) {
+    match &p.files {
+        Some((png, svg)) => {
+            let _ = write!(
+                out,
+                "<figure><a href=\"{}\"><img src=\"{}\" alt=\"{}\" loading=\"lazy\"></a><figcaption>{}</figcaption></figure>",
+                esc(svg),
+                esc(png),
+                esc(&p.caption),
+                esc(&p.caption)
+            );
+        }
+        None => {
+            let _ = write!(
+                out,
+                "<figure><figcaption>{}</figcaption></figure>",
+                esc(&p.caption)
+            );
+        }
+    }
 }
