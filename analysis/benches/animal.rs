@@ -2,12 +2,14 @@
 //! animals, parents picked by size-2 tournaments as the master does, pooled over runs (run and generation
 //! fixed). The bar: under a minute on one core and under 2 GB.
 //!
-//! `cargo bench -p analysis --bench animal` prints the time of each stage and the peak resident memory (VmHWM).
+//! `cargo bench -p analysis --bench animal` prints the time of each stage and the peak resident memory (VmHWM),
+//! then the row of analysis/README.md's animal-model bench.
 //! `ANIMAL_BENCH_RUNS=2 ANIMAL_BENCH_GENERATIONS=10` makes a smaller pedigree (e.g. for a debug build);
 //! `ANIMAL_BENCH_FACTORISATION=simplicial` (or `supernodal`) overrides faer's choice, to compare the two.
 
 use analysis::stats::animal::equations::Factorisation;
 use analysis::stats::animal::{AnimalModel, Observation, Pedigree, PedigreeRecord};
+use bench_rows::{Table, thousands};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha12Rng;
 use std::time::Instant;
@@ -157,22 +159,44 @@ fn main() {
         fit_time.as_secs_f64(),
         total.as_secs_f64()
     );
-    match fit.outcome.estimate() {
-        Some(e) => println!(
-            "h² {:.4} (SE {:.4}, 95 % profile interval {:.4}-{:.4}; true 0.4), σ²_A {:.4}, σ²_E {:.4}, {} evaluations, {:.3} s each",
-            e.h2,
-            e.se.unwrap_or(f64::NAN),
-            e.interval.lower,
-            e.interval.upper,
-            e.sigma2_a,
-            e.sigma2_e,
-            e.evaluations,
-            fit_time.as_secs_f64() / e.evaluations as f64
-        ),
-        None => println!("not estimable: {:?}", fit.outcome),
-    }
-    match peak_rss_mib() {
+    let factorisations = match fit.outcome.estimate() {
+        Some(e) => {
+            println!(
+                "h² {:.4} (SE {:.4}, 95 % profile interval {:.4}-{:.4}; true 0.4), σ²_A {:.4}, σ²_E {:.4}, {} evaluations, {:.3} s each",
+                e.h2,
+                e.se.unwrap_or(f64::NAN),
+                e.interval.lower,
+                e.interval.upper,
+                e.sigma2_a,
+                e.sigma2_e,
+                e.evaluations,
+                fit_time.as_secs_f64() / e.evaluations as f64
+            );
+            e.evaluations.to_string()
+        }
+        None => {
+            println!("not estimable: {:?}", fit.outcome);
+            "not estimable".to_string()
+        }
+    };
+    let peak = peak_rss_mib();
+    match peak {
         Some(m) => println!("peak resident memory (VmHWM) {m:.0} MiB"),
         None => println!("peak resident memory: /proc/self/status not readable"),
     }
+    let mut table = Table::new(
+        "| animals | whole fit | pedigree and inbreeding | A⁻¹ and symbolic factorisation | REML | factorisations | peak memory |",
+        "|---:|---:|---:|---:|---:|---:|---:|",
+    );
+    let secs = |d: std::time::Duration| format!("{:.1} s", d.as_secs_f64());
+    table.row(&[
+        thousands(c.animals as u64),
+        secs(total),
+        secs(pedigree_time),
+        secs(build_time),
+        secs(fit_time),
+        factorisations,
+        peak.map_or("unknown".into(), |m| format!("{m:.0} MiB")),
+    ]);
+    bench_rows::print("analysis/README.md, \"The animal model\"", &[&table]);
 }

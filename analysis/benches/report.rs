@@ -1,32 +1,28 @@
 //! How long the report takes: reading the databases and writing every table and figure, on synthetic
 //! databases of the quick config's size and of the paper's size.
 //!
-//! `cargo bench -p analysis --bench report`
+//! `cargo bench -p analysis --bench report` (then the rows of docs/performance.md, "The report")
 
 #[path = "../tests/common/synthetic.rs"]
 mod synthetic;
 
 use analysis::db;
 use analysis::report::{ReportOptions, write_report};
+use bench_rows::{Table, significant, thousands};
 use std::time::Instant;
 
 #[tokio::main(flavor = "current_thread")]
 async fn main() {
-    let cases = [
-        (
-            "quick config (24 robots, 10 generations, 1 run per encoding)",
-            24,
-            10,
-            1,
-        ),
-        (
-            "paper size (100 robots, 50 generations, 10 runs per encoding)",
-            100,
-            50,
-            10,
-        ),
-    ];
-    for (label, population, generations, runs) in cases {
+    let cases = [("quick config", 24, 10, 1), ("paper", 100, 50, 10)];
+    let mut table = Table::new(
+        "| data | individuals | whole report | of which reading |",
+        "|---|---:|---:|---:|",
+    );
+    for (size, population, generations, runs) in cases {
+        let label = format!(
+            "{size} size: {population} robots, {generations} generations, {runs} run{} per encoding",
+            if runs == 1 { "" } else { "s" }
+        );
         let dir = tempfile::tempdir().expect("temp dir");
         let shape = |s: synthetic::Spec| synthetic::Spec {
             population,
@@ -60,5 +56,12 @@ async fn main() {
             "{label}: {individuals} individuals, {figures} figures (PNG + SVG): report {best:.2} s, of which reading \
              {load_best:.3} s (best of 3)"
         );
+        table.row(&[
+            label,
+            thousands(individuals as u64),
+            format!("{} s", significant(best, 2)),
+            format!("{} s", significant(load_best, 2)),
+        ]);
     }
+    bench_rows::print("docs/performance.md, \"The report\"", &[&table]);
 }

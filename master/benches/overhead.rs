@@ -3,8 +3,9 @@
 //!
 //! `cargo bench -p master --bench overhead [-- --config master/benches/late-workload.toml] [--pairs N]`
 //! (runs the experiment with one and with two local workers, N times each in alternating order; a few
-//! minutes per pair).
+//! minutes per pair). The output ends with the row of docs/performance.md, "Master (overhead and scaling)".
 
+use bench_rows::Table;
 use std::process::Command;
 use std::time::Instant;
 
@@ -93,6 +94,8 @@ fn main() {
         .unwrap_or(1)
         .max(1);
     let mut ratios = Vec::with_capacity(pairs);
+    // Per pair: generation wall time and the master's share of it (%), with one worker and with two.
+    let mut measured: Vec<[f64; 4]> = Vec::with_capacity(pairs);
     for pair in 0..pairs {
         let (one, two) = if pair % 2 == 0 {
             let one = run(1, config);
@@ -136,6 +139,7 @@ fn main() {
             one.total_s, two.total_s
         );
         ratios.push(w1 / w2);
+        measured.push([w1, w2, 100.0 * m1 / w1, 100.0 * m2 / w2]);
     }
     if pairs > 1 {
         let mut sorted = ratios.clone();
@@ -153,4 +157,47 @@ fn main() {
             sorted[pairs - 1]
         );
     }
+    print_row(
+        arg(&args, "--config").unwrap_or("experiments/quick.toml"),
+        &ratios,
+        &measured,
+    );
+}
+
+/// The docs' row: each pair's speed-up, their median, and the ranges of wall time and master's share.
+fn print_row(workload: &str, ratios: &[f64], measured: &[[f64; 4]]) {
+    let mut sorted = ratios.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let n = sorted.len();
+    let median = 0.5 * (sorted[(n - 1) / 2] + sorted[n / 2]);
+    let range = |k: usize, decimals: usize, unit: &str| {
+        let column = measured.iter().map(|m| m[k]);
+        let lo = column.clone().fold(f64::INFINITY, f64::min);
+        let hi = column.fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = (format!("{lo:.decimals$}"), format!("{hi:.decimals$}"));
+        if lo == hi {
+            format!("{lo} {unit}")
+        } else {
+            format!("{lo}–{hi} {unit}")
+        }
+    };
+    let each: Vec<String> = ratios.iter().map(|r| format!("{r:.2}x")).collect();
+    let mut table = Table::new(
+        "| workload | pairs | speed-up of each pair | median | generation wall time, 1 worker | 2 workers | master's own time, 1 worker | 2 workers |",
+        "|---|---:|---|---:|---:|---:|---:|---:|",
+    );
+    table.row(&[
+        format!("`{workload}`"),
+        n.to_string(),
+        each.join(", "),
+        format!("**{median:.2}x**"),
+        range(0, 1, "s"),
+        range(1, 1, "s"),
+        range(2, 2, "%"),
+        range(3, 2, "%"),
+    ]);
+    bench_rows::print(
+        "docs/performance.md, \"Master (overhead and scaling)\"",
+        &[&table],
+    );
 }

@@ -2,8 +2,10 @@
 //! the CPG brain, whole decodes, and the variation operators.
 //!
 //! `cargo bench -p robot --bench lsystem` prints time per individual for random genomes of generation 0
-//! and for genomes after 30 generations of crossover and mutation (longer rules, grown CPPNs).
+//! and for genomes after 30 generations of crossover and mutation (longer rules, grown CPPNs); then the rows
+//! of docs/performance.md, "Variation (L-system encoding)".
 
+use bench_rows::{Table, significant};
 use robot::cppn::{CppnGenome, CppnParams, InnovationRegistry};
 use robot::lsystem::{
     Grammar, LSystemGenome, LSystemParams, ModuleSymbol, Symbol, cpg_network, develop, rewrite,
@@ -54,7 +56,53 @@ fn evolved(params: &LSystemParams, seed: u64, generations: u64) -> Vec<LSystemGe
     pop
 }
 
-fn measure(label: &str, pop: &[LSystemGenome], params: &LSystemParams) -> f64 {
+/// What one set of genomes costs to decode (µs each) and what it decodes to (means per genome).
+struct Decoding {
+    develop: f64,
+    brain: f64,
+    decode: f64,
+    modules: f64,
+    joints: f64,
+    links: f64,
+    hidden: f64,
+    queries: f64,
+}
+
+impl Decoding {
+    /// The doc's row: `genomes`, body, CPPN, and the three costs.
+    fn row(&self, genomes: &str) -> Vec<String> {
+        // Hidden nodes only where the CPPNs have grown some: a random CPPN has none.
+        let hidden = if self.hidden > 0.0 {
+            format!("{} hidden nodes, ", short(self.hidden))
+        } else {
+            String::new()
+        };
+        vec![
+            genomes.to_string(),
+            format!(
+                "{} modules, {} joints",
+                short(self.modules),
+                short(self.joints)
+            ),
+            format!(
+                "{} links, {hidden}{} queries",
+                short(self.links),
+                short(self.queries)
+            ),
+            format!("{} µs", significant(self.develop, 2)),
+            format!("{} µs", significant(self.brain, 2)),
+            format!("{} µs", significant(self.decode, 2)),
+        ]
+    }
+}
+
+/// A mean to one decimal, without a trailing ".0".
+fn short(x: f64) -> String {
+    let s = format!("{x:.1}");
+    s.strip_suffix(".0").map_or(s.clone(), str::to_string)
+}
+
+fn measure(label: &str, pop: &[LSystemGenome], params: &LSystemParams) -> Decoding {
     let settings = params.decode_settings();
     let n = pop.len();
     let sentence = pop.iter().map(|g| rewrite(&g.grammar).len()).sum::<usize>() as f64 / n as f64;
@@ -65,14 +113,14 @@ fn measure(label: &str, pop: &[LSystemGenome], params: &LSystemParams) -> f64 {
     );
 
     let mut bodies = Vec::with_capacity(n);
-    per_item("  develop (rewrite + turtle + layout)", n, || {
+    let develop = per_item("  develop (rewrite + turtle + layout)", n, || {
         for g in pop {
             let tree = develop(&g.grammar, settings.max_modules);
             bodies.push(Body::build_with_limit(&tree, settings.max_modules).ok());
         }
     });
     let (mut joints, mut queries) = (0usize, 0usize);
-    per_item("  CPPN compile + brain queries", n, || {
+    let brain = per_item("  CPPN compile + brain queries", n, || {
         for (g, body) in pop.iter().zip(&bodies) {
             if let Some(body) = body {
                 let net = cpg_network(
@@ -105,7 +153,16 @@ fn measure(label: &str, pop: &[LSystemGenome], params: &LSystemParams) -> f64 {
         }
     });
     black_box(params_count);
-    decode
+    Decoding {
+        develop,
+        brain,
+        decode,
+        modules: size,
+        joints: joints as f64 / n as f64,
+        links,
+        hidden: pop.iter().map(|g| g.cppn.hidden().len()).sum::<usize>() as f64 / n as f64,
+        queries: queries as f64 / n as f64,
+    }
 }
 
 fn worst_case(seed: u64) -> LSystemGenome {
@@ -164,7 +221,7 @@ fn main() {
     let dw = measure("50-module bodies, grown CPPN", &vec![worst; 2000], &params);
 
     let mut registry = InnovationRegistry::new();
-    per_item("random genome", N as usize, || {
+    let random = per_item("random genome", N as usize, || {
         for id in 0..N {
             black_box(LSystemGenome::random(
                 &params,
@@ -172,7 +229,7 @@ fn main() {
             ));
         }
     });
-    per_item("crossover + mutation (late genomes)", N as usize, || {
+    let bred = per_item("crossover + mutation (late genomes)", N as usize, || {
         for id in 0..N as usize {
             let (a, b) = (&late[id], &late[(id + 1) % late.len()]);
             let child = a.crossover(
@@ -189,6 +246,26 @@ fn main() {
         }
     });
     println!(
-        "decode per individual: {d0:.2} µs (generation 0), {d30:.2} µs (after 30 generations), {dw:.2} µs (worst case)"
+        "decode per individual: {:.2} µs (generation 0), {:.2} µs (after 30 generations), {:.2} µs (worst case)",
+        d0.decode, d30.decode, dw.decode
+    );
+    let mut decoding = Table::new(
+        "| genomes | body | CPPN | develop (rewrite + turtle + layout) | CPPN compile + brain queries | whole decode |",
+        "|---|---|---|---:|---:|---:|",
+    );
+    decoding
+        .row(&d0.row("generation 0 (random)"))
+        .row(&d30.row("after 30 generations of crossover + mutation"))
+        .row(&dw.row("worst case: 50-module comb, CPPN grown by 400 structure-heavy mutations"));
+    let mut variation = Table::new("| variation | µs each |", "|---|---:|");
+    variation
+        .row(&["a random genome".to_string(), significant(random, 2)])
+        .row(&[
+            "crossover + mutation of an evolved genome (with the innovation registry)".to_string(),
+            significant(bred, 2),
+        ]);
+    bench_rows::print(
+        "docs/performance.md, \"Variation (L-system encoding)\"",
+        &[&decoding, &variation],
     );
 }

@@ -207,6 +207,17 @@ fn main() {
     let gen0: Vec<TreeGenome> = (0..args.parents)
         .map(|i| TreeGenome::random(&base, &mut stream(args.seed, Purpose::Genesis, 0, i)))
         .collect();
+    describe_generation_0(&gen0, &base, &args);
+    crossover_proposals(&gen0);
+    if args.replicates > 0 {
+        replicates(&args);
+        return;
+    }
+    slopes_by_variant(&gen0, &variants(&base), &base, &args);
+}
+
+/// Generation 0's sizes against the size bounds.
+fn describe_generation_0(gen0: &[TreeGenome], base: &TreeParams, args: &Args) {
     let sizes: Vec<f64> = gen0.iter().map(|g| g.root.size() as f64).collect();
     let m = mean(&sizes);
     let sd =
@@ -224,11 +235,14 @@ fn main() {
         sizes.iter().filter(|&&s| s == hi).count(),
         base.max_modules,
     );
+}
 
-    // What crossover proposes, before the size window and the fit check: the copied subtree of B is a
-    // uniform non-core subtree; the replaced content of A is that of a uniform slot (0 when free).
+/// What crossover proposes, before the size window and the fit check: the copied subtree of B is a
+/// uniform non-core subtree; the replaced content of A is that of a uniform slot (0 when free).
+fn crossover_proposals(gen0: &[TreeGenome]) {
+    let sizes: Vec<f64> = gen0.iter().map(|g| g.root.size() as f64).collect();
     let (mut donated, mut replaced) = (Vec::new(), Vec::new());
-    for g in &gen0 {
+    for g in gen0 {
         let (subs, slots) = subtree_sizes(&g.root);
         let total = subs.iter().sum::<usize>() as f64;
         donated.push(if subs.is_empty() {
@@ -250,7 +264,11 @@ fn main() {
         mean(&replaced),
         1.0 + bd - br,
     );
+}
 
+/// Every operator alone and in combination with crossover, the full default with and without the size
+/// bounds, and the full default under two kinds of tournament.
+fn variants(base: &TreeParams) -> Vec<Variant> {
     let only = |d: f64, a: f64, u: f64, s: f64| TreeParams {
         p_delete_subtree: d,
         p_add_module: a,
@@ -271,7 +289,7 @@ fn main() {
         pairing,
     };
     use Pairing::{NoiseTournament, Random, SizeTournament};
-    let variants = [
+    vec![
         v("clone of A (nothing)", false, none.clone(), Random),
         v("crossover only", true, none.clone(), Random),
         v(
@@ -314,12 +332,13 @@ fn main() {
             base.clone(),
             SizeTournament,
         ),
-    ];
+    ]
+}
 
-    if args.replicates > 0 {
-        replicates(&args);
-        return;
-    }
+/// For each variant, the slope of child size on midparent, on A alone and on B alone, the mean size change
+/// and how often the bounds bite.
+fn slopes_by_variant(gen0: &[TreeGenome], variants: &[Variant], base: &TreeParams, args: &Args) {
+    let (lo, hi) = (base.min_modules as f64, base.max_modules as f64);
     println!(
         "\n{} children per variant. Slopes of child size on midparent, on A alone, on B alone (± se);\n\
          d = mean(child - A); bounds: children at min_modules, below it, at max_modules.\n",
@@ -329,8 +348,8 @@ fn main() {
         "{:<32} {:>15} {:>15} {:>15} {:>6} {:>6} {:>6} {:>6} {:>6}",
         "variant", "midparent", "on A", "on B", "A+B", "d", "@min", "<min", "@max"
     );
-    for var in &variants {
-        let b = breed(&gen0, var, args.seed, args.children);
+    for var in variants {
+        let b = breed(gen0, var, args.seed, args.children);
         let (sm, sm_se) = ols(&b.mid, &b.y);
         let (sa, sa_se) = ols(&b.xa, &b.y);
         let (sb, sb_se) = ols(&b.xb, &b.y);

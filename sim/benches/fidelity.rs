@@ -38,6 +38,7 @@
 
 mod common;
 
+use bench_rows::Table;
 use common::{
     GAITS, Options, REFERENCE_BODIES, ReferenceSolve, bootstrap, describe, evolved, fingerprint,
     fixture_path, median, par_map, random_individual, reference, reference_physics, spearman,
@@ -308,87 +309,180 @@ fn dump(
     println!("  wrote every robot's speeds to {path}");
 }
 
+/// The candidate and the reference the gate compares.
+struct Setup {
+    physics: Physics,
+    candidate: Settings,
+    threads: usize,
+    reference_hz: f64,
+    solve: ReferenceSolve,
+    reference_engine: Physics,
+}
+
+impl Setup {
+    fn from_options(opts: &Options) -> Setup {
+        let solve: ReferenceSolve = opts
+            .get("reference-solve")
+            .unwrap_or(ReferenceSolve::Forward);
+        Setup {
+            physics: opts.physics(),
+            candidate: opts.settings(),
+            threads: opts.get("threads").unwrap_or(1),
+            reference_hz: opts.get("reference-hz").unwrap_or(2000.0),
+            solve,
+            reference_engine: reference_physics(solve),
+        }
+    }
+
+    /// "the default" where the candidate is the default physics at the default step, as the docs call it.
+    fn candidate_name(&self) -> &'static str {
+        let default = describe(&self.physics) == describe(&Physics::default())
+            && self.candidate.timestep == Settings::default().timestep;
+        if default {
+            "the default"
+        } else {
+            "the candidate"
+        }
+    }
+}
+
+/// The sample's speeds under the reference engine.
+struct ReferenceRuns {
+    /// Every robot at the reference step.
+    reference: Vec<f64>,
+    /// At half the step, every `every`-th robot of the moving sample (NaN for the others).
+    halved: Vec<f64>,
+    every: usize,
+    /// The moving sample again at steps 0.01 %, 0.02 %, ... longer.
+    repeats: Vec<Vec<f64>>,
+    /// What the candidate is judged against: the mean of the reference's evaluations (moving sample).
+    judged: Vec<f64>,
+}
+
+/// The sample's speeds (and costs) under the candidate.
+struct CandidateRuns {
+    speeds: Vec<f64>,
+    /// CPU seconds per evaluation.
+    cpu: Vec<f64>,
+    /// Wall seconds of the first pass over the sample.
+    wall: f64,
+    failed: usize,
+    /// At a step 0.01 % longer.
+    nudged: Vec<f64>,
+    /// The mean of `evaluations` candidate evaluations (the first two being `speeds` and `nudged`).
+    mean: Vec<f64>,
+    evaluations: usize,
+}
+
 fn main() {
     let opts = Options::from_env();
-    let physics = opts.physics();
-    let candidate = opts.settings();
-    let threads: usize = opts.get("threads").unwrap_or(1);
-    let reference_hz: f64 = opts.get("reference-hz").unwrap_or(2000.0);
-    let random: usize = opts.get("random").unwrap_or(50);
-    let solve: ReferenceSolve = opts
-        .get("reference-solve")
-        .unwrap_or(ReferenceSolve::Forward);
-    let reference_engine = reference_physics(solve);
+    let setup = Setup::from_options(&opts);
     let mut cache = Cache::open(opts.get("fresh").unwrap_or(false));
-    let robots = sample(random);
+    let robots = sample(opts.get("random").unwrap_or(50));
     println!(
-        "fidelity: candidate {}, step 1/{:.0} s; reference: {} at 1/{reference_hz} s, checked at 1/{} s; {} \
-         robots, {} s each",
-        describe(&physics),
-        1.0 / candidate.timestep,
-        describe(&reference_engine),
-        2.0 * reference_hz,
+        "fidelity: candidate {}, step 1/{:.0} s; reference: {} at 1/{} s, checked at 1/{} s; {} robots, {} s \
+         each",
+        describe(&setup.physics),
+        1.0 / setup.candidate.timestep,
+        describe(&setup.reference_engine),
+        setup.reference_hz,
+        2.0 * setup.reference_hz,
         robots.len(),
-        candidate.duration
+        setup.candidate.duration
     );
+    let references = reference_runs(&setup, &robots, &opts, &mut cache);
+    let candidates = candidate_runs(&setup, &robots, &opts);
+    common::export_models(
+        opts.get("export-models"),
+        robots.iter().map(|r| (r.name.clone(), &r.phenotype)),
+        &setup.candidate,
+    );
+    if let Some(path) = opts.get::<String>("dump") {
+        let (r, c) = (&references, &candidates);
+        dump(
+            &path,
+            &robots,
+            [&r.reference, &r.halved, &c.speeds, &c.nudged, &c.cpu],
+            &r.repeats,
+        );
+    }
 
-    let all: Vec<usize> = (0..robots.len()).collect();
-    let reference = reference_speeds(
-        &robots,
-        &all,
-        (reference_hz, &reference_engine),
-        threads,
-        &mut cache,
+    let ranks_pass = report_ranks(&setup, &robots, &references, &candidates);
+    report_other_solve(&setup, &robots, &references, &candidates, &cache);
+    let speeds_pass = report_speeds(&robots, &references, &candidates);
+    report_largest_differences(&robots, &references, &candidates);
+    report_cost(&setup, &robots, &candidates);
+    let bodies = reference_bodies_stay_down(&setup.candidate, &setup.physics);
+    println!(
+        "  fidelity gate: {}",
+        verdict(ranks_pass && speeds_pass && bodies.pass)
     );
-    let moving = |i: usize| robots[i].group != Group::Random;
+    print_rows(&setup, &robots, &references, &candidates, &bodies);
+}
+
+/// Whether robot `i` is in the moving sample (every robot but the random generation-0 ones).
+fn is_moving(robots: &[Robot], i: usize) -> bool {
+    robots[i].group != Group::Random
+}
+
+/// The reference over the sample: at its step, at half of it (the convergence check) and at steps 0.01 %,
+/// 0.02 %, ... longer (its own noise), from the cache where it has them.
+fn reference_runs(
+    setup: &Setup,
+    robots: &[Robot],
+    opts: &Options,
+    cache: &mut Cache,
+) -> ReferenceRuns {
+    let (hz, engine, threads) = (setup.reference_hz, &setup.reference_engine, setup.threads);
+    let all: Vec<usize> = (0..robots.len()).collect();
+    let reference = reference_speeds(robots, &all, (hz, engine), threads, cache);
+    let moving: Vec<usize> = all
+        .iter()
+        .copied()
+        .filter(|&i| is_moving(robots, i))
+        .collect();
     // The halving check runs on every `--halving-every`-th robot of the moving sample (its cost is twice the
     // reference's); the others' entries stay NaN.
     let every: usize = opts.get("halving-every").unwrap_or(7);
-    let checked: Vec<usize> = all
-        .iter()
-        .copied()
-        .filter(|&i| moving(i))
-        .step_by(every.max(1))
-        .collect();
-    let halved = reference_speeds(
-        &robots,
-        &checked,
-        (2.0 * reference_hz, &reference_engine),
-        threads,
-        &mut cache,
-    );
+    let checked: Vec<usize> = moving.iter().copied().step_by(every.max(1)).collect();
+    let halved = reference_speeds(robots, &checked, (2.0 * hz, engine), threads, cache);
 
     // The reference's own noise: the moving sample again at steps 0.01 %, 0.02 %, ... longer (random
     // generation-0 robots repeat exactly, so they are left out); the candidate is judged against the mean.
     let repeat_count: usize = opts.get("reference-repeats").unwrap_or(2);
-    let moving_robots: Vec<usize> = all.iter().copied().filter(|&i| moving(i)).collect();
-    let mut repeats = Vec::new();
-    for k in 1..repeat_count.max(1) {
-        let hz = reference_hz / (1.0 + 1e-4 * k as f64);
-        repeats.push(reference_speeds(
-            &robots,
-            &moving_robots,
-            (hz, &reference_engine),
-            threads,
-            &mut cache,
-        ));
-    }
-    let reference_runs: Vec<&[f64]> = std::iter::once(&reference[..])
+    let repeats: Vec<Vec<f64>> = (1..repeat_count.max(1))
+        .map(|k| {
+            let nudged_hz = hz / (1.0 + 1e-4 * k as f64);
+            reference_speeds(robots, &moving, (nudged_hz, engine), threads, cache)
+        })
+        .collect();
+    let reference_evaluations: Vec<&[f64]> = std::iter::once(&reference[..])
         .chain(repeats.iter().map(Vec::as_slice))
         .collect();
     let judged: Vec<f64> = (0..robots.len())
         .map(|i| {
-            if moving(i) {
-                mean_of(&reference_runs, i)
+            if is_moving(robots, i) {
+                mean_of(&reference_evaluations, i)
             } else {
                 reference[i]
             }
         })
         .collect();
+    ReferenceRuns {
+        reference,
+        halved,
+        every,
+        repeats,
+        judged,
+    }
+}
 
+/// The candidate over the sample, again at a step 0.01 % longer, and `--candidate-repeats` times in all.
+fn candidate_runs(setup: &Setup, robots: &[Robot], opts: &Options) -> CandidateRuns {
+    let (candidate, physics, threads) = (&setup.candidate, &setup.physics, setup.threads);
     let started = Instant::now();
     let results = par_map(robots.len(), threads, |i| {
-        run(&robots[i].phenotype, &candidate, &physics)
+        run(&robots[i].phenotype, candidate, physics)
     });
     let wall = started.elapsed().as_secs_f64();
     let speeds: Vec<f64> = results.iter().map(|r| r.0).collect();
@@ -402,7 +496,7 @@ fn main() {
         ..candidate.clone()
     };
     let nudged = par_map(robots.len(), threads, |i| {
-        run(&robots[i].phenotype, &nudged_settings, &physics).0
+        run(&robots[i].phenotype, &nudged_settings, physics).0
     });
     // `--candidate-repeats K` (2): the mean of K candidate evaluations, at steps 0 %, 0.01 %, 0.02 %, ...
     // longer (the second is the nudged run above), which is what averaging evaluations buys a researcher.
@@ -414,84 +508,90 @@ fn main() {
                 ..candidate.clone()
             };
             par_map(robots.len(), threads, |i| {
-                run(&robots[i].phenotype, &settings, &physics).0
+                run(&robots[i].phenotype, &settings, physics).0
             })
         })
         .collect();
-    let candidate_runs: Vec<&[f64]> = [&speeds[..], &nudged[..]]
+    let evaluations: Vec<&[f64]> = [&speeds[..], &nudged[..]]
         .into_iter()
         .take(candidate_repeats)
         .chain(more_runs.iter().map(Vec::as_slice))
         .collect();
-    let candidate_mean: Vec<f64> = (0..robots.len())
-        .map(|i| mean_of(&candidate_runs, i))
+    let mean: Vec<f64> = (0..robots.len())
+        .map(|i| mean_of(&evaluations, i))
         .collect();
-
-    common::export_models(
-        opts.get("export-models"),
-        robots.iter().map(|r| (r.name.clone(), &r.phenotype)),
-        &candidate,
-    );
-    if let Some(path) = opts.get::<String>("dump") {
-        dump(
-            &path,
-            &robots,
-            [&reference, &halved, &speeds, &nudged, &cpu],
-            &repeats,
-        );
+    let evaluations = evaluations.len();
+    CandidateRuns {
+        speeds,
+        cpu,
+        wall,
+        failed,
+        nudged,
+        mean,
+        evaluations,
     }
+}
 
-    let (halving, n) = rho(&reference, &halved, moving);
-    let halving_errors = relative_changes(&reference, &halved, moving);
-    println!(
-        "  reference converged? rho(1/{reference_hz} s, 1/{} s) = {halving:.3}, median relative speed change \
-         {:.1} %, over {n} moving robots (every {every}th)",
-        2.0 * reference_hz,
-        100.0 * median(&halving_errors)
-    );
-    // How well one reference evaluation repeats, and so how reliable the mean of the repeats is.
-    let reliability = if let Some(first) = repeats.first() {
-        let (r, n) = rho(&reference, first, moving);
-        let (r_evolved, _) = rho(&reference, first, |i| robots[i].group.is_evolved());
-        let (r_gaits, _) = rho(&reference, first, |i| robots[i].group == Group::Gait);
-        let changes = relative_changes(&reference, first, moving);
-        let k = repeats.len() + 1;
-        let of_mean = spearman_brown(r, k);
-        println!(
-            "  the reference's own noise: rho(1/{reference_hz} s, a step 0.01 % longer) = {r:.3} over {n} moving \
-             robots (evolved {r_evolved:.3}, gaits {r_gaits:.3}), median relative speed change {:.1} %; the \
-             candidate is judged against the mean of {k} reference evaluations (reliability {of_mean:.3})",
-            100.0 * median(&changes)
-        );
-        Some((r, of_mean))
-    } else {
-        None
-    };
-    let groups: [(&str, Filter); 5] = [
-        ("moving sample (gaits + evolved)", Box::new(moving)),
+/// The groups of the sample the ranks are reported over: label, column name in the docs, and filter.
+fn groups(robots: &[Robot]) -> [(&'static str, &'static str, Filter<'_>); 5] {
+    [
+        (
+            "moving sample (gaits + evolved)",
+            "moving",
+            Box::new(|i| is_moving(robots, i)),
+        ),
         (
             "evolved fixture (both encodings)",
+            "evolved",
             Box::new(|i| robots[i].group.is_evolved()),
         ),
         (
             "  evolved tree",
+            "tree",
             Box::new(|i| robots[i].group == Group::EvolvedTree),
         ),
         (
             "  evolved L-system",
+            "L-system",
             Box::new(|i| robots[i].group == Group::EvolvedLSystem),
         ),
         (
             "reference bodies x gaits",
+            "gaits",
             Box::new(|i| robots[i].group == Group::Gait),
         ),
-    ];
-    let mut gate = true;
-    for (k, (label, keep)) in groups.iter().enumerate() {
-        let (r, n) = rho(&speeds, &judged, keep);
-        let (rh, nh) = rho(&halved, &reference, keep);
+    ]
+}
+
+/// The rank figures: the reference's convergence and noise, the candidate's rho per group (gated over the
+/// moving sample and the evolved fixture), its own noise, and the agreement corrected for both noises.
+/// Whether the ranks pass.
+fn report_ranks(
+    setup: &Setup,
+    robots: &[Robot],
+    refs: &ReferenceRuns,
+    cands: &CandidateRuns,
+) -> bool {
+    let moving = |i: usize| is_moving(robots, i);
+    let (reference, halved, judged) = (&refs.reference, &refs.halved, &refs.judged);
+    let speeds = &cands.speeds;
+    let (halving, n) = rho(reference, halved, moving);
+    let halving_errors = relative_changes(reference, halved, moving);
+    println!(
+        "  reference converged? rho(1/{} s, 1/{} s) = {halving:.3}, median relative speed change {:.1} %, \
+         over {n} moving robots (every {}th)",
+        setup.reference_hz,
+        2.0 * setup.reference_hz,
+        100.0 * median(&halving_errors),
+        refs.every
+    );
+    let reliability = report_reference_noise(setup, robots, refs);
+    let mut pass = true;
+    for (k, (label, _, keep)) in groups(robots).iter().enumerate() {
+        let (r, n) = rho(speeds, judged, keep);
+        let (rh, nh) = rho(halved, reference, keep);
         let gated = k < 2;
-        gate &= !gated || r >= GATE_RHO;
+        pass &= !gated || r >= GATE_RHO;
         println!(
             "  rho vs reference, {label:34} {r:.3} over {n:3} (reference halved: {rh:.3} over {nh}){}",
             if gated {
@@ -502,24 +602,12 @@ fn main() {
         );
     }
     // The reference against itself at half its step bounds what any candidate can reach.
-    let (candidate_moving, _) = rho(&speeds, &judged, moving);
+    let (candidate_moving, _) = rho(speeds, judged, moving);
     println!(
         "  rank floor: the candidate's rho over the moving sample is {:.3} below the reference's own halving",
         halving - candidate_moving
     );
-    let nudge_changes: Vec<f64> = (0..robots.len())
-        .filter(|&i| moving(i) && reference[i] > MOVING && speeds[i].is_finite())
-        .map(|i| (nudged[i] - speeds[i]).abs() / speeds[i].abs().max(f64::MIN_POSITIVE))
-        .collect();
-    let (self_moving, n) = rho(&speeds, &nudged, moving);
-    let (self_evolved, _) = rho(&speeds, &nudged, |i| robots[i].group.is_evolved());
-    let (self_gaits, _) = rho(&speeds, &nudged, |i| robots[i].group == Group::Gait);
-    println!(
-        "  one evaluation's own noise: rho(candidate, candidate at a step 0.01 % longer) = {self_moving:.3} over \
-         {n} moving robots (evolved {self_evolved:.3}, gaits {self_gaits:.3}), median relative speed change \
-         {:.1} %",
-        100.0 * median(&nudge_changes)
-    );
+    let self_moving = report_candidate_noise(robots, refs, cands);
     // Noise in both runs attenuates a correlation by the square root of their reliabilities (Spearman's
     // correction), so even a candidate that measured exactly what the reference does would show this.
     match reliability {
@@ -528,50 +616,13 @@ fn main() {
              {self_moving:.3} times the reference's {halving:.3}); the candidate reaches {candidate_moving:.3}",
             (self_moving * halving).sqrt()
         ),
-        // With the reference's noise measured the same way as the candidate's, the correction also says
-        // how well the two physics agree once neither is measured with noise.
-        Some((single, of_mean)) => {
-            let (candidate_single, _) = rho(&speeds, &reference, moving);
-            println!(
-                "  so one evaluation can reach rho {:.3} against the mean reference at best (the square root of \
-                 its own {self_moving:.3} times the mean's {of_mean:.3}) and {:.3} against one reference \
-                 evaluation; the candidate reaches {candidate_moving:.3} and {candidate_single:.3}",
-                (self_moving * of_mean).sqrt(),
-                (self_moving * single).sqrt(),
-            );
-            let runs = Runs {
-                candidate: &speeds,
-                candidate_nudged: &nudged,
-                reference: &reference,
-                reference_nudged: &repeats[0],
-                judged: &judged,
-                evaluations: repeats.len() + 1,
-            };
-            let evolved = |i: usize| robots[i].group.is_evolved();
-            for (label, keep) in [
-                ("moving sample", &moving as &dyn Fn(usize) -> bool),
-                ("evolved fixture", &evolved),
-            ] {
-                let which: Vec<usize> = (0..robots.len()).filter(|&i| keep(i)).collect();
-                let (lo, hi) = bootstrap(&which, |sample| runs.noise_corrected(sample));
-                println!(
-                    "  corrected for both noises (Spearman's correction), the candidate's ranks agree with the \
-                     reference's to {:.3} over the {label} (95 % bootstrap interval {lo:.3}-{hi:.3})",
-                    runs.noise_corrected(&which)
-                );
-            }
-            averaged_candidate(
-                &runs,
-                &candidate_mean,
-                candidate_runs.len(),
-                &moving,
-                &evolved,
-                (self_moving, of_mean),
-            );
+        Some(reliability) => {
+            report_noise_corrected(robots, refs, cands, reliability, self_moving);
             // Converged in the issue's sense: halving the step changes the ranks no more than a step 0.01 %
             // longer does, on the same robots.
-            let (nudge_checked, n) = rho(&reference, &repeats[0], |i| halved[i].is_finite());
-            let nudge_errors = relative_changes(&reference, &repeats[0], |i| halved[i].is_finite());
+            let checked = |i: usize| halved[i].is_finite();
+            let (nudge_checked, n) = rho(reference, &refs.repeats[0], checked);
+            let nudge_errors = relative_changes(reference, &refs.repeats[0], checked);
             println!(
                 "  on the {n} robots of the halving check, the reference at a step 0.01 % longer gives rho \
                  {nudge_checked:.3} and a median relative speed change of {:.1} % (its halving: {halving:.3}, \
@@ -581,26 +632,138 @@ fn main() {
             );
         }
     }
-    // The other solve's reference where the cache has it: how much the way the contacts are swept moves
-    // the step-to-zero answer, which no step can fix.
-    let other = reference_physics(match solve {
+    pass
+}
+
+/// How well one reference evaluation repeats at a step 0.01 % longer, and so how reliable the mean of the
+/// repeats is: (one evaluation's reliability, the mean's), if the reference was repeated.
+fn report_reference_noise(
+    setup: &Setup,
+    robots: &[Robot],
+    refs: &ReferenceRuns,
+) -> Option<(f64, f64)> {
+    let first = refs.repeats.first()?;
+    let reference = &refs.reference;
+    let (r, n) = rho(reference, first, |i| is_moving(robots, i));
+    let (r_evolved, _) = rho(reference, first, |i| robots[i].group.is_evolved());
+    let (r_gaits, _) = rho(reference, first, |i| robots[i].group == Group::Gait);
+    let changes = relative_changes(reference, first, |i| is_moving(robots, i));
+    let k = refs.repeats.len() + 1;
+    let of_mean = spearman_brown(r, k);
+    println!(
+        "  the reference's own noise: rho(1/{} s, a step 0.01 % longer) = {r:.3} over {n} moving robots (evolved \
+         {r_evolved:.3}, gaits {r_gaits:.3}), median relative speed change {:.1} %; the candidate is judged \
+         against the mean of {k} reference evaluations (reliability {of_mean:.3})",
+        setup.reference_hz,
+        100.0 * median(&changes)
+    );
+    Some((r, of_mean))
+}
+
+/// One candidate evaluation's own noise (rho against itself at a step 0.01 % longer, moving sample),
+/// printed with its median speed change.
+fn report_candidate_noise(robots: &[Robot], refs: &ReferenceRuns, cands: &CandidateRuns) -> f64 {
+    let (speeds, nudged) = (&cands.speeds, &cands.nudged);
+    let moving = |i: usize| is_moving(robots, i);
+    let nudge_changes: Vec<f64> = (0..robots.len())
+        .filter(|&i| moving(i) && refs.reference[i] > MOVING && speeds[i].is_finite())
+        .map(|i| (nudged[i] - speeds[i]).abs() / speeds[i].abs().max(f64::MIN_POSITIVE))
+        .collect();
+    let (self_moving, n) = rho(speeds, nudged, moving);
+    let (self_evolved, _) = rho(speeds, nudged, |i| robots[i].group.is_evolved());
+    let (self_gaits, _) = rho(speeds, nudged, |i| robots[i].group == Group::Gait);
+    println!(
+        "  one evaluation's own noise: rho(candidate, candidate at a step 0.01 % longer) = {self_moving:.3} over \
+         {n} moving robots (evolved {self_evolved:.3}, gaits {self_gaits:.3}), median relative speed change \
+         {:.1} %",
+        100.0 * median(&nudge_changes)
+    );
+    self_moving
+}
+
+/// The noise correction's four runs and the mean reference.
+fn noise_runs<'a>(refs: &'a ReferenceRuns, cands: &'a CandidateRuns) -> Runs<'a> {
+    Runs {
+        candidate: &cands.speeds,
+        candidate_nudged: &cands.nudged,
+        reference: &refs.reference,
+        reference_nudged: &refs.repeats[0],
+        judged: &refs.judged,
+        evaluations: refs.repeats.len() + 1,
+    }
+}
+
+/// With the reference's noise measured the same way as the candidate's, the correction also says how well
+/// the two physics agree once neither is measured with noise; and what averaging candidate runs buys.
+fn report_noise_corrected(
+    robots: &[Robot],
+    refs: &ReferenceRuns,
+    cands: &CandidateRuns,
+    (single, of_mean): (f64, f64),
+    self_moving: f64,
+) {
+    let moving = |i: usize| is_moving(robots, i);
+    let (candidate_moving, _) = rho(&cands.speeds, &refs.judged, moving);
+    let (candidate_single, _) = rho(&cands.speeds, &refs.reference, moving);
+    println!(
+        "  so one evaluation can reach rho {:.3} against the mean reference at best (the square root of its own \
+         {self_moving:.3} times the mean's {of_mean:.3}) and {:.3} against one reference evaluation; the \
+         candidate reaches {candidate_moving:.3} and {candidate_single:.3}",
+        (self_moving * of_mean).sqrt(),
+        (self_moving * single).sqrt(),
+    );
+    let runs = noise_runs(refs, cands);
+    let evolved = |i: usize| robots[i].group.is_evolved();
+    for (label, keep) in [
+        ("moving sample", &moving as &dyn Fn(usize) -> bool),
+        ("evolved fixture", &evolved),
+    ] {
+        let which: Vec<usize> = (0..robots.len()).filter(|&i| keep(i)).collect();
+        let (lo, hi) = bootstrap(&which, |sample| runs.noise_corrected(sample));
+        println!(
+            "  corrected for both noises (Spearman's correction), the candidate's ranks agree with the \
+             reference's to {:.3} over the {label} (95 % bootstrap interval {lo:.3}-{hi:.3})",
+            runs.noise_corrected(&which)
+        );
+    }
+    averaged_candidate(
+        &runs,
+        &cands.mean,
+        cands.evaluations,
+        &moving,
+        &evolved,
+        (self_moving, of_mean),
+    );
+}
+
+/// The other solve's reference where the cache has it: how much the way the contacts are swept moves the
+/// step-to-zero answer, which no step can fix.
+fn report_other_solve(
+    setup: &Setup,
+    robots: &[Robot],
+    refs: &ReferenceRuns,
+    cands: &CandidateRuns,
+    cache: &Cache,
+) {
+    let other = reference_physics(match setup.solve {
         ReferenceSolve::Forward => ReferenceSolve::Symmetric,
         ReferenceSolve::Symmetric => ReferenceSolve::Forward,
     });
     let other_reference: Vec<f64> = robots
         .iter()
         .map(|r| {
-            let key = Cache::key(r, reference_hz, &other);
+            let key = Cache::key(r, setup.reference_hz, &other);
             cache.speeds.get(&key).copied().unwrap_or(f64::NAN)
         })
         .collect();
-    let (cross, n) = rho(&reference, &other_reference, moving);
+    let moving = |i: usize| is_moving(robots, i);
+    let (cross, n) = rho(&refs.reference, &other_reference, moving);
     if n > 0 {
-        let (cand, _) = rho(&speeds, &other_reference, moving);
-        let (cross_evolved, _) = rho(&reference, &other_reference, |i| {
+        let (cand, _) = rho(&cands.speeds, &other_reference, moving);
+        let (cross_evolved, _) = rho(&refs.reference, &other_reference, |i| {
             robots[i].group.is_evolved()
         });
-        let changes = relative_changes(&reference, &other_reference, moving);
+        let changes = relative_changes(&refs.reference, &other_reference, moving);
         println!(
             "  the other solve's reference ({}): rho against this reference {cross:.3} over {n} moving robots \
              (evolved {cross_evolved:.3}), median relative speed difference {:.1} %; the candidate against it {cand:.3}",
@@ -608,12 +771,17 @@ fn main() {
             100.0 * median(&changes)
         );
     }
-    let (r, n) = rho(&speeds, &judged, |i| robots[i].group == Group::Random);
+}
+
+/// The random generation-0 robots' ranks (apart), the median speed error and the symmetric drift, the
+/// last two gated. Whether both pass.
+fn report_speeds(robots: &[Robot], refs: &ReferenceRuns, cands: &CandidateRuns) -> bool {
+    let (speeds, judged) = (&cands.speeds, &refs.judged);
+    let (r, n) = rho(speeds, judged, |i| robots[i].group == Group::Random);
     println!("  rho vs reference, random generation 0 (apart)      {r:.3} over {n:3}");
 
-    let errors = relative_changes(&judged, &speeds, moving);
+    let errors = relative_changes(judged, speeds, |i| is_moving(robots, i));
     let error = median(&errors);
-    gate &= error < GATE_ERROR;
     println!(
         "  median relative speed error over {} robots faster than {MOVING} cm/s: {:.1} % -> {}",
         errors.len(),
@@ -621,17 +789,28 @@ fn main() {
         verdict(error < GATE_ERROR)
     );
 
-    let speed_of = |name: &str| speeds[robots.iter().position(|r| r.name == name).unwrap()];
-    let (drift, wave) = (speed_of("spider/in-phase"), speed_of("spider/wave"));
+    let (drift, wave) = symmetric_drift(robots, speeds);
     let drift_ok = drift < GATE_DRIFT * wave;
-    gate &= drift_ok;
     println!(
         "  symmetric gait: spider in phase drifts {drift:.4} cm/s, its wave walks {wave:.4} cm/s (ratio {:.2}) -> {}",
         drift / wave,
         verdict(drift_ok)
     );
+    error < GATE_ERROR && drift_ok
+}
 
-    let mut worst: Vec<usize> = (0..robots.len()).filter(|&i| moving(i)).collect();
+/// The spider's speed with every joint in phase and under its travelling wave (cm/s), in `speeds`.
+fn symmetric_drift(robots: &[Robot], speeds: &[f64]) -> (f64, f64) {
+    let speed_of = |name: &str| speeds[robots.iter().position(|r| r.name == name).unwrap()];
+    (speed_of("spider/in-phase"), speed_of("spider/wave"))
+}
+
+/// The five robots of the moving sample whose speed differs most from the reference's.
+fn report_largest_differences(robots: &[Robot], refs: &ReferenceRuns, cands: &CandidateRuns) {
+    let (speeds, judged) = (&cands.speeds, &refs.judged);
+    let mut worst: Vec<usize> = (0..robots.len())
+        .filter(|&i| is_moving(robots, i))
+        .collect();
     worst.sort_by(|&a, &b| {
         let d = |i: usize| (speeds[i] - judged[i]).abs();
         d(b).total_cmp(&d(a))
@@ -645,19 +824,213 @@ fn main() {
             judged[i]
         );
     }
-    let evolved_costs: Vec<f64> = (0..robots.len())
-        .filter(|&i| robots[i].group.is_evolved())
-        .map(|i| results[i].1)
-        .collect();
-    println!(
-        "  cost: {failed} failed runs; evolved fixture median {:.3} CPU s per evaluation ({threads} threads, {wall:.0} s wall \
-         for the whole sample)",
-        median(&evolved_costs)
-    );
+}
 
-    let bodies_ok = reference_bodies_stay_down(&candidate, &physics);
-    gate &= bodies_ok;
-    println!("  fidelity gate: {}", verdict(gate));
+/// The evolved fixture's median CPU seconds per candidate evaluation.
+fn evolved_cost(robots: &[Robot], cands: &CandidateRuns) -> f64 {
+    let costs: Vec<f64> = (0..robots.len())
+        .filter(|&i| robots[i].group.is_evolved())
+        .map(|i| cands.cpu[i])
+        .collect();
+    median(&costs)
+}
+
+fn report_cost(setup: &Setup, robots: &[Robot], cands: &CandidateRuns) {
+    println!(
+        "  cost: {} failed runs; evolved fixture median {:.3} CPU s per evaluation ({} threads, {:.0} s wall \
+         for the whole sample)",
+        cands.failed,
+        evolved_cost(robots, cands),
+        setup.threads,
+        cands.wall
+    );
+}
+
+/// docs/fidelity.md's "Current figures": the ranks per group, then the gate's other figures.
+fn print_rows(
+    setup: &Setup,
+    robots: &[Robot],
+    refs: &ReferenceRuns,
+    cands: &CandidateRuns,
+    bodies: &BodiesDown,
+) {
+    let groups = groups(robots);
+    let the = setup.candidate_name();
+    let columns: Vec<String> = groups
+        .iter()
+        .map(|(_, column, keep)| {
+            let n = (0..robots.len()).filter(|&i| keep(i)).count();
+            format!("{column} ({n})")
+        })
+        .collect();
+    let mut ranks = Table::new(
+        &format!("| figure | {} |", columns.join(" | ")),
+        &format!("|---|{}", "---:|".repeat(groups.len())),
+    );
+    let per_group = |f: &dyn Fn(&Filter) -> String| -> Vec<String> {
+        groups.iter().map(|(_, _, keep)| f(keep)).collect()
+    };
+    let figure = |label: &str, cells: Vec<String>| [vec![label.to_string()], cells].concat();
+    if let Some(first) = refs.repeats.first() {
+        ranks.row(&figure(
+            "the reference against itself at a step 0.01 % longer",
+            per_group(&|keep| format!("{:.3}", rho(&refs.reference, first, keep).0)),
+        ));
+    }
+    ranks.row(&figure(
+        &format!("{the} against itself at a step 0.01 % longer"),
+        per_group(&|keep| format!("{:.3}", rho(&cands.speeds, &cands.nudged, keep).0)),
+    ));
+    // The gate's two groups in bold, as the gate judges them.
+    let gated = |k: usize, cell: String| if k < 2 { format!("**{cell}**") } else { cell };
+    let gate_rho: Vec<String> = groups
+        .iter()
+        .enumerate()
+        .map(|(k, (_, _, keep))| {
+            gated(
+                k,
+                format!("{:.3}", rho(&cands.speeds, &refs.judged, keep).0),
+            )
+        })
+        .collect();
+    ranks.row(&figure(
+        &format!("**{the} against the mean reference (the gate's rho)**"),
+        gate_rho,
+    ));
+    if !refs.repeats.is_empty() {
+        let runs = noise_runs(refs, cands);
+        // Intervals for the two gated groups; the gaits' few robots repeat too closely for a correction.
+        let corrected: Vec<String> = groups
+            .iter()
+            .enumerate()
+            .map(|(k, (_, _, keep))| {
+                let which: Vec<usize> = (0..robots.len()).filter(|&i| keep(i)).collect();
+                let point = runs.noise_corrected(&which);
+                match k {
+                    0 | 1 => {
+                        let (lo, hi) = bootstrap(&which, |s| runs.noise_corrected(s));
+                        format!("**{point:.3} ({lo:.3}-{hi:.3})**")
+                    }
+                    2 | 3 => format!("{point:.3}"),
+                    _ => String::new(),
+                }
+            })
+            .collect();
+        ranks.row(&figure(
+            "the same, corrected for both noises (95 % interval)",
+            corrected,
+        ));
+    }
+    if cands.evaluations >= 2 {
+        let cells: Vec<String> = groups
+            .iter()
+            .enumerate()
+            .map(|(k, (_, _, keep))| match k {
+                0 | 1 => format!("{:.3}", rho(&cands.mean, &refs.judged, keep).0),
+                _ => String::new(),
+            })
+            .collect();
+        ranks.row(&figure(
+            &format!(
+                "the mean of {} {} evaluations against the mean reference",
+                evaluations_word(cands.evaluations),
+                the.trim_start_matches("the ")
+            ),
+            cells,
+        ));
+    }
+    let gate = gate_figures(setup, robots, refs, cands, bodies);
+    bench_rows::print("docs/fidelity.md, \"Current figures\"", &[&ranks, &gate]);
+}
+
+/// "two", "three", ... as the docs spell a count of evaluations.
+fn evaluations_word(k: usize) -> String {
+    match k {
+        2 => "two".into(),
+        3 => "three".into(),
+        4 => "four".into(),
+        k => k.to_string(),
+    }
+}
+
+/// The gate's figures other than ranks, with their targets.
+fn gate_figures(
+    setup: &Setup,
+    robots: &[Robot],
+    refs: &ReferenceRuns,
+    cands: &CandidateRuns,
+    bodies: &BodiesDown,
+) -> Table {
+    let mut t = Table::new("| figure | measured | target |", "|---|---:|---|");
+    let (random, _) = rho(&cands.speeds, &refs.judged, |i| {
+        robots[i].group == Group::Random
+    });
+    t.row(&[
+        "rho, random generation-0 robots (reported apart)",
+        &format!("{random:.3}"),
+        "",
+    ]);
+    let error = median(&relative_changes(&refs.judged, &cands.speeds, |i| {
+        is_moving(robots, i)
+    }));
+    t.row(&[
+        format!("median relative speed error, robots faster than {MOVING} cm/s"),
+        format!("**{:.1} %**", 100.0 * error),
+        format!(
+            "under {:.0} %: {}",
+            100.0 * GATE_ERROR,
+            pass_word(error < GATE_ERROR)
+        ),
+    ]);
+    let (drift, wave) = symmetric_drift(robots, &cands.speeds);
+    let (reference_drift, reference_wave) = symmetric_drift(robots, &refs.reference);
+    t.row(&[
+        "symmetric drift: the spider in phase over its wave (the reference's own)".to_string(),
+        format!(
+            "**{:.2}** ({:.2})",
+            drift / wave,
+            reference_drift / reference_wave
+        ),
+        format!(
+            "under {GATE_DRIFT}: {}",
+            pass_word(drift < GATE_DRIFT * wave)
+        ),
+    ]);
+    t.row(&[
+        "the reference bodies' core height, the fixed gait".to_string(),
+        format!("{:.4}-{:.4} m", bodies.lowest, bodies.highest),
+        format!(
+            "between {SINK_Z} and {FLY_OFF_Z} m, finite: {}",
+            pass_word(bodies.pass)
+        ),
+    ]);
+    if let Some(first) = refs.repeats.first() {
+        let moving = |i: usize| is_moving(robots, i);
+        let (self_moving, _) = rho(&cands.speeds, &cands.nudged, moving);
+        let (single, _) = rho(&refs.reference, first, moving);
+        let of_mean = spearman_brown(single, refs.repeats.len() + 1);
+        t.row(&[
+            "the best one evaluation could reach against the mean reference".to_string(),
+            format!(
+                "{:.3} (sqrt({self_moving:.3} x {of_mean:.3}))",
+                (self_moving * of_mean).sqrt()
+            ),
+            String::new(),
+        ]);
+    }
+    t.row(&[
+        format!(
+            "evolved fixture, CPU s per evaluation ({} threads)",
+            setup.threads
+        ),
+        format!("{:.3}", evolved_cost(robots, cands)),
+        String::new(),
+    ]);
+    t
+}
+
+fn pass_word(ok: bool) -> &'static str {
+    if ok { "pass" } else { "fail" }
 }
 
 /// What averaging `k` candidate evaluations (`mean`) gives against the mean reference, beside what Spearman's
@@ -702,10 +1075,22 @@ fn averaged_candidate(
     }
 }
 
+/// How the reference bodies fared at the candidate physics: all passed, and the lowest and highest the core's
+/// centre went.
+struct BodiesDown {
+    pass: bool,
+    lowest: f64,
+    highest: f64,
+}
+
 /// The reference bodies with the fixed gait at the candidate physics: no failure, all numbers finite, the
 /// core's centre between [`SINK_Z`] and [`FLY_OFF_Z`] high, sampled densely.
-fn reference_bodies_stay_down(candidate: &Settings, physics: &Physics) -> bool {
-    let mut all = true;
+fn reference_bodies_stay_down(candidate: &Settings, physics: &Physics) -> BodiesDown {
+    let mut bodies = BodiesDown {
+        pass: true,
+        lowest: f64::INFINITY,
+        highest: f64::NEG_INFINITY,
+    };
     let recorded = Settings {
         record_trajectory: true,
         sample_rate: (1.0 / candidate.timestep).min(100.0),
@@ -721,7 +1106,9 @@ fn reference_bodies_stay_down(candidate: &Settings, physics: &Physics) -> bool {
                         .iter()
                         .all(|p| p.position.iter().chain(&p.rpy).all(|v| v.is_finite()));
                 let ok = finite && lo > SINK_Z && hi < FLY_OFF_Z;
-                all &= ok;
+                bodies.pass &= ok;
+                bodies.lowest = bodies.lowest.min(lo);
+                bodies.highest = bodies.highest.max(hi);
                 println!(
                     "  {name:7} speed {:6.3} cm/s, balance {:.3}, core z in [{lo:.4}, {hi:.4}] m, finite {finite} -> {}",
                     e.traits.speed,
@@ -730,12 +1117,12 @@ fn reference_bodies_stay_down(candidate: &Settings, physics: &Physics) -> bool {
                 );
             }
             Err(f) => {
-                all = false;
+                bodies.pass = false;
                 println!("  {name:7} FAILED: {f}");
             }
         }
     }
-    all
+    bodies
 }
 
 fn core_height_range(e: &Evaluation) -> (f64, f64) {

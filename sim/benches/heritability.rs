@@ -31,9 +31,13 @@
 //! study's tree and L-system runs (`late-generation-*.jsonl`; evolved robots, whose evaluations repeat
 //! worse): the figure the per-generation panels report. A fixture is `NAME-ENCODING.jsonl` for each encoding that
 //! has one, its reference `NAME-reference.tsv`; an offspring is an individual whose parents are all in it.
+//!
+//! The output ends with the rows of docs/study.md, "Do the results depend on the physics?" (the table of
+//! the fixture asked for).
 
 mod common;
 
+use bench_rows::Table;
 use common::{
     Options, ReferenceSolve, bootstrap, describe, fingerprint, fixture_path, fixture_rows, median,
     par_map, reference_physics, spearman,
@@ -289,7 +293,22 @@ struct Runs<'a> {
     reference: &'a [Traits],
 }
 
-fn report(encoding: &str, robots: &[Individual], runs: &Runs) {
+/// The rows of the docs' table, in order; [`report`] gives each encoding's column.
+const ROWS: [&str; 10] = [
+    "default reproduces the study's stored traits, bit for bit",
+    "speed: rho default vs reference (vs itself nudged)",
+    "speed: median error, robots faster than 0.5 cm/s",
+    "h² speed: default / reference",
+    "h² speed: reference - default (95 %)",
+    "h² speed: nudged - default (95 %)",
+    "balance: rho default vs reference",
+    "h² balance: default / reference",
+    "h² balance: reference - default (95 %)",
+    "h² balance: nudged - default (95 %)",
+];
+
+/// Prints one encoding's figures and returns its column of the docs' table ([`ROWS`]).
+fn report(encoding: &str, robots: &[Individual], runs: &Runs) -> Vec<String> {
     let Runs {
         candidate,
         nudged,
@@ -308,6 +327,7 @@ fn report(encoding: &str, robots: &[Individual], runs: &Runs) {
          balance bit for bit on {same} of them",
         robots.len(),
     );
+    let mut column = vec![format!("{same} of {}", robots.len())];
     let both: Vec<usize> = (0..robots.len())
         .filter(|&i| {
             [candidate, nudged, reference]
@@ -315,15 +335,19 @@ fn report(encoding: &str, robots: &[Individual], runs: &Runs) {
                 .all(|v| v[i].speed.is_finite())
         })
         .collect();
+    let mut rhos = Vec::new();
     for t in Trait::ALL {
         let pick = |v: &[Traits]| -> Vec<f64> { both.iter().map(|&i| v[i].get(t)).collect() };
-        println!(
-            "  {:<8} rho candidate vs reference {:.3}, vs itself nudged {:.3} (over {} robots)",
-            t.name(),
+        let (r, r_nudged) = (
             spearman(&pick(candidate), &pick(reference)),
             spearman(&pick(candidate), &pick(nudged)),
+        );
+        println!(
+            "  {:<8} rho candidate vs reference {r:.3}, vs itself nudged {r_nudged:.3} (over {} robots)",
+            t.name(),
             both.len()
         );
+        rhos.push((r, r_nudged));
     }
     let errors: Vec<f64> = both
         .iter()
@@ -335,13 +359,19 @@ fn report(encoding: &str, robots: &[Individual], runs: &Runs) {
         100.0 * median(&errors),
         errors.len()
     );
+    column.push(format!("{:.3} ({:.3})", rhos[0].0, rhos[0].1));
+    column.push(format!(
+        "{:.1} % ({} robots)",
+        100.0 * median(&errors),
+        errors.len()
+    ));
+    let mut h2_cells = Vec::new();
     let pairs = pairs(robots, [candidate, nudged, reference]);
     if pairs.is_empty() {
         println!("  no parent-offspring pair with finite traits under every physics");
-        return;
     }
     let all: Vec<usize> = (0..pairs.len()).collect();
-    for t in Trait::ALL {
+    for t in Trait::ALL.into_iter().filter(|_| !pairs.is_empty()) {
         let (c, r) = (
             h2(&pairs, candidate, t, &all),
             h2(&pairs, reference, t, &all),
@@ -354,7 +384,17 @@ fn report(encoding: &str, robots: &[Individual], runs: &Runs) {
             t.name(),
             pairs.len()
         );
+        h2_cells.push([
+            format!("{c:.3} / {r:.3}"),
+            format!("{d:+.3} ({lo:+.3} to {hi:+.3})"),
+            format!("{dn:+.3} ({lon:+.3} to {hin:+.3})"),
+        ]);
     }
+    let h2_of = |k: usize| h2_cells.get(k).cloned().unwrap_or_default();
+    column.extend(h2_of(0));
+    column.push(format!("{:.3}", rhos[1].0));
+    column.extend(h2_of(1));
+    column
 }
 
 fn main() {
@@ -393,6 +433,7 @@ fn main() {
         "encoding\trun\tid\tgeneration\tstored_speed\tcandidate_speed\tnudged_speed\treference_speed\t\
          stored_balance\tcandidate_balance\tnudged_balance\treference_balance\tparents\n",
     );
+    let mut columns = Vec::new();
     for encoding in ["tree", "lsystem"] {
         let Some(robots) = individuals(&fixture, encoding, runs) else {
             continue;
@@ -431,7 +472,7 @@ fn main() {
             nudged: &nudged,
             reference: &reference,
         };
-        report(encoding, &robots, &runs);
+        columns.push((encoding, report(encoding, &robots, &runs)));
         common::export_models(
             opts.get("export-models"),
             robots
@@ -467,4 +508,25 @@ fn main() {
         std::fs::write(&path, dump).unwrap_or_else(|e| panic!("{path}: {e}"));
         println!("wrote {path}");
     }
+    print_rows(&fixture, &columns);
+}
+
+/// The docs' table of `fixture`: one column per encoding.
+fn print_rows(fixture: &str, columns: &[(&str, Vec<String>)]) {
+    let names: Vec<&str> = columns
+        .iter()
+        .map(|(e, _)| if *e == "lsystem" { "L-system" } else { *e })
+        .collect();
+    let mut table = Table::new(
+        &format!("| | {} |", names.join(" | ")),
+        &format!("|---|{}", "---:|".repeat(columns.len())),
+    );
+    for (k, label) in ROWS.iter().enumerate() {
+        let cells: Vec<String> = columns.iter().map(|(_, c)| c[k].clone()).collect();
+        table.row(&[vec![label.to_string()], cells].concat());
+    }
+    bench_rows::print(
+        &format!("docs/study.md, \"Do the results depend on the physics?\" ({fixture})"),
+        &[&table],
+    );
 }

@@ -15,11 +15,14 @@
 //! its size and joint count in `DIR/index.tsv`) instead of timing, so that another simulator can be timed
 //! on the very same bodies (`docs/performance.md`, "Against Revolve2 on the same bodies").
 //!
+//! The output ends with the rows of docs/performance.md, "Cost by body size (scaling)".
+//!
 //! `--size N` runs only the bodies of N modules. `--digest true` also prints a hash of every evaluation's traits (their exact bits), so that an engine
 //! change meant to change no result can be checked against the build before it.
 
 mod common;
 
+use bench_rows::Table;
 use common::{Options, cpu_timed, describe, fixture, median};
 use sim::evaluate_with;
 use std::hash::{DefaultHasher, Hash, Hasher};
@@ -89,6 +92,13 @@ fn main() {
          measured 2026-12-16 on one core of an \"Intel Xeon Processor @ 2.00GHz\" host; the ratio holds on that host)"
     );
     println!("  modules  joints  s per evaluation (bodies)         Revolve2  ratio");
+    let mut table = Table::new(
+        &format!(
+            "| modules | mean joints | CPU s per {}-s evaluation |",
+            settings.duration
+        ),
+        "|---:|---:|---:|",
+    );
     for size in sizes {
         let bodies: Vec<_> = robots
             .iter()
@@ -129,10 +139,15 @@ fn main() {
             "  {size:7}  {joints:6.1}  {m:.3} ({:24})  {rev}  {ratio}",
             list.join(" ")
         );
+        table.row(&[size.to_string(), format!("{joints:.1}"), format!("{m:.3}")]);
     }
     if digest_wanted {
         println!("digest of every result: {:016x}", digest.finish());
     }
+    bench_rows::print(
+        "docs/performance.md, \"Cost by body size (scaling)\"",
+        &[&table],
+    );
 }
 
 /// Writes every robot's body as a body file in `dir`, and `dir/index.tsv` (name, modules, joints). A robot

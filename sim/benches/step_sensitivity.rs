@@ -17,10 +17,12 @@
 //! - peak spin: the largest angular speed of any part (rad/s).
 //!
 //! For each it prints Spearman's rho with the step error and, flagging the 10 % of robots that score highest,
-//! how many of the flagged are step-sensitive against the sample's base rate.
+//! how many of the flagged are step-sensitive against the sample's base rate: the rows of
+//! docs/cross-engine.md, "Step-sensitive robots: can one evaluation tell?", printed last.
 
 mod common;
 
+use bench_rows::Table;
 use common::{
     GAITS, Options, REFERENCE_BODIES, ReferenceSolve, describe, evolved, fingerprint, fixture_path,
     par_map, reference_physics, spearman, with_gait,
@@ -49,10 +51,15 @@ struct Signs {
 type Sign = (&'static str, fn(&Signs) -> f64);
 
 const SIGNS: [Sign; 4] = [
-    ("deepest penetration (mm)", |s| s.penetration_mm),
-    ("peak contact force / weight", |s| s.peak_force),
-    ("self-contact share of steps", |s| s.self_contact),
-    ("peak spin (rad/s)", |s| s.peak_spin),
+    ("deepest penetration of any contact (mm)", |s| {
+        s.penetration_mm
+    }),
+    (
+        "peak total contact impulse of a step / (weight × step)",
+        |s| s.peak_force,
+    ),
+    ("share of steps with a self-contact", |s| s.self_contact),
+    ("peak angular speed of any part (rad/s)", |s| s.peak_spin),
 ];
 
 /// The default run of `p`, watched: its speed and signs.
@@ -190,21 +197,23 @@ fn main() {
         100.0 * base as f64 / kept.len().max(1) as f64
     );
     let flagged = ((kept.len() as f64 * FLAGGED).round() as usize).max(1);
-    println!(
-        "\n| sign | rho with the step error | rho with the noise | step-sensitive among the top {flagged} |"
+    let mut table = Table::new(
+        &format!(
+            "| sign | ρ with the step error | ρ with the step-0.01 % noise | step-sensitive in its top {flagged} |"
+        ),
+        "|---|---:|---:|---:|",
     );
-    println!("|---|---|---|---|");
     for (name, sign) in SIGNS {
         let values: Vec<f64> = kept.iter().map(|&i| sign(&runs[i].1)).collect();
         let mut order: Vec<usize> = (0..kept.len()).collect();
         order.sort_by(|&a, &b| values[b].total_cmp(&values[a]));
         let hits = order[..flagged].iter().filter(|&&k| sensitive[k]).count();
-        println!(
-            "| {name} | {:.3} | {:.3} | {hits} ({:.0} %) |",
-            spearman(&values, &error),
-            spearman(&values, &noise),
-            100.0 * hits as f64 / flagged as f64
-        );
+        table.row(&[
+            name.to_string(),
+            format!("{:.3}", spearman(&values, &error)),
+            format!("{:.3}", spearman(&values, &noise)),
+            format!("{hits} ({:.0} %)", 100.0 * hits as f64 / flagged as f64),
+        ]);
     }
     println!(
         "\nstep-sensitive robots (speed at the default step, a step 0.01 % longer, the reference; signs):"
@@ -225,4 +234,8 @@ fn main() {
             noise[k]
         );
     }
+    bench_rows::print(
+        "docs/cross-engine.md, \"Step-sensitive robots: can one evaluation tell?\"",
+        &[&table],
+    );
 }

@@ -5,10 +5,12 @@
 //! Each reference body walks its fixed gait for the default 30 s; the median wall time of `--runs` runs is
 //! reported with the real-time factor. Times are CPU seconds of the evaluating thread (Linux), so that other
 //! work on a shared machine does not count; elsewhere they are wall seconds. Then random tree individuals of about 5, 10, 20 and 50 modules show
-//! how the cost grows with body size. Everything runs on this one thread.
+//! how the cost grows with body size. Everything runs on this one thread. The output ends with the rows of
+//! docs/performance.md, "Throughput (reference bodies)".
 
 mod common;
 
+use bench_rows::Table;
 use common::{
     Options, REFERENCE_BODIES, cpu_timed, describe, median, random_individual, reference,
     thread_cpu_seconds,
@@ -40,6 +42,13 @@ fn main() {
     );
 
     let mut medians = Vec::new();
+    let mut table = Table::new(
+        &format!(
+            "| body | modules | joints | CPU s per {}-s evaluation | real-time factor |",
+            settings.duration
+        ),
+        "|---|---:|---:|---:|---:|",
+    );
     for name in REFERENCE_BODIES {
         let p = reference(name);
         let (m, wall) = time(&p, &settings, &physics, runs);
@@ -51,6 +60,13 @@ fn main() {
             p.body.joint_count(),
             settings.duration / m
         );
+        table.row(&[
+            name.to_string(),
+            p.body.size().to_string(),
+            p.body.joint_count().to_string(),
+            format!("{m:.3}"),
+            format!("{:.0}x", settings.duration / m),
+        ]);
     }
     let worst = medians.iter().copied().fold(0.0, f64::max);
     println!(
@@ -61,10 +77,18 @@ fn main() {
         REVOLVE2_SECONDS.1
     );
 
-    // `--growth false` stops here, for quick comparisons of engine options.
-    if !opts.get("growth").unwrap_or(true) {
-        return;
+    // `--growth false` skips the growth, for quick comparisons of engine options.
+    if opts.get("growth").unwrap_or(true) {
+        growth(&settings, &physics, runs);
     }
+    bench_rows::print(
+        "docs/performance.md, \"Throughput (reference bodies)\"",
+        &[&table],
+    );
+}
+
+/// How the cost grows with body size: random tree individuals of about 5, 10, 20 and 50 modules.
+fn growth(settings: &Settings, physics: &Physics, runs: usize) {
     println!("  cost by body size (random tree individuals, generation 0, seed 1):");
     for target in [5.0, 10.0, 20.0, 50.0] {
         let params = TreeParams {
@@ -75,7 +99,7 @@ fn main() {
         let bodies: Vec<Phenotype> = (0..5).map(|id| random_individual(1, id, &params)).collect();
         let mut times = Vec::new();
         for p in &bodies {
-            times.push(time(p, &settings, &physics, runs.div_ceil(2)).0);
+            times.push(time(p, settings, physics, runs.div_ceil(2)).0);
         }
         let mean = |f: fn(&Phenotype) -> usize| {
             bodies.iter().map(f).sum::<usize>() as f64 / bodies.len() as f64

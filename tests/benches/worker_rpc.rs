@@ -1,6 +1,8 @@
 //! What a gRPC round trip to a real worker process on loopback costs next to the simulation itself.
-//! Run with `cargo bench -p heredity-tests --bench worker_rpc`; prints a table.
+//! Run with `cargo bench -p heredity-tests --bench worker_rpc`; prints a table, then the rows of
+//! docs/performance.md, "Worker round trips (gRPC on loopback)".
 
+use bench_rows::{Table, significant};
 use heredity_tests::WorkerProcess;
 use proto::convert::{self, EvaluateJob};
 use proto::v1;
@@ -90,12 +92,12 @@ async fn main() {
 
     let mut rows = Vec::new();
     for (name, genome, duration, n) in [
-        ("lone core, 0.1 s", &lone, 0.1, 1000),
-        ("spider, 1 s", &spider, 1.0, 200),
-        ("spider, 30 s", &spider, 30.0, 15),
+        ("lone core", &lone, 0.1, 1000),
+        ("spider", &spider, 1.0, 200),
+        ("spider", &spider, 30.0, 15),
     ] {
         let (rpc, local) = paired_medians(&c, n, &job(genome, duration)).await;
-        rows.push((name, rpc, local));
+        rows.push((name, duration, n, rpc, local));
     }
     let _ = c.info(v1::InfoRequest {}).await.unwrap();
 
@@ -107,12 +109,39 @@ async fn main() {
         "  {:<18} {:>12} {:>12} {:>12}",
         "evaluation", "gRPC ms", "in-proc ms", "overhead ms"
     );
-    for (name, rpc, local) in rows {
+    let mut table = Table::new(
+        "| call | gRPC | in-process | overhead |",
+        "|---|---:|---:|---:|",
+    );
+    table.row(&[
+        "Info",
+        &format!("{} µs", significant(info * 1e6, 3)),
+        "",
+        "",
+    ]);
+    for &(name, duration, n, rpc, local) in &rows {
         println!(
-            "  {name:<18} {:>12.3} {:>12.3} {:>12.3}",
+            "  {:<18} {:>12.3} {:>12.3} {:>12.3}",
+            format!("{name}, {duration} s"),
             rpc * 1e3,
             local * 1e3,
             (rpc - local) * 1e3
         );
+        // A 30-s evaluation's own spread between calls is larger than the call's cost.
+        let overhead = if rpc > local {
+            format!("{} ms", significant((rpc - local) * 1e3, 2))
+        } else {
+            "within noise".to_string()
+        };
+        table.row(&[
+            format!("{name}, {duration} s simulated ({n} calls)"),
+            format!("{} ms", significant(rpc * 1e3, 3)),
+            format!("{} ms", significant(local * 1e3, 3)),
+            overhead,
+        ]);
     }
+    bench_rows::print(
+        "docs/performance.md, \"Worker round trips (gRPC on loopback)\"",
+        &[&table],
+    );
 }

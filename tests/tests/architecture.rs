@@ -37,7 +37,7 @@ fn sources(dir: &Path) -> Vec<PathBuf> {
 }
 
 /// The workspace's crates (the vendored rapier is not ours).
-const CRATES: [&str; 10] = [
+const CRATES: [&str; 11] = [
     "robot",
     "evaluation",
     "sim",
@@ -48,6 +48,7 @@ const CRATES: [&str; 10] = [
     "analysis",
     "tests",
     "metrics",
+    "bench-rows",
 ];
 
 /// A source file without its unit-test module (`#[cfg(test)] mod ...`, which may spell anything and by
