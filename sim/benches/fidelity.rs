@@ -854,6 +854,18 @@ fn print_rows(
     cands: &CandidateRuns,
     bodies: &BodiesDown,
 ) {
+    let ranks = rank_table(setup, robots, refs, cands);
+    let gate = gate_figures(setup, robots, refs, cands, bodies);
+    bench_rows::print("docs/fidelity.md, \"Current figures\"", &[&ranks, &gate]);
+}
+
+/// The rank figures per group of the sample.
+fn rank_table(
+    setup: &Setup,
+    robots: &[Robot],
+    refs: &ReferenceRuns,
+    cands: &CandidateRuns,
+) -> Table {
     let groups = groups(robots);
     let the = setup.candidate_name();
     let columns: Vec<String> = groups
@@ -898,24 +910,7 @@ fn print_rows(
         gate_rho,
     ));
     if !refs.repeats.is_empty() {
-        let runs = noise_runs(refs, cands);
-        // Intervals for the two gated groups; the gaits' few robots repeat too closely for a correction.
-        let corrected: Vec<String> = groups
-            .iter()
-            .enumerate()
-            .map(|(k, (_, _, keep))| {
-                let which: Vec<usize> = (0..robots.len()).filter(|&i| keep(i)).collect();
-                let point = runs.noise_corrected(&which);
-                match k {
-                    0 | 1 => {
-                        let (lo, hi) = bootstrap(&which, |s| runs.noise_corrected(s));
-                        format!("**{point:.3} ({lo:.3}-{hi:.3})**")
-                    }
-                    2 | 3 => format!("{point:.3}"),
-                    _ => String::new(),
-                }
-            })
-            .collect();
+        let corrected = corrected_cells(robots, refs, cands, &groups);
         ranks.row(&figure(
             "the same, corrected for both noises (95 % interval)",
             corrected,
@@ -939,8 +934,34 @@ fn print_rows(
             cells,
         ));
     }
-    let gate = gate_figures(setup, robots, refs, cands, bodies);
-    bench_rows::print("docs/fidelity.md, \"Current figures\"", &[&ranks, &gate]);
+    ranks
+}
+
+/// The agreement corrected for both noises per group, as the docs report it: with its interval over the two
+/// gated groups, without one over each encoding, none over the gaits.
+fn corrected_cells(
+    robots: &[Robot],
+    refs: &ReferenceRuns,
+    cands: &CandidateRuns,
+    groups: &[(&str, &str, Filter)],
+) -> Vec<String> {
+    let runs = noise_runs(refs, cands);
+    groups
+        .iter()
+        .enumerate()
+        .map(|(k, (_, _, keep))| {
+            let which: Vec<usize> = (0..robots.len()).filter(|&i| keep(i)).collect();
+            let point = runs.noise_corrected(&which);
+            match k {
+                0 | 1 => {
+                    let (lo, hi) = bootstrap(&which, |s| runs.noise_corrected(s));
+                    format!("**{point:.3} ({lo:.3}-{hi:.3})**")
+                }
+                2 | 3 => format!("{point:.3}"),
+                _ => String::new(),
+            }
+        })
+        .collect()
 }
 
 /// "two", "three", ... as the docs spell a count of evaluations.
