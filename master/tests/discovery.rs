@@ -237,6 +237,23 @@ async fn individuals(db: &std::path::Path) -> Vec<String> {
         .collect()
 }
 
+/// Waits until `db` holds generation `g` (written whole, before any of it is dispatched).
+async fn wait_for_generation(db: &std::path::Path, g: u32) {
+    let deadline = std::time::Instant::now() + Duration::from_secs(300);
+    let generation = |r: &String| r.split(' ').nth(1).and_then(|x| x.parse::<u32>().ok());
+    while !individuals(db)
+        .await
+        .iter()
+        .any(|r| generation(r) == Some(g))
+    {
+        assert!(
+            std::time::Instant::now() < deadline,
+            "generation {g} not written after 300 s"
+        );
+        tokio::time::sleep(Duration::from_millis(2)).await;
+    }
+}
+
 /// Waits until `db` holds at least `n` evaluated (or failed) individuals and returns how many it holds then.
 async fn wait_for_results(db: &std::path::Path, n: usize) -> usize {
     // Generous, so that only a run that stopped making progress fails here; it fails instead of hanging.
@@ -290,25 +307,20 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
     drop(fixed);
 
     // Behind a name whose addresses change six times during the run, one worker killed along the way. The
-    // changes follow the run's progress, not a fixed clock, so that a fast machine cannot finish the run
-    // before them: the results of a generation are stored together, and each change comes a third of a
-    // generation (timed on generation 1) after the results of generation k + 1.
+    // changes follow the run's progress, not a clock, so that a fast machine cannot finish the run before
+    // them: change k comes when generation k + 2 has been written, that is while it is evaluated.
     let name = ManualResolver::new(vec![w[0].addr, w[1].addr]);
     let moving_db = dir.path().join("moving.sqlite");
     let store = lineage::Store::open(&moving_db).await.unwrap();
     let mut pool = pool_behind(&name).await;
     let (a, b, c) = (w[0].addr, w[1].addr, w[2].addr);
-    let (generation_tx, generation_rx) = tokio::sync::oneshot::channel();
+    // Sent once the first change is applied: the worker it lists may then be killed.
+    let (listed_tx, listed_rx) = tokio::sync::oneshot::channel();
     let changes = {
         let name = name.clone();
         let db = moving_db.clone();
         tokio::spawn(async move {
-            // Generation 0 also waits for the workers' first probes: time generation 1.
-            wait_for_results(&db, POPULATION).await;
-            let started = tokio::time::Instant::now();
-            wait_for_results(&db, 2 * POPULATION).await;
-            let g = started.elapsed();
-            generation_tx.send(g).unwrap();
+            let mut listed_tx = Some(listed_tx);
             let mut applied_at = Vec::new();
             for (k, set) in [
                 vec![b, c],
@@ -321,19 +333,23 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
             .into_iter()
             .enumerate()
             {
-                wait_for_results(&db, (k + 2) * POPULATION).await;
-                tokio::time::sleep(g / 3).await;
+                // Generation k + 2 is written whole before any of it is dispatched: the change comes while
+                // it is evaluated.
+                wait_for_generation(&db, k as u32 + 2).await;
                 name.set(set);
                 applied_at.push(wait_for_results(&db, 0).await);
+                if let Some(tx) = listed_tx.take() {
+                    tx.send(()).unwrap();
+                }
             }
             applied_at
         })
     };
     let killer = async {
-        // Worker 1 dies in generation 2 while the name lists it (from a third of a generation in); it is
-        // listed again later.
-        let g = generation_rx.await.unwrap();
-        tokio::time::sleep(g * 2 / 3).await;
+        // Worker 1 dies in generation 2 while the name lists it (once the pool has taken up the first change);
+        // it is listed again later.
+        listed_rx.await.unwrap();
+        resolved_again(&name).await;
         w[1].child.start_kill().unwrap();
     };
     let (done, ()) = tokio::join!(

@@ -71,13 +71,16 @@ fn check_screenshot(png_bytes: &[u8], name: &str) {
     );
 }
 
-/// Scrolls through the whole page (the report's images load lazily, as a reader scrolls) and returns the
-/// images that did not load, by source.
+/// Scrolls to every image of the page in turn, as a reader would (the report's images load lazily), waiting
+/// at each for it to load, and returns the images that did not load, by source. Image by image rather than
+/// one sweep of the page, so that a slow machine's browser still reaches every image.
 fn images_that_failed(b: &mut Browser) -> Vec<String> {
     b.eval(
-        "(async () => { const step = innerHeight / 2; \
-           for (let y = 0; y <= document.documentElement.scrollHeight; y += step) { \
-             scrollTo(0, y); await new Promise(r => setTimeout(r, 20)); } })()",
+        "(async () => { for (const img of Array.from(document.images)) { \
+             if (img.complete) continue; img.scrollIntoView(); \
+             const end = performance.now() + 20000; \
+             while (!img.complete && performance.now() < end) await new Promise(r => setTimeout(r, 20)); \
+           } })()",
     );
     let settled = b.wait_for(
         Duration::from_secs(60),
@@ -85,7 +88,8 @@ fn images_that_failed(b: &mut Browser) -> Vec<String> {
     );
     assert!(
         settled,
-        "the report's images did not finish loading in 60 s"
+        "the report's images did not finish loading: {}",
+        b.eval("Array.from(document.images).filter(i => !i.complete).map(i => i.getAttribute('src')).join(', ')")
     );
     let failed = b.eval(
         "Array.from(document.images).filter(i => i.naturalWidth === 0).map(i => i.getAttribute('src'))",
@@ -164,9 +168,18 @@ fn the_report_and_a_replay_show_in_a_real_browser() {
         "the replay did not advance when played (frame {})",
         frame(&mut b)
     );
-    b.eval("document.getElementById('pause').click()");
+    b.eval("document.getElementById('pause').click(); window.pausedAt = performance.now()");
     let paused = frame(&mut b);
-    std::thread::sleep(Duration::from_millis(500));
+    assert_eq!(
+        b.eval("document.body.dataset.playing"),
+        "0",
+        "the page does not say it paused"
+    );
+    // Asked of the page's own clock: several of its frame timers' periods later, still on the same frame.
+    assert!(b.wait_for(
+        Duration::from_secs(10),
+        "performance.now() - window.pausedAt > 500"
+    ));
     assert_eq!(frame(&mut b), paused, "the replay kept moving after pause");
 
     let last = frames - 1;

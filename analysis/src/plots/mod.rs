@@ -5,6 +5,7 @@
 mod axis;
 mod bands;
 mod histogram;
+mod labels;
 mod legend;
 mod scatter;
 mod trajectory;

@@ -1,9 +1,11 @@
 //! Offspring against midparent values, with the regression line and the 45-degree line (h^2 = 1).
 
 use super::axis::{clip_line, padded, tick};
+use super::labels;
 use super::legend::{self, Swatch};
 use super::{FONT, Figure, err};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -36,6 +38,53 @@ pub struct Scatter {
     pub colour: RGBColor,
     /// Points named on the plot (the extremes).
     pub labels: Vec<Label>,
+}
+
+impl Scatter {
+    /// The labelled points: a black ring, points that coincide on the picture sharing one, and the name
+    /// where it overlaps no other name or ring (`labels::place`).
+    fn draw_labels<DB: DrawingBackend>(
+        &self,
+        plot: &DrawingArea<DB, Shift>,
+        chart: &ChartContext<DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    ) -> Result<(), String> {
+        let (bx, by) = plot.get_base_pixel();
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
+        let area = labels::Rect {
+            x: xs.start - bx,
+            y: ys.start - by,
+            w: xs.end - xs.start,
+            h: ys.end - ys.start,
+        };
+        let points: Vec<((i32, i32), String)> = self
+            .labels
+            .iter()
+            .filter(|l| l.point.0.is_finite() && l.point.1.is_finite())
+            .map(|l| {
+                let (px, py) = chart.backend_coord(&l.point);
+                ((px - bx, py - by), l.text.clone())
+            })
+            .collect();
+        let ring = RGBColor(20, 20, 20);
+        let style = TextStyle::from((FONT, 14).into_font())
+            .color(&ring)
+            .pos(Pos::new(HPos::Left, VPos::Top));
+        let measure = |t: &str| {
+            plot.estimate_text_size(t, &style)
+                .map_or((8 * t.len() as i32, 14), |(w, h)| (w as i32, h as i32))
+        };
+        for p in labels::place(&points, measure, area) {
+            plot.draw(&Circle::new(p.ring, labels::RING, ring.stroke_width(2)))
+                .map_err(err)?;
+            plot.draw(&Text::new(
+                p.text,
+                (p.text_box.x, p.text_box.y),
+                style.clone(),
+            ))
+            .map_err(err)?;
+        }
+        Ok(())
+    }
 }
 
 impl Figure for Scatter {
@@ -116,26 +165,7 @@ impl Figure for Scatter {
                 .draw_series(LineSeries::new([p, q], red.stroke_width(3)))
                 .map_err(err)?;
         }
-        // Labelled points: a black ring, the name to the right (to the left near the right edge).
-        let ring = RGBColor(20, 20, 20);
-        for l in &self.labels {
-            let (x, y) = l.point;
-            if !(x.is_finite() && y.is_finite()) {
-                continue;
-            }
-            chart
-                .draw_series([Circle::new(l.point, 6, ring.stroke_width(2))])
-                .map_err(err)?;
-            let right = x < lo + 0.8 * span;
-            let anchor = if right { HPos::Left } else { HPos::Right };
-            let style = TextStyle::from((FONT, 14).into_font())
-                .color(&ring)
-                .pos(Pos::new(anchor, VPos::Center));
-            chart
-                .draw_series([EmptyElement::at(l.point)
-                    + Text::new(l.text.clone(), (if right { 9 } else { -9 }, 0), style)])
-                .map_err(err)?;
-        }
+        self.draw_labels(&plot, &chart)?;
         let entries = [
             (
                 Swatch::Dot(c),
