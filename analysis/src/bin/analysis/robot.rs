@@ -16,20 +16,8 @@ pub(crate) struct RenderArgs {
     /// Width and height in pixels.
     #[arg(long, default_value_t = 400, value_name = "PX", value_parser = clap::value_parser!(u32).range(64..=4096))]
     size: u32,
-    /// Parallel (isometric) or pinhole (perspective) projection.
-    #[arg(long, value_enum, default_value_t = render::Projection::Isometric)]
-    projection: render::Projection,
-    /// Camera angle about the vertical axis, in degrees from the front (+x) towards the left.
-    #[arg(long, default_value_t = -55.0, value_name = "DEG", allow_negative_numbers = true)]
-    azimuth: f64,
-    /// Camera angle above the ground, in degrees (90: straight down).
-    #[arg(
-        long,
-        default_value_t = 30.0,
-        value_name = "DEG",
-        allow_negative_numbers = true
-    )]
-    elevation: f64,
+    #[command(flatten)]
+    camera: CameraArgs,
 }
 
 impl RenderArgs {
@@ -38,23 +26,12 @@ impl RenderArgs {
             robot,
             out,
             size,
-            projection,
-            azimuth,
-            elevation,
+            camera,
         } = self;
-        if !(azimuth.is_finite() && (-90.0..=90.0).contains(&elevation)) {
-            bail!("--azimuth must be finite and --elevation within -90 to 90 degrees");
-        }
+        let camera = camera.camera()?;
         let robot = robot.source()?;
         let body = render::source::body_of(&robot).await?;
-        let render = render::Render {
-            camera: render::Camera {
-                azimuth: azimuth.to_radians(),
-                elevation: elevation.to_radians(),
-                projection,
-            },
-            size,
-        };
+        let render = render::Render { camera, size };
         render::write_picture(&render::Scene::of_body(&body), &render, &out)?;
         eprintln!("wrote {} ({} modules)", out.display(), body.size());
         Ok(())
@@ -75,20 +52,8 @@ pub(crate) struct ReplayArgs {
     /// Width and height in pixels.
     #[arg(long, default_value_t = 400, value_name = "PX", value_parser = clap::value_parser!(u32).range(64..=2048))]
     size: u32,
-    /// Parallel (isometric) or pinhole (perspective) projection.
-    #[arg(long, value_enum, default_value_t = render::Projection::Isometric)]
-    projection: render::Projection,
-    /// Camera angle about the vertical axis, in degrees from the front (+x) towards the left.
-    #[arg(long, default_value_t = -55.0, value_name = "DEG", allow_negative_numbers = true)]
-    azimuth: f64,
-    /// Camera angle above the ground, in degrees (90: straight down).
-    #[arg(
-        long,
-        default_value_t = 30.0,
-        value_name = "DEG",
-        allow_negative_numbers = true
-    )]
-    elevation: f64,
+    #[command(flatten)]
+    camera: CameraArgs,
 }
 
 impl ReplayArgs {
@@ -98,15 +63,11 @@ impl ReplayArgs {
             out,
             fps,
             size,
-            projection,
-            azimuth,
-            elevation,
+            camera,
         } = self;
         use analysis::replay::{self, Replay, Verdict};
         use render::source::{RobotSource, Simulated};
-        if !(azimuth.is_finite() && (-90.0..=90.0).contains(&elevation)) {
-            bail!("--azimuth must be finite and --elevation within -90 to 90 degrees");
-        }
+        let camera = camera.camera()?;
         if !(fps.is_finite() && fps > 0.0 && fps <= 120.0) {
             bail!("--fps must be above 0 and at most 120");
         }
@@ -134,11 +95,7 @@ impl ReplayArgs {
         };
         let simulated = started.elapsed();
         let look = replay::Look {
-            camera: render::Camera {
-                azimuth: azimuth.to_radians(),
-                elevation: elevation.to_radians(),
-                projection,
-            },
+            camera,
             size,
             ..replay::Look::default()
         };
@@ -222,6 +179,38 @@ impl RobotArgs {
             },
             // clap's argument group makes one of them required.
             _ => bail!("give --db FILE --id N, --body FILE or --genome FILE"),
+        })
+    }
+}
+
+/// Where the camera looks from, for `render` and `replay`.
+#[derive(clap::Args, Debug)]
+struct CameraArgs {
+    /// Parallel (isometric) or pinhole (perspective) projection.
+    #[arg(long, value_enum, default_value_t = render::Projection::Isometric)]
+    projection: render::Projection,
+    /// Camera angle about the vertical axis, in degrees from the front (+x) towards the left.
+    #[arg(long, default_value_t = -55.0, value_name = "DEG", allow_negative_numbers = true)]
+    azimuth: f64,
+    /// Camera angle above the ground, in degrees (90: straight down).
+    #[arg(
+        long,
+        default_value_t = 30.0,
+        value_name = "DEG",
+        allow_negative_numbers = true
+    )]
+    elevation: f64,
+}
+
+impl CameraArgs {
+    fn camera(&self) -> anyhow::Result<render::Camera> {
+        if !(self.azimuth.is_finite() && (-90.0..=90.0).contains(&self.elevation)) {
+            bail!("--azimuth must be finite and --elevation within -90 to 90 degrees");
+        }
+        Ok(render::Camera {
+            azimuth: self.azimuth.to_radians(),
+            elevation: self.elevation.to_radians(),
+            projection: self.projection,
         })
     }
 }
