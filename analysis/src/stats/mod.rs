@@ -2,6 +2,7 @@
 
 pub mod animal;
 pub mod bootstrap;
+pub mod compare;
 pub mod diversity;
 pub mod genetic_correlation;
 pub mod heritability;

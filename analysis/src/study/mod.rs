@@ -5,6 +5,7 @@
 
 pub mod animal;
 pub mod breeder;
+pub mod encoding_comparison;
 pub mod extremes;
 pub mod first_generation;
 pub mod genetic_correlations;
