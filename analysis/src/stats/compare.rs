@@ -329,7 +329,13 @@ mod tests {
 
     /// `runs` runs of `per_run` pairs with true slope `h2`; each run's midparents are shifted by its own
     /// offset, which lies on the line so that the pooled slope is `h2` too.
-    fn synthetic(h2: f64, runs: usize, per_run: usize, data_seed: u64, name: &str) -> Vec<Vec<Pair>> {
+    fn synthetic(
+        h2: f64,
+        runs: usize,
+        per_run: usize,
+        data_seed: u64,
+        name: &str,
+    ) -> Vec<Vec<Pair>> {
         let mut rng = seed::stream(data_seed, &["synthetic", name]);
         (0..runs)
             .map(|r| {
@@ -362,7 +368,10 @@ mod tests {
         let a = synthetic(0.8, 3, 100, 1, "a");
         let b = synthetic(0.3, 3, 100, 1, "b");
         let c = compare(&a, &b, &config(7), &LABELS).unwrap();
-        assert!((c.h2_a - 0.8).abs() < 0.15 && (c.h2_b - 0.3).abs() < 0.15, "{c:?}");
+        assert!(
+            (c.h2_a - 0.8).abs() < 0.15 && (c.h2_b - 0.3).abs() < 0.15,
+            "{c:?}"
+        );
         assert_eq!(c.difference, c.h2_a - c.h2_b);
         assert!(c.interval.lower > 0.0, "{c:?}");
         assert!(c.interval.lower <= c.difference && c.difference <= c.interval.upper);
@@ -421,7 +430,12 @@ mod tests {
         let other_seed = compare(&a, &b, &config(12), &LABELS).unwrap();
         assert_ne!(first.interval, other_seed.interval);
         assert_eq!(first.difference, other_seed.difference);
-        let other_trait = compare(&a, &b, &config(11), &["encoding-comparison", "size", "a", "b"]);
+        let other_trait = compare(
+            &a,
+            &b,
+            &config(11),
+            &["encoding-comparison", "size", "a", "b"],
+        );
         assert_ne!(first.interval, other_trait.unwrap().interval);
     }
 
@@ -446,7 +460,10 @@ mod tests {
             assert_eq!(resample.len(), 3);
             for (r, (drawn, original)) in resample.iter().zip(&runs).enumerate() {
                 assert_eq!(drawn.len(), original.len());
-                assert!(drawn.iter().all(|p| original.contains(p)), "run {r}: {drawn:?}");
+                assert!(
+                    drawn.iter().all(|p| original.contains(p)),
+                    "run {r}: {drawn:?}"
+                );
             }
         }
         // With replacement: twelve draws from twelve pairs repeat one in almost every resample.

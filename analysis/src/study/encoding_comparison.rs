@@ -129,7 +129,13 @@ mod tests {
     use crate::dataset::{Individual, Run, Status};
     use crate::study::first_generation::heritability_rows;
 
-    fn individual(id: i64, generation: u32, parents: &[i64], fitness: f64, size: f64) -> Individual {
+    fn individual(
+        id: i64,
+        generation: u32,
+        parents: &[i64],
+        fitness: f64,
+        size: f64,
+    ) -> Individual {
         let mut traits = [None; Trait::COUNT];
         traits[Trait::FITNESS.index()] = Some(fitness);
         traits[Trait::SIZE.index()] = Some(size);
@@ -153,7 +159,8 @@ mod tests {
         }
         for k in 0..20i64 {
             let (p, q) = (k % 20 + 1, (k * 7 + 3) % 20 + 1);
-            let mid = (v[p as usize - 1].traits[0].unwrap() + v[q as usize - 1].traits[0].unwrap()) / 2.0;
+            let mid =
+                (v[p as usize - 1].traits[0].unwrap() + v[q as usize - 1].traits[0].unwrap()) / 2.0;
             let wiggle = if k % 2 == 0 { 0.3 } else { -0.3 };
             v.push(individual(21 + k, 1, &[p, q], h2 * mid + wiggle, 3.0));
         }
@@ -192,7 +199,13 @@ mod tests {
         let rows = comparison_rows(&dataset, &first, 1, &config);
         let order: Vec<(&str, &str, &str)> = rows
             .iter()
-            .map(|r| (r.trait_.name(), r.encoding_a.as_str(), r.encoding_b.as_str()))
+            .map(|r| {
+                (
+                    r.trait_.name(),
+                    r.encoding_a.as_str(),
+                    r.encoding_b.as_str(),
+                )
+            })
             .collect();
         assert_eq!(
             order,
