@@ -14,6 +14,9 @@ pub enum Cell {
     Int(i64),
     /// A real number.
     Num(f64),
+    /// A real number shown with a fixed number of decimals (those its interval supports); written at full
+    /// precision.
+    Fixed(f64, usize),
     /// No value; shown as a dash and written as an empty CSV field.
     Empty,
 }
@@ -38,6 +41,19 @@ impl Cell {
         }
     }
 
+    /// A number cell shown with `decimals` when given (see [`format::decimals_for`]), else as [`Cell::num`].
+    pub fn rounded(v: f64, decimals: Option<usize>) -> Cell {
+        match decimals {
+            Some(d) if v.is_finite() => Cell::Fixed(v, d),
+            _ => Cell::num(v),
+        }
+    }
+
+    /// [`Cell::rounded`] of a value that may be missing.
+    pub fn opt_rounded(v: Option<f64>, decimals: Option<usize>) -> Cell {
+        v.map_or(Cell::Empty, |v| Cell::rounded(v, decimals))
+    }
+
     /// A number cell or an empty one.
     pub fn opt(v: Option<f64>) -> Cell {
         v.map_or(Cell::Empty, Cell::num)
@@ -48,6 +64,7 @@ impl Cell {
             Cell::Text(s) => s.clone(),
             Cell::Int(v) => v.to_string(),
             Cell::Num(v) => format::number(*v),
+            Cell::Fixed(v, d) => format::fixed(*v, *d),
             Cell::Empty => "—".to_string(),
         }
     }
@@ -56,7 +73,7 @@ impl Cell {
         match self {
             Cell::Text(s) => csv_field(s),
             Cell::Int(v) => v.to_string(),
-            Cell::Num(v) => format::exact(*v),
+            Cell::Num(v) | Cell::Fixed(v, _) => format::exact(*v),
             Cell::Empty => String::new(),
         }
     }
@@ -165,7 +182,7 @@ impl Table {
         let mut any = false;
         for r in &self.rows {
             match r.get(k) {
-                Some(Cell::Int(_) | Cell::Num(_)) => any = true,
+                Some(Cell::Int(_) | Cell::Num(_) | Cell::Fixed(..)) => any = true,
                 Some(Cell::Empty) | None => {}
                 Some(Cell::Text(_)) => return false,
             }

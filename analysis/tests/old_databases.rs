@@ -14,6 +14,16 @@ fn fixture() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/schema1")
 }
 
+/// A CSV's header and its rows, byte for byte; the rows in sorted order, as the report may present them
+/// in another order (the first-generation table now lists each trait's encodings together).
+fn records(csv: &str) -> (Option<&str>, Vec<&str>) {
+    let mut lines = csv.lines();
+    let header = lines.next();
+    let mut rows: Vec<&str> = lines.collect();
+    rows.sort_unstable();
+    (header, rows)
+}
+
 #[tokio::test]
 async fn schema1_databases_give_the_tables_their_build_wrote() {
     let dir = temp_dir();
@@ -40,8 +50,8 @@ async fn schema1_databases_give_the_tables_their_build_wrote() {
         let got = std::fs::read_to_string(out.join("tables").join(name))
             .unwrap_or_else(|e| panic!("the report has no table {name:?}: {e}"));
         assert_eq!(
-            got,
-            std::fs::read_to_string(&expected).unwrap(),
+            records(&got),
+            records(&std::fs::read_to_string(&expected).unwrap()),
             "table {name:?} differs from what the schema-1 build wrote"
         );
         compared += 1;

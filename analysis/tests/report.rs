@@ -55,8 +55,8 @@ async fn the_report_shows_every_table_and_figure() {
     let summary = write_report(&dataset, &out, &options()).unwrap();
     let html = read(&summary.index);
     let md = read(&summary.markdown);
-    // 2 traits x 2 encodings scatter plots, 2 series, generation 0, diversity, breeder.
-    assert_eq!(summary.figures.len(), 2 * 2 + 2 + 3);
+    // The headline panels, 2 traits x 2 encodings scatter plots, 2 series, generation 0, diversity, breeder.
+    assert_eq!(summary.figures.len(), 1 + 2 * 2 + 2 + 3);
     for f in &summary.figures {
         let png = std::fs::read(&f.png).unwrap();
         assert!(
@@ -167,6 +167,97 @@ async fn the_report_shows_every_table_and_figure() {
     let pairs = read(&out.join("tables/genetic_correlations.csv"));
     assert_eq!(pairs.lines().count(), 1 + 2 * 2, "{pairs}");
     assert!(html.contains("Genetic correlations"));
+}
+
+#[tokio::test]
+async fn the_report_opens_with_the_answer_and_ends_with_its_bookkeeping() {
+    let dir = temp_dir();
+    let (a, b) = two_encodings(&dir).await;
+    let dataset = db::load_all(&[&a, &b]).await.unwrap();
+    let out = path_in(&dir, "report");
+    let summary = write_report(&dataset, &out, &options()).unwrap();
+    let html = read(&summary.index);
+    let md = read(&summary.markdown);
+    // In both files the summary comes first and the bookkeeping last, sections in the same order.
+    let order = [
+        "Summary",
+        "Over the generations",
+        "Heritability in the first generation",
+        "Animal model",
+        "Evolution of each trait",
+        "Breeder's equation",
+        "Appendix: runs",
+        "Appendix: code, engines and configs",
+    ];
+    for (text, name) in [(&html, "index.html"), (&md, "report.md")] {
+        let at: Vec<usize> = order
+            .iter()
+            .map(|t| {
+                let heading = if name == "report.md" {
+                    format!("## {t}\n")
+                } else {
+                    format!("<h2>{t}</h2>")
+                };
+                text.find(&heading)
+                    .unwrap_or_else(|| panic!("{name} has no section {t:?}"))
+            })
+            .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{name}: {at:?}");
+    }
+    assert_eq!(html.matches("<h1>").count(), 1);
+    assert_eq!(
+        html.matches("<section id=\"").count(),
+        html.matches("<h2>").count(),
+        "every section has an anchor"
+    );
+    // The summary: one row per trait and estimator, the encodings side by side, their difference as
+    // the comparison table has it.
+    let csv = read(&out.join("tables/summary.csv"));
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "trait,estimator,lsystem_h2,lsystem_ci_low,lsystem_ci_high,tree_h2,tree_ci_low,tree_ci_high,\
+         lsystem_minus_tree,lsystem_minus_tree_ci_low,lsystem_minus_tree_ci_high,lsystem_vs_tree_p,\
+         lsystem_vs_tree_verdict"
+    );
+    let speed: Vec<&str> = lines
+        .iter()
+        .filter(|l| l.starts_with("speed,"))
+        .copied()
+        .collect();
+    let estimators: Vec<&str> = speed.iter().map(|l| l.split(',').nth(1).unwrap()).collect();
+    assert_eq!(estimators, ["midparent slope", "animal model", "realised"]);
+    let comparison = read(&out.join("tables/encoding_comparison.csv"));
+    let speed_comparison: Vec<&str> = comparison
+        .lines()
+        .find(|l| l.starts_with("speed,lsystem,tree,"))
+        .unwrap()
+        .split(',')
+        .collect();
+    let midparent: Vec<&str> = speed[0].split(',').collect();
+    assert_eq!(
+        midparent[8..11],
+        speed_comparison[5..8],
+        "{csv}\n{comparison}"
+    );
+    assert_eq!(midparent[2], speed_comparison[3]);
+    let first = read(&out.join("tables/first_generation.csv"));
+    let tree_speed = first
+        .lines()
+        .find(|l| l.starts_with("tree,speed,"))
+        .unwrap()
+        .split(',')
+        .nth(6)
+        .unwrap()
+        .to_string();
+    assert_eq!(midparent[5], tree_speed, "the summary's h² is the table's");
+    // Shown with the digits the intervals support: no four-decimal h² in the summary's Markdown.
+    let shown = read(&out.join("tables/summary.md"));
+    assert!(
+        shown.contains("| lsystem − tree | p | higher h² |"),
+        "{shown}"
+    );
+    assert!(!shown.contains("e-"), "{shown}");
 }
 
 #[tokio::test]

@@ -1,5 +1,7 @@
-//! The report and a replay page opened in a real headless Chromium, as a reader opens them: every image of
-//! the report loads, and the replay advances when played, stops when paused and follows its scrub bar.
+//! The report and a replay page opened in a real headless Chromium at 1400 x 900, as a reader opens them:
+//! the summary comparing the two encodings is on the first screen, every image loads and says what it shows,
+//! the page has one title and an anchor on every section, and the replay advances when played, stops when
+//! paused and follows its scrub bar.
 //!
 //! Skipped (with a message) when no Chromium is installed, unless `HEREDITY_REQUIRE_BROWSER` is set, as
 //! `.ci/run` does after installing it.
@@ -13,23 +15,30 @@ use std::time::Duration;
 use support::browser::{self, Browser};
 use support::{binary, run_two_workers};
 
-/// A short real run (two local workers) of this build, and its report with gallery and replays.
+/// Short real runs (two local workers) of this build, one per encoding, and their report with gallery and
+/// replays.
 fn run_and_report(dir: &Path) -> PathBuf {
-    let db = run_two_workers(
-        dir,
-        "browser",
-        "encoding = \"tree\"\nseed = 11\npopulation_size = 6\ngenerations = 2\n[sim]\nduration = 3.0\n",
-    );
+    let dbs: Vec<PathBuf> = ["tree", "lsystem"]
+        .iter()
+        .map(|encoding| {
+            run_two_workers(
+                dir,
+                encoding,
+                &format!(
+                    "encoding = \"{encoding}\"\nseed = 11\npopulation_size = 6\ngenerations = 2\n\
+                     [sim]\nduration = 3.0\n"
+                ),
+            )
+        })
+        .collect();
     let report = dir.join("report");
+    let mut args = vec!["report".to_string()];
+    for db in &dbs {
+        args.extend(["--db".to_string(), db.display().to_string()]);
+    }
+    args.extend(["--bootstrap", "50", "--out"].map(String::from));
     let out = Command::new(binary("analysis"))
-        .args([
-            "report",
-            "--db",
-            db.to_str().unwrap(),
-            "--bootstrap",
-            "50",
-            "--out",
-        ])
+        .args(&args)
         .arg(&report)
         .output()
         .unwrap();
@@ -102,6 +111,51 @@ fn images_that_failed(b: &mut Browser) -> Vec<String> {
         .collect()
 }
 
+/// The summary table is the page's first table, wholly inside the first 1400 x 900 screen, with both
+/// encodings as columns and their difference beside them.
+fn the_answer_is_on_the_first_screen(b: &mut Browser) {
+    b.eval("scrollTo(0, 0)");
+    let summary = b.eval(
+        "(() => { const t = document.querySelector('table'); const r = t.getBoundingClientRect(); \
+           return { section: t.closest('section')?.id ?? null, top: r.top, bottom: r.bottom, \
+                    right: r.right, width: innerWidth, height: innerHeight, \
+                    headers: Array.from(t.querySelectorAll('th')).map(th => th.textContent) }; })()",
+    );
+    assert_eq!(summary["section"], "summary", "{summary}");
+    assert_eq!(
+        (summary["width"].as_u64(), summary["height"].as_u64()),
+        (Some(1400), Some(900)),
+        "{summary}"
+    );
+    let headers: Vec<&str> = summary["headers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| h.as_str().unwrap())
+        .collect();
+    for column in [
+        "trait",
+        "lsystem",
+        "tree",
+        "lsystem − tree",
+        "p",
+        "higher h²",
+    ] {
+        assert!(
+            headers.contains(&column),
+            "no {column:?} column: {headers:?}"
+        );
+    }
+    let (bottom, right) = (
+        summary["bottom"].as_f64().unwrap(),
+        summary["right"].as_f64().unwrap(),
+    );
+    assert!(
+        summary["top"].as_f64().unwrap() >= 0.0 && bottom <= 900.0 && right <= 1400.0,
+        "the summary is not inside the first screen: {summary}"
+    );
+}
+
 #[test]
 fn the_report_and_a_replay_show_in_a_real_browser() {
     let Some(mut b) = browser::launch_or_skip() else {
@@ -111,7 +165,41 @@ fn the_report_and_a_replay_show_in_a_real_browser() {
     let report = run_and_report(dir.path());
     let index = report.join("index.html");
 
+    b.set_viewport(1400, 900);
     b.open(&index);
+    the_answer_is_on_the_first_screen(&mut b);
+    assert_eq!(
+        b.eval("document.querySelectorAll('h1').length"),
+        1,
+        "the page has one title"
+    );
+    let sections = b.eval("Array.from(document.querySelectorAll('section')).map(s => s.id)");
+    let ids: Vec<&str> = sections
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    assert!(ids.len() >= 8, "sections: {ids:?}");
+    assert!(
+        ids.iter().all(|id| !id.is_empty()),
+        "a section without an id: {ids:?}"
+    );
+    assert_eq!(
+        b.eval(
+            "Array.from(document.querySelectorAll('nav a')).filter(a => \
+             !document.getElementById(a.getAttribute('href').slice(1))).length"
+        ),
+        0,
+        "every entry of the contents leads to a section"
+    );
+    assert_eq!(
+        b.eval(
+            "Array.from(document.images).filter(i => !i.alt.trim()).map(i => i.getAttribute('src'))"
+        ),
+        serde_json::json!([]),
+        "images without alt text"
+    );
     let html = std::fs::read_to_string(&index).unwrap();
     let in_source = html.matches("<img ").count();
     let in_page = b.eval("document.images.length").as_u64().unwrap() as usize;

@@ -5,7 +5,7 @@ use super::layout::{self, Layout, MARGIN, TITLE};
 use super::{FamilyTree, Node};
 use crate::dataset::Status;
 use crate::error::{AnalysisError, Result};
-use crate::format::number;
+use crate::format::{measured, number};
 use crate::render::{self, Image, Render, Scene};
 use crate::table::html_escape as esc;
 use plotters::prelude::*;
@@ -39,7 +39,7 @@ pub fn label_lines(n: &Node, layout: &Layout) -> Vec<String> {
     match n.status {
         Status::Ok => {
             lines.push(match n.speed {
-                Some(s) => format!("speed {} cm/s", number(s)),
+                Some(s) => format!("speed {} cm/s", measured(s)),
                 None => "no speed stored".to_string(),
             });
             if let Some(f) = n.fitness

@@ -2,8 +2,9 @@
 //! sections (`sections/`) through [`Contents`], which collects the tables, figures and notes they produce,
 //! then writes every file.
 
+use super::analyses::Heritabilities;
 use super::provenance::ConfigFile;
-use super::sections::{bookkeeping, dynamics, estimators, first_generation, robots};
+use super::sections::{bookkeeping, dynamics, estimators, first_generation, robots, summary};
 use super::{Item, Section, html, markdown, relative};
 use crate::dataset::Dataset;
 use crate::error::{AnalysisError, Result};
@@ -110,11 +111,14 @@ pub fn write_report(
 ) -> Result<ReportSummary> {
     check_analysable(dataset)?;
     let mut c = Contents::new(dataset, out, options);
-    let (mut sections, configs) = bookkeeping::sections(&mut c);
-    sections.extend(first_generation::sections(&mut c)?);
+    let h = Heritabilities::compute(&mut c);
+    let mut sections = summary::sections(&mut c, &h);
+    sections.extend(first_generation::sections(&mut c, &h)?);
+    sections.extend(estimators::sections(&mut c, &h));
     sections.extend(dynamics::sections(&mut c));
-    sections.extend(estimators::sections(&mut c));
     sections.extend(robots::sections(&mut c)?);
+    let (appendix, configs) = bookkeeping::sections(&mut c);
+    sections.extend(appendix);
     c.write(&sections, &configs)
 }
 
@@ -238,12 +242,11 @@ impl<'a> Contents<'a> {
             self.options.threads,
         )?;
         let title = "Heritability report";
-        let mut preface = vec![self.preface()];
-        preface.extend(self.notes.iter().cloned());
+        let lead = self.preface();
         let index = self.out.join("index.html");
         let md = self.out.join("report.md");
-        write_file(&index, &html::render(title, &preface, sections))?;
-        write_file(&md, &markdown::render(title, &preface, sections))?;
+        write_file(&index, &html::render(title, &lead, &self.notes, sections))?;
+        write_file(&md, &markdown::render(title, &lead, &self.notes, sections))?;
         Ok(ReportSummary {
             index,
             markdown: md,
@@ -255,21 +258,23 @@ impl<'a> Contents<'a> {
         })
     }
 
-    /// "20 runs from 2 database(s); encodings: …; traits: …."
+    /// "20 runs from 2 databases; encodings: …; 13 traits, the paper's 6 first."
     fn preface(&self) -> String {
         let mut sources: Vec<_> = self.dataset.runs.iter().map(|r| &r.source).collect();
         sources.sort();
         sources.dedup();
+        let plural = |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+        let paper = self
+            .traits
+            .iter()
+            .filter(|t| Trait::PAPER.contains(t))
+            .count();
         format!(
-            "{} runs from {} database(s); encodings: {}; traits: {}.",
-            self.dataset.runs.len(),
-            sources.len(),
+            "{} from {}; encodings: {}; {}, the paper's {paper} first.",
+            plural(self.dataset.runs.len(), "run"),
+            plural(sources.len(), "database"),
             self.encodings.join(", "),
-            self.traits
-                .iter()
-                .map(|t| t.name())
-                .collect::<Vec<_>>()
-                .join(", ")
+            plural(self.traits.len(), "trait"),
         )
     }
 }

@@ -18,6 +18,8 @@ figure { margin: 0 0 1.5em; } figure img { max-width: 100%; height: auto; border
 figcaption { font-size: .9em; color: #444; }
 .grid { display: grid; grid-template-columns: repeat(auto-fill, minmax(380px, 1fr)); gap: 1em; }
 .wide { overflow-x: auto; }
+.lead { color: #444; margin-top: -.4em; }
+nav ul { padding: 0; } nav li { display: inline; margin-right: 1.2em; }
 .preface { background: #f6f8fa; border: 1px solid #e1e4e8; padding: .6em 1em; }
 details { margin-bottom: 1.5em; }
 .thumbs { display: flex; flex-wrap: wrap; gap: .4em; margin-top: .4em; }
@@ -25,53 +27,83 @@ details { margin-bottom: 1.5em; }
 details summary { cursor: pointer; color: #0550ae; }
 ";
 
-/// The report as one HTML page.
-pub fn render(title: &str, preface: &[String], sections: &[Section]) -> String {
+/// The report as one HTML page: the title, the `lead` line, the first section (the summary), the `notes`, a
+/// table of contents, then every other section.
+pub fn render(title: &str, lead: &str, notes: &[String], sections: &[Section]) -> String {
     let mut out = format!(
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{}</h1>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>{STYLE}</style>\n</head>\n<body>\n<h1>{}</h1>\n<p class=\"lead\">{}</p>\n",
         esc(title),
-        esc(title)
+        esc(title),
+        esc(lead)
     );
-    if !preface.is_empty() {
+    let (first, rest) = sections
+        .split_first()
+        .map_or((None, sections), |(f, r)| (Some(f), r));
+    if let Some(s) = first {
+        section(&mut out, s);
+    }
+    if !notes.is_empty() {
         out.push_str("<div class=\"preface\">\n");
-        for p in preface {
+        for p in notes {
             let _ = writeln!(out, "<p>{}</p>", esc(p));
         }
         out.push_str("</div>\n");
     }
     out.push_str("<nav><ul>\n");
-    for (k, s) in sections.iter().enumerate() {
-        let _ = writeln!(out, "<li><a href=\"#s{k}\">{}</a></li>", esc(&s.title));
+    for s in rest {
+        let _ = writeln!(out, "<li><a href=\"#{}\">{}</a></li>", s.id, esc(&s.title));
     }
     out.push_str("</ul></nav>\n");
-    for (k, s) in sections.iter().enumerate() {
-        let _ = writeln!(
-            out,
-            "<h2 id=\"s{k}\">{}</h2>\n<p>{}</p>",
-            esc(&s.title),
-            esc(&s.intro)
-        );
-        let mut in_grid = false;
-        for item in &s.items {
-            let is_figure = matches!(item, Item::Figure { .. });
-            if s.grid && is_figure && !in_grid {
-                out.push_str("<div class=\"grid\">\n");
-                in_grid = true;
-            } else if in_grid && !is_figure {
-                out.push_str("</div>\n");
-                in_grid = false;
-            }
-            match item {
-                Item::Table { .. } => table(&mut out, item),
-                Item::Figure { .. } => figure(&mut out, item),
-            }
-        }
-        if in_grid {
-            out.push_str("</div>\n");
-        }
+    for s in rest {
+        section(&mut out, s);
     }
     out.push_str("</body>\n</html>\n");
     out
+}
+
+fn section(out: &mut String, s: &Section) {
+    let _ = writeln!(
+        out,
+        "<section id=\"{}\">\n<h2>{}</h2>\n<p>{}</p>",
+        s.id,
+        esc(&s.title),
+        esc(&s.intro)
+    );
+    items(out, &s.items, s.grid);
+    out.push_str("</section>\n");
+}
+
+/// The items in order; runs of figures side by side when `grid`.
+fn items(out: &mut String, list: &[Item], grid: bool) {
+    let mut in_grid = false;
+    for item in list {
+        let is_figure = matches!(item, Item::Figure { .. });
+        if grid && is_figure && !in_grid {
+            out.push_str("<div class=\"grid\">\n");
+            in_grid = true;
+        } else if in_grid && !is_figure {
+            out.push_str("</div>\n");
+            in_grid = false;
+        }
+        match item {
+            Item::Table { .. } => table(out, item),
+            Item::Figure { .. } => figure(out, item),
+            Item::Text(text) => {
+                let _ = writeln!(out, "<p class=\"explain\">{}</p>", esc(text));
+            }
+            Item::Folded {
+                summary,
+                items: inner,
+            } => {
+                let _ = writeln!(out, "<details><summary>{}</summary>", esc(summary));
+                items(out, inner, grid);
+                out.push_str("</details>\n");
+            }
+        }
+    }
+    if in_grid {
+        out.push_str("</div>\n");
+    }
 }
 
 fn table(out: &mut String, item: &Item) {

@@ -1,6 +1,7 @@
 //! The report: every table (Markdown and CSV) and figure (PNG and SVG), with `report.md` and `index.html`
 //! that show each with one line of explanation.
 
+mod analyses;
 mod assemble;
 mod databases;
 mod html;
@@ -46,6 +47,16 @@ pub enum Item {
         /// More links shown after the SVG's (label, path relative to the report directory).
         links: Vec<(String, String)>,
     },
+    /// A paragraph: how to read the item before it.
+    Text(String),
+    /// Items a reader opens on demand (`<details>` in HTML, a heading of its own in Markdown): the traits
+    /// beyond the paper's, long tables.
+    Folded {
+        /// What is inside, in a few words.
+        summary: String,
+        /// What it holds.
+        items: Vec<Item>,
+    },
 }
 
 /// A small robot picture shown with a figure.
@@ -60,6 +71,8 @@ pub struct Thumbnail {
 /// A section of the report.
 #[derive(Debug, Clone)]
 pub struct Section {
+    /// Its anchor in `index.html`: letters, digits and '-'.
+    pub id: &'static str,
     /// Heading.
     pub title: String,
     /// A line introducing it.

@@ -70,12 +70,12 @@ impl Verdict {
         }
     }
 
-    /// The words of the table.
-    pub fn label(self) -> &'static str {
+    /// The verdict in one word: the name of the higher side (`a` or `b`), or "neither".
+    pub fn word<'a>(self, a: &'a str, b: &'a str) -> &'a str {
         match self {
-            Verdict::AHigher => "A higher",
-            Verdict::BHigher => "B higher",
-            Verdict::NoDifference => "no difference",
+            Verdict::AHigher => a,
+            Verdict::BHigher => b,
+            Verdict::NoDifference => "neither",
         }
     }
 }
@@ -492,7 +492,8 @@ mod tests {
         assert_eq!(Verdict::of(&interval(-0.5, -0.1)), Verdict::BHigher);
         assert_eq!(Verdict::of(&interval(-0.1, 0.5)), Verdict::NoDifference);
         assert_eq!(Verdict::of(&interval(0.0, 0.5)), Verdict::NoDifference);
-        assert_eq!(Verdict::NoDifference.label(), "no difference");
+        assert_eq!(Verdict::NoDifference.word("tree", "lsystem"), "neither");
+        assert_eq!(Verdict::BHigher.word("tree", "lsystem"), "lsystem");
     }
 
     #[test]

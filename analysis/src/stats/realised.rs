@@ -94,7 +94,8 @@ impl fmt::Display for NotEstimable {
         match self {
             NotEstimable::TooFewGenerations { n, needed } => write!(
                 f,
-                "{n} generations of selection with a response, at least {needed} needed"
+                "{n} generation{} of selection with a response, at least {needed} needed",
+                if *n == 1 { "" } else { "s" }
             ),
             NotEstimable::NoSelectionDifferential { n } => {
                 write!(

@@ -98,10 +98,8 @@ impl AnimalRow {
     pub fn note_or_h2(&self) -> String {
         match self.fit.outcome.estimate() {
             Some(e) => format!(
-                "h² {} [{}, {}]{}",
-                format::number(e.h2),
-                format::number(e.interval.lower),
-                format::number(e.interval.upper),
+                "h² {}{}",
+                format::with_interval(e.h2, e.interval.lower, e.interval.upper),
                 if self.note.is_empty() {
                     String::new()
                 } else {
@@ -468,15 +466,18 @@ pub fn animal_table(rows: &[AnimalRow]) -> Table {
             Cell::int(c.records as i64),
         ];
         match r.fit.outcome.estimate() {
-            Some(e) => cells.extend([
-                Cell::num(e.h2),
-                Cell::opt(e.se),
-                Cell::num(e.interval.lower),
-                Cell::num(e.interval.upper),
-                Cell::num(e.sigma2_a),
-                Cell::num(e.sigma2_e),
-                Cell::num(e.log_likelihood),
-            ]),
+            Some(e) => {
+                let d = format::decimals_for(e.interval.upper - e.interval.lower);
+                cells.extend([
+                    Cell::rounded(e.h2, d),
+                    Cell::opt_rounded(e.se, d),
+                    Cell::rounded(e.interval.lower, d),
+                    Cell::rounded(e.interval.upper, d),
+                    Cell::num(e.sigma2_a),
+                    Cell::num(e.sigma2_e),
+                    Cell::num(e.log_likelihood),
+                ]);
+            }
             None => cells.extend(std::iter::repeat_n(Cell::Empty, 7)),
         }
         cells.push(Cell::text(&r.note));

@@ -71,7 +71,12 @@ fn traits_of(rows: &[HeritabilityRow]) -> Vec<Trait> {
 }
 
 /// The pairs of every run of `encoding`, one list per run, as the first-generation table pools them.
-fn runs_pairs(dataset: &Dataset, encoding: &str, t: Trait, offspring: usize) -> Vec<Vec<Pair>> {
+pub(crate) fn runs_pairs(
+    dataset: &Dataset,
+    encoding: &str,
+    t: Trait,
+    offspring: usize,
+) -> Vec<Vec<Pair>> {
     dataset
         .runs_of(encoding)
         .map(|run| offspring_pairs(run, t, offspring).pairs)
@@ -104,15 +109,18 @@ pub fn comparison_table(rows: &[ComparisonRow]) -> Table {
             Cell::text(&r.encoding_b),
         ];
         match &r.value {
-            Ok(c) => cells.extend([
-                Cell::num(c.h2_a),
-                Cell::num(c.h2_b),
-                Cell::num(c.difference),
-                Cell::num(c.interval.lower),
-                Cell::num(c.interval.upper),
-                Cell::num(c.p_value),
-                Cell::text(c.verdict.label()),
-            ]),
+            Ok(c) => {
+                let d = crate::format::decimals_for(c.interval.upper - c.interval.lower);
+                cells.extend([
+                    Cell::rounded(c.h2_a, d),
+                    Cell::rounded(c.h2_b, d),
+                    Cell::rounded(c.difference, d),
+                    Cell::rounded(c.interval.lower, d),
+                    Cell::rounded(c.interval.upper, d),
+                    Cell::num(c.p_value),
+                    Cell::text(c.verdict.word(&r.encoding_a, &r.encoding_b)),
+                ]);
+            }
             Err(why) => {
                 cells.extend(std::iter::repeat_n(Cell::Empty, 6));
                 cells.push(Cell::text(format!("undefined: {why}")));
@@ -235,7 +243,7 @@ mod tests {
         assert_eq!(table.name, "encoding_comparison");
         assert_eq!(table.columns.len(), 10);
         assert_eq!(table.rows.len(), 6);
-        assert_eq!(table.rows[1][9], Cell::text("B higher"));
+        assert_eq!(table.rows[1][9], Cell::text("tree"));
         assert_eq!(table.rows[3][3], Cell::Empty);
         let Cell::Text(why) = &table.rows[3][9] else {
             panic!("{:?}", table.rows[3])

@@ -2,6 +2,7 @@
 
 use super::pairs::{LeftOut, PairSet, pooled_pairs};
 use crate::dataset::Dataset;
+use crate::format;
 use crate::stats::bootstrap::BootstrapConfig;
 use crate::stats::heritability::{self, Heritability};
 use crate::stats::seed;
@@ -77,8 +78,16 @@ pub fn heritability_table(name: &str, title: &str, rows: &[HeritabilityRow]) -> 
         ];
         match &r.value {
             Heritability::Defined(e) => {
+                let d =
+                    e.ci.as_ref()
+                        .ok()
+                        .and_then(|ci| format::decimals_for(ci.upper - ci.lower));
                 let (low, high, note) = match &e.ci {
-                    Ok(ci) => (Cell::num(ci.lower), Cell::num(ci.upper), String::new()),
+                    Ok(ci) => (
+                        Cell::rounded(ci.lower, d),
+                        Cell::rounded(ci.upper, d),
+                        String::new(),
+                    ),
                     Err(why) => (Cell::Empty, Cell::Empty, why.to_string()),
                 };
                 let note = if e.fit.r_squared.is_none() {
@@ -87,8 +96,8 @@ pub fn heritability_table(name: &str, title: &str, rows: &[HeritabilityRow]) -> 
                     note
                 };
                 cells.extend([
-                    Cell::num(e.h2()),
-                    Cell::num(e.fit.slope_se),
+                    Cell::rounded(e.h2(), d),
+                    Cell::rounded(e.fit.slope_se, d),
                     low,
                     high,
                     Cell::opt(e.fit.r_squared),

@@ -272,9 +272,7 @@ impl CorrelationMatrix {
                 }
                 let p = self.pair(x, y).expect("every pair");
                 row.push(Cell::text(match (p.r, p.ci_low, p.ci_high) {
-                    (Some(r), Some(l), Some(u)) => {
-                        format!("{} [{}, {}]", number(r), number(l), number(u))
-                    }
+                    (Some(r), Some(l), Some(u)) => crate::format::with_interval(r, l, u),
                     (Some(r), ..) => format!("{} (no interval)", number(r)),
                     _ => "not estimable".to_string(),
                 }));

@@ -6,6 +6,7 @@
 pub mod animal;
 pub mod breeder;
 pub mod encoding_comparison;
+pub mod estimate;
 pub mod extremes;
 pub mod first_generation;
 pub mod genetic_correlations;
@@ -14,3 +15,4 @@ pub mod pairs;
 pub mod realised;
 pub mod sensitivity;
 pub mod series;
+pub mod summary;

@@ -7,81 +7,17 @@
 
 use super::animal::{AnimalRow, Scope};
 use super::breeder::{BreederRow, run_rows};
+use super::estimate::Estimate;
 use super::pairs::{offspring_pairs, pooled_pairs};
 use crate::dataset::{Dataset, Run};
+use crate::format;
 use crate::stats::bootstrap::BootstrapConfig;
-use crate::stats::heritability::{self, Heritability};
+use crate::stats::heritability;
 use crate::stats::realised::{self, Outcome, Step};
 use crate::stats::seed;
 use crate::table::{Cell, Table};
 use crate::traits::Trait;
 use serde::Serialize;
-
-/// Another estimator's h² of fitness over the same scope, shown beside the realised one.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct Beside {
-    /// The estimate, when there is one.
-    pub h2: Option<f64>,
-    /// Lower end of its interval.
-    pub ci_low: Option<f64>,
-    /// Upper end of its interval.
-    pub ci_high: Option<f64>,
-    /// Why there is no estimate or no interval, or that it was not computed.
-    pub note: Option<String>,
-}
-
-impl Beside {
-    fn midparent(h: &Heritability) -> Beside {
-        match h {
-            Heritability::Defined(e) => {
-                let (ci_low, ci_high, note) = match &e.ci {
-                    Ok(ci) => (Some(ci.lower), Some(ci.upper), None),
-                    Err(why) => (None, None, Some(why.to_string())),
-                };
-                Beside {
-                    h2: Some(e.h2()),
-                    ci_low,
-                    ci_high,
-                    note,
-                }
-            }
-            Heritability::Undefined(why) => Beside {
-                note: Some(format!("undefined: {why}")),
-                ..Beside::default()
-            },
-        }
-    }
-
-    fn animal(rows: Option<&[AnimalRow]>, encoding: &str, scope: &Scope) -> Beside {
-        let Some(rows) = rows else {
-            return Beside {
-                note: Some("not computed".into()),
-                ..Beside::default()
-            };
-        };
-        let row = rows.iter().find(|r| {
-            r.encoding == encoding && r.trait_name == Trait::FITNESS.name() && r.scope == *scope
-        });
-        match row {
-            None => Beside {
-                note: Some("not computed".into()),
-                ..Beside::default()
-            },
-            Some(r) => match r.fit.outcome.estimate() {
-                Some(e) => Beside {
-                    h2: Some(e.h2),
-                    ci_low: Some(e.interval.lower),
-                    ci_high: Some(e.interval.upper),
-                    note: (!r.note.is_empty()).then(|| r.note.clone()),
-                },
-                None => Beside {
-                    note: Some(r.note.clone()),
-                    ..Beside::default()
-                },
-            },
-        }
-    }
-}
 
 /// The realised heritability of fitness over one run or the pooled runs of an encoding.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -112,9 +48,9 @@ pub struct RealisedRow {
     /// the generations).
     pub drift_variance: Option<f64>,
     /// The paper's estimator of fitness (offspring on midparent, generation 1 on 0) over the same runs.
-    pub midparent: Beside,
+    pub midparent: Estimate,
     /// The animal model's h² of fitness (REML, whole pedigree) over the same runs.
-    pub animal: Beside,
+    pub animal: Estimate,
     /// Why the realised h² is not estimable (empty otherwise).
     pub note: String,
 }
@@ -123,12 +59,9 @@ impl RealisedRow {
     /// The realised h² with its interval, or the note saying why there is none: a line of progress.
     pub fn summary(&self) -> String {
         match (self.h2, self.ci_low, self.ci_high) {
-            (Some(h), Some(l), Some(u)) => format!(
-                "realised h² {} [{}, {}]",
-                crate::format::number(h),
-                crate::format::number(l),
-                crate::format::number(u)
-            ),
+            (Some(h), Some(l), Some(u)) => {
+                format!("realised h² {}", crate::format::with_interval(h, l, u))
+            }
             _ => self.note.clone(),
         }
     }
@@ -154,8 +87,8 @@ fn row(
     encoding: &str,
     scope: Scope,
     runs: &[Vec<Step>],
-    midparent: Beside,
-    animal: Beside,
+    midparent: Estimate,
+    animal: Estimate,
 ) -> RealisedRow {
     let outcome = realised::estimate(runs);
     let with_steps: Vec<&Vec<Step>> = runs.iter().filter(|r| !r.is_empty()).collect();
@@ -214,11 +147,11 @@ pub fn realised_rows(
                 &["realised midparent", &encoding, &scope.label()],
             );
             let pairs = offspring_pairs(run, Trait::FITNESS, 1);
-            let midparent = Beside::midparent(&heritability::estimate(
+            let midparent = Estimate::midparent(&heritability::estimate(
                 &pairs.pairs,
                 Some((bootstrap, &mut rng)),
             ));
-            let animal = Beside::animal(animal, &encoding, &scope);
+            let animal = Estimate::animal(animal, &encoding, Trait::FITNESS, &scope);
             rows.push(row(
                 &encoding,
                 scope,
@@ -237,11 +170,11 @@ pub fn realised_rows(
             &["heritability", &encoding, Trait::FITNESS.name(), "1"],
         );
         let pairs = pooled_pairs(dataset, &encoding, Trait::FITNESS, 1);
-        let midparent = Beside::midparent(&heritability::estimate(
+        let midparent = Estimate::midparent(&heritability::estimate(
             &pairs.pairs,
             Some((bootstrap, &mut rng)),
         ));
-        let animal = Beside::animal(animal, &encoding, &scope);
+        let animal = Estimate::animal(animal, &encoding, Trait::FITNESS, &scope);
         rows.push(row(&encoding, scope, &all, midparent, animal));
     }
     rows
@@ -285,25 +218,28 @@ pub fn realised_table(rows: &[RealisedRow]) -> Table {
                 notes.push(format!("{name}: {n}"));
             }
         }
+        let d = format::interval_decimals(r.ci_low, r.ci_high);
+        let dm = format::interval_decimals(r.midparent.ci_low, r.midparent.ci_high);
+        let da = format::interval_decimals(r.animal.ci_low, r.animal.ci_high);
         t.push(vec![
             Cell::text(&r.encoding),
             Cell::text(r.scope.label()),
             Cell::int(r.generations as i64),
             Cell::opt(r.cumulative_s),
             Cell::opt(r.cumulative_r),
-            Cell::opt(r.h2),
-            Cell::opt(r.se),
-            Cell::opt(r.ci_low),
-            Cell::opt(r.ci_high),
+            Cell::opt_rounded(r.h2, d),
+            Cell::opt_rounded(r.se, d),
+            Cell::opt_rounded(r.ci_low, d),
+            Cell::opt_rounded(r.ci_high, d),
             Cell::opt(r.h2_per_generation),
             Cell::opt(r.se_per_generation),
             Cell::opt(r.drift_variance),
-            Cell::opt(r.midparent.h2),
-            Cell::opt(r.midparent.ci_low),
-            Cell::opt(r.midparent.ci_high),
-            Cell::opt(r.animal.h2),
-            Cell::opt(r.animal.ci_low),
-            Cell::opt(r.animal.ci_high),
+            Cell::opt_rounded(r.midparent.h2, dm),
+            Cell::opt_rounded(r.midparent.ci_low, dm),
+            Cell::opt_rounded(r.midparent.ci_high, dm),
+            Cell::opt_rounded(r.animal.h2, da),
+            Cell::opt_rounded(r.animal.ci_low, da),
+            Cell::opt_rounded(r.animal.ci_high, da),
             Cell::text(notes.join("; ")),
         ]);
     }

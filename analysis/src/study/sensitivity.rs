@@ -1,16 +1,22 @@
 //! A sensitivity study: the same encodings run under several named profiles (sets of settings), with their
-//! first-generation heritability side by side, so a reader sees which choices the conclusions depend on.
+//! first-generation heritability side by side, so a reader sees which choices the conclusions depend on;
+//! each profile after the first is compared with the first as encodings are compared with each other
+//! ([`compare`](crate::stats::compare::compare)).
 
+use super::encoding_comparison::runs_pairs;
 use super::first_generation::heritability_rows;
 use crate::dataset::Dataset;
 use crate::report::default_traits;
 use crate::stats::bootstrap::BootstrapConfig;
+use crate::stats::compare;
 use crate::stats::heritability::Heritability;
 use crate::table::{Cell, Table};
 use crate::traits::Trait;
 
 /// First-generation h² with its interval per encoding and trait, one column group per profile (in the order
-/// given). Traits are those every profile has values for; an estimate missing in a profile is left empty.
+/// given), and for every profile after the first its difference from the first with the interval and
+/// p-value of [`compare`](crate::stats::compare::compare). Traits are those every profile has values for;
+/// an estimate missing in a profile is left empty.
 pub fn sensitivity_table(profiles: &[(String, Dataset)], bootstrap: &BootstrapConfig) -> Table {
     let mut traits: Option<Vec<Trait>> = None;
     for (_, d) in profiles {
@@ -29,6 +35,12 @@ pub fn sensitivity_table(profiles: &[(String, Dataset)], bootstrap: &BootstrapCo
     for (name, _) in profiles {
         for c in ["h2", "ci_low", "ci_high"] {
             columns.push(format!("{name}_{c}"));
+        }
+    }
+    let base = profiles.first().map_or("", |(name, _)| name.as_str());
+    for (name, _) in profiles.iter().skip(1) {
+        for c in ["", "_ci_low", "_ci_high", "_p"] {
+            columns.push(format!("{name}_minus_{base}{c}"));
         }
     }
     let column_refs: Vec<&str> = columns.iter().map(String::as_str).collect();
@@ -53,14 +65,38 @@ pub fn sensitivity_table(profiles: &[(String, Dataset)], bootstrap: &BootstrapCo
                     .iter()
                     .find(|r| &r.encoding == encoding && r.trait_ == t);
                 match found.map(|r| &r.value) {
-                    Some(Heritability::Defined(e)) => {
-                        cells.push(Cell::num(e.h2()));
-                        match &e.ci {
-                            Ok(ci) => cells.extend([Cell::num(ci.lower), Cell::num(ci.upper)]),
-                            Err(_) => cells.extend([Cell::Empty, Cell::Empty]),
+                    Some(Heritability::Defined(e)) => match &e.ci {
+                        Ok(ci) => {
+                            let d = crate::format::decimals_for(ci.upper - ci.lower);
+                            cells.extend([
+                                Cell::rounded(e.h2(), d),
+                                Cell::rounded(ci.lower, d),
+                                Cell::rounded(ci.upper, d),
+                            ]);
                         }
-                    }
+                        Err(_) => cells.extend([Cell::num(e.h2()), Cell::Empty, Cell::Empty]),
+                    },
                     _ => cells.extend([Cell::Empty, Cell::Empty, Cell::Empty]),
+                }
+            }
+            if let Some((base_name, base)) = profiles.first() {
+                let base_pairs = runs_pairs(base, encoding, t, 1);
+                for (name, d) in profiles.iter().skip(1) {
+                    let labels = ["profile-comparison", t.name(), encoding, name, base_name];
+                    let pairs = runs_pairs(d, encoding, t, 1);
+                    match compare::compare(&pairs, &base_pairs, bootstrap, &labels) {
+                        Ok(c) => {
+                            let d =
+                                crate::format::decimals_for(c.interval.upper - c.interval.lower);
+                            cells.extend([
+                                Cell::rounded(c.difference, d),
+                                Cell::rounded(c.interval.lower, d),
+                                Cell::rounded(c.interval.upper, d),
+                                Cell::num(c.p_value),
+                            ]);
+                        }
+                        Err(_) => cells.extend(std::iter::repeat_n(Cell::Empty, 4)),
+                    }
                 }
             }
             table.push(cells);

@@ -66,7 +66,7 @@ impl Browser {
                 "--hide-scrollbars",
                 "--remote-debugging-address=127.0.0.1",
                 "--remote-debugging-port=0",
-                "--window-size=1280,900",
+                "--window-size=1400,900",
             ])
             .arg(format!("--user-data-dir={}", profile.path().display()))
             .arg("about:blank")
@@ -145,6 +145,15 @@ impl Browser {
             r["exceptionDetails"]
         );
         r["result"]["value"].clone()
+    }
+
+    /// Sets the page's viewport to `width` x `height` CSS pixels, as a reader's screen of that size shows it
+    /// (the window size Chromium is started with includes its own frame).
+    pub fn set_viewport(&mut self, width: u32, height: u32) {
+        self.call(
+            "Emulation.setDeviceMetricsOverride",
+            json!({"width": width, "height": height, "deviceScaleFactor": 1, "mobile": false}),
+        );
     }
 
     /// Opens `file` and waits until it and everything it loads have loaded.

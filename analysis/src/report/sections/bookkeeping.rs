@@ -1,4 +1,4 @@
-//! What was read: the runs, the code and engine that made each, and the configs they ran.
+//! The appendix: what was read, the runs, the code and engine that made each, and the configs they ran.
 
 use super::super::Section;
 use super::super::assemble::Contents;
@@ -10,7 +10,8 @@ use crate::table::{Cell, Table};
 pub(in crate::report) fn sections(c: &mut Contents) -> (Vec<Section>, Vec<ConfigFile>) {
     let runs = runs_table(c.dataset);
     let runs = Section {
-        title: "Runs".into(),
+        id: "runs",
+        title: "Appendix: runs".into(),
         intro: "Every run read. Only completely evaluated generations are analysed, so a run still being \
                 written counts up to its last complete generation."
             .into(),
@@ -26,7 +27,8 @@ pub(in crate::report) fn sections(c: &mut Contents) -> (Vec<Section>, Vec<Config
     // Its own table, so that the runs table stays the one older builds wrote.
     let (engines, configs) = provenance::provenance(c.dataset);
     let engines = Section {
-        title: "Code, engines and configs".into(),
+        id: "provenance",
+        title: "Appendix: code, engines and configs".into(),
         intro: "The code that created each run (package version and git commit), the engine that evaluated it \
                 (`sim::ENGINE`: a hash of the simulating code, the compiler and the target; runs of different \
                 engines may not simulate alike) and the config it ran, as stored in the database and written \

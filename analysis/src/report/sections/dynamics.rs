@@ -1,8 +1,8 @@
 //! How the population changes over the generations: each trait's series, the diversity of the whole trait
 //! space, and the breeder's equation.
 
-use super::super::Section;
 use super::super::assemble::{Contents, stem};
+use super::super::{Item, Section};
 use crate::plots::{AnyFigure, BandFigure, Line, Panel};
 use crate::study::breeder;
 use crate::study::overall::{Space, overall_diversity, overall_table};
@@ -19,11 +19,18 @@ pub(in crate::report) fn sections(c: &mut Contents) -> Vec<Section> {
 }
 
 fn trait_series_section(c: &mut Contents) -> Section {
-    let mut items = Vec::new();
-    for t in c.traits.clone() {
+    let (mut items, mut others) = (Vec::new(), Vec::new());
+    let (paper, rest): (Vec<Trait>, Vec<Trait>) =
+        c.traits.iter().partition(|t| Trait::PAPER.contains(t));
+    for t in paper.into_iter().chain(rest) {
+        let shown = if Trait::PAPER.contains(&t) {
+            &mut items
+        } else {
+            &mut others
+        };
         let series = trait_series(c.dataset, t);
         let figure = series_figure(c, t, &series);
-        items.push(c.figure(
+        shown.push(c.figure(
             AnyFigure::Bands(figure),
             &stem(&["series", t.name()]),
             &format!("{t} over generations"),
@@ -35,7 +42,7 @@ fn trait_series_section(c: &mut Contents) -> Section {
             ),
         ));
         let (compact, full) = series_tables(t, &series);
-        items.push(c.table(
+        shown.push(c.table(
             compact,
             Some(full),
             "The same series as numbers: median over runs with the inter-quartile range in brackets (the CSV \
@@ -43,7 +50,14 @@ fn trait_series_section(c: &mut Contents) -> Section {
             true,
         ));
     }
+    if !others.is_empty() {
+        items.push(Item::Folded {
+            summary: format!("The {} other traits over generations", others.len() / 2),
+            items: others,
+        });
+    }
     Section {
+        id: "dynamics",
         title: "Evolution of each trait".into(),
         intro: "Per-generation dynamics of every trait, encodings overlaid.".into(),
         grid: false,
@@ -101,6 +115,7 @@ fn overall_diversity_section(c: &mut Contents) -> Section {
         )),
     }
     Section {
+        id: "diversity",
         title: "Diversity in the whole trait space".into(),
         intro: "Exploration of the population across all traits at once.".into(),
         grid: false,
@@ -117,6 +132,7 @@ fn breeders_equation(c: &mut Contents) -> Section {
                        population mean; predicted R = h² S with h² of fitness from generation g to g+1; \
                        realised R: offspring mean minus parent-generation mean.";
     Section {
+        id: "breeders-equation",
         title: "Breeder's equation".into(),
         intro:
             "A check the paper does not make: does h² predict the response to selection (R = h² S)?"
@@ -156,37 +172,42 @@ fn runs_label(encoding: &str, runs: usize) -> String {
 fn series_figure(c: &Contents, t: Trait, series: &[EncodingSeries]) -> BandFigure {
     let panels = Metric::ALL
         .iter()
-        .map(|&m| Panel {
-            title: m.title(t),
-            x_label: if m == Metric::Heritability {
-                "parent generation g".into()
-            } else {
-                "generation".into()
-            },
-            y_label: match m {
-                Metric::Heritability => "h² (slope)".into(),
-                Metric::Diversity => {
-                    format!("mean |difference| ({})", t.unit().unwrap_or("trait units"))
-                }
-                Metric::Increment => format!("Δ median ({})", t.unit().unwrap_or("trait units")),
-                Metric::Median => t.label(),
-            },
-            lines: series
-                .iter()
-                .map(|s| Line {
-                    label: runs_label(&s.encoding, s.runs),
-                    colour: c.colour(&s.encoding),
-                    bands: s.get(m).clone(),
-                })
-                .collect(),
-            zero_line: matches!(m, Metric::Increment | Metric::Heritability),
-        })
+        .map(|&m| series_panel(c, t, m, series))
         .collect();
     BandFigure {
         title: Some(format!("{t} over generations")),
         panels,
         columns: 2,
         panel_size: (620, 400),
+    }
+}
+
+/// One metric of a trait's series, encodings overlaid.
+pub(super) fn series_panel(c: &Contents, t: Trait, m: Metric, series: &[EncodingSeries]) -> Panel {
+    Panel {
+        title: m.title(t),
+        x_label: if m == Metric::Heritability {
+            "parent generation g".into()
+        } else {
+            "generation".into()
+        },
+        y_label: match m {
+            Metric::Heritability => "h² (slope)".into(),
+            Metric::Diversity => {
+                format!("mean |difference| ({})", t.unit().unwrap_or("trait units"))
+            }
+            Metric::Increment => format!("Δ median ({})", t.unit().unwrap_or("trait units")),
+            Metric::Median => t.label(),
+        },
+        lines: series
+            .iter()
+            .map(|s| Line {
+                label: runs_label(&s.encoding, s.runs),
+                colour: c.colour(&s.encoding),
+                bands: s.get(m).clone(),
+            })
+            .collect(),
+        zero_line: matches!(m, Metric::Increment | Metric::Heritability),
     }
 }
 

@@ -2,8 +2,8 @@
 //! heritability, and the genetic correlations between traits.
 
 use super::super::Section;
+use super::super::analyses::Heritabilities;
 use super::super::assemble::Contents;
-use crate::stats::animal::Inheritance;
 use crate::study::animal::{self, AnimalRow};
 use crate::study::genetic_correlations::{
     Generations, correlation_matrices, pairs_table as correlation_pairs_table,
@@ -13,44 +13,22 @@ use crate::traits::Trait;
 
 /// The animal model (when it can be fitted), the realised heritability and the genetic correlations (with
 /// two traits or more).
-pub(in crate::report) fn sections(c: &mut Contents) -> Vec<Section> {
-    let (animal, mendelian) = animal_model(c);
-    let mut sections: Vec<Section> = animal.into_iter().collect();
-    sections.push(realised_heritability(c, mendelian.as_deref()));
+pub(in crate::report) fn sections(c: &mut Contents, h: &Heritabilities) -> Vec<Section> {
+    let mut sections: Vec<Section> = animal_model(c, h).into_iter().collect();
+    sections.push(realised_heritability(c, h));
     sections.extend(genetic_correlations(c));
     sections
 }
 
-/// The animal model of fitness and the paper's traits under both relationship matrices; gives its section
-/// and the Mendelian fit, which the realised heritability stands beside.
-fn animal_model(c: &mut Contents) -> (Option<Section>, Option<Vec<AnimalRow>>) {
-    let mut traits = vec![Trait::FITNESS];
-    traits.extend(
-        c.options
-            .space
-            .iter()
-            .copied()
-            .filter(|t| *t != Trait::FITNESS && (c.traits.contains(t) || *t == Trait::SPEED)),
-    );
-    let mut fits: Vec<(Inheritance, Vec<AnimalRow>)> = Vec::new();
-    for inheritance in [Inheritance::Mendelian, Inheritance::Mosaic] {
-        match animal::animal_rows(c.dataset, &traits, inheritance, |_| {}) {
-            Ok(rows) => fits.push((inheritance, rows)),
-            Err(e) => c
-                .notes
-                .push(format!("No {} animal model: {e}", inheritance.name())),
-        }
+/// The animal model of fitness and the paper's traits under both relationship matrices.
+fn animal_model(c: &mut Contents, h: &Heritabilities) -> Option<Section> {
+    if h.animal.is_empty() {
+        return None;
     }
-    let mendelian = fits
-        .iter()
-        .find(|(i, _)| *i == Inheritance::Mendelian)
-        .map(|(_, rows)| rows.clone());
-    if fits.is_empty() {
-        return (None, mendelian);
-    }
-    let all: Vec<AnimalRow> = fits.into_iter().flat_map(|(_, rows)| rows).collect();
+    let all: Vec<AnimalRow> = h.animal.iter().flat_map(|(_, rows)| rows.clone()).collect();
     let table = animal::animal_table(&all);
-    let section = Section {
+    Some(Section {
+        id: "animal-model",
         title: "Animal model".into(),
         intro: "Heritability by REML over each run's whole pedigree (generation a fixed effect) and over \
                 the runs of an encoding pooled (run and generation fixed), with two relationship matrices: \
@@ -67,14 +45,13 @@ fn animal_model(c: &mut Contents) -> (Option<Section>, Option<Vec<AnimalRow>>) {
              profile-likelihood interval, σ²_A, σ²_E and the log-likelihood, or why h² is not estimable.",
             false,
         )],
-    };
-    (Some(section), mendelian)
+    })
 }
 
-fn realised_heritability(c: &mut Contents, animal: Option<&[AnimalRow]>) -> Section {
-    let rows = realised::realised_rows(c.dataset, &c.options.bootstrap, animal);
-    let table = realised::realised_table(&rows);
+fn realised_heritability(c: &mut Contents, h: &Heritabilities) -> Section {
+    let table = realised::realised_table(&h.realised);
     Section {
+        id: "realised-heritability",
         title: "Realised heritability".into(),
         intro: "The heritability of fitness the runs realised: the slope through the origin of the cumulative \
                 response on the cumulative selection differential over the generations (Falconer & Mackay, \
@@ -130,6 +107,7 @@ fn genetic_correlations(c: &mut Contents) -> Option<Section> {
         true,
     ));
     Some(Section {
+        id: "genetic-correlations",
         title: "Genetic correlations".into(),
         intro: "Falconer's estimator from midparent-offspring cross-covariances, symmetrised: \
                 r_A = ½ [cov(X_mp, Y_o) + cov(Y_mp, X_o)] / √(cov(X_mp, X_o) cov(Y_mp, Y_o)), each run's \

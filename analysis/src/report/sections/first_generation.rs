@@ -1,15 +1,17 @@
 //! The paper's main measurement: heritability from generation 0 to 1, on the raw and the log scale, with
 //! the pairs that move it most, and the fitness the initial population starts from.
 
+use super::super::analyses::Heritabilities;
 use super::super::assemble::{Contents, stem};
 use super::super::{Item, Section, Thumbnail};
 use crate::dataset::Dataset;
 use crate::error::{AnalysisError, Result};
-use crate::format::number;
+use crate::format::{measured, number, with_interval};
 use crate::plots::{self, AnyFigure, Histogram, HistogramPanel, Scatter};
 use crate::render::{self, Render, Scene};
 use crate::robots::Bodies;
-use crate::stats::heritability::Heritability;
+use crate::stats::heritability::{self, Heritability};
+use crate::study::encoding_comparison::{ComparisonRow, comparison_table};
 use crate::study::extremes::{Extreme, extremes};
 use crate::study::first_generation::{
     HeritabilityRow, heritability_rows, heritability_table, influence_table,
@@ -21,13 +23,26 @@ use std::collections::HashMap;
 type Drawn = HashMap<(usize, i64), (String, String)>;
 
 /// The first generation's heritability, its log-scale and influence checks, and generation 0's fitness.
-pub(in crate::report) fn sections(c: &mut Contents) -> Result<Vec<Section>> {
-    let first = heritability_rows(c.dataset, &c.traits, 1, &c.options.bootstrap);
+pub(in crate::report) fn sections(c: &mut Contents, h: &Heritabilities) -> Result<Vec<Section>> {
+    let first = trait_major(&h.first);
     Ok(vec![
-        heritability(c, &first)?,
+        heritability(c, &first, &h.comparisons)?,
         log_scale_and_influence(c, &first),
         initial_fitness(c),
     ])
+}
+
+/// The rows trait by trait, the paper's traits first, each trait's encodings side by side.
+fn trait_major(rows: &[HeritabilityRow]) -> Vec<HeritabilityRow> {
+    let rank = |t: Trait| {
+        Trait::PAPER
+            .iter()
+            .position(|&p| p == t)
+            .unwrap_or(Trait::PAPER.len() + t.index())
+    };
+    let mut rows = rows.to_vec();
+    rows.sort_by_key(|r| rank(r.trait_));
+    rows
 }
 
 fn bootstrap_line(c: &Contents) -> String {
@@ -35,7 +50,11 @@ fn bootstrap_line(c: &Contents) -> String {
     format!("{} resamples of the pairs, seed {}", b.replicates, b.seed)
 }
 
-fn heritability(c: &mut Contents, first: &[HeritabilityRow]) -> Result<Section> {
+fn heritability(
+    c: &mut Contents,
+    first: &[HeritabilityRow],
+    comparisons: &[ComparisonRow],
+) -> Result<Section> {
     let table = heritability_table(
         "first_generation",
         "Heritability between generation 0 and 1, pooled over runs",
@@ -50,11 +69,40 @@ fn heritability(c: &mut Contents, first: &[HeritabilityRow]) -> Result<Section> 
         bootstrap_line(c)
     );
     let mut items = vec![c.table(table, None, &explanation, false)];
+    if !comparisons.is_empty() {
+        let explanation = format!(
+            "h²_A − h²_B for every trait and pair of encodings, with its {:.0} % percentile bootstrap \
+             interval (pairs resampled within each encoding and run; {}) and a two-sided permutation \
+             p-value (pairs shuffled between the encodings after centring each run on its means); the \
+             verdict names the higher side when the interval excludes 0.",
+            c.options.bootstrap.level * 100.0,
+            bootstrap_line(c)
+        );
+        let table = comparison_table(comparisons);
+        let folded = table.rows.len() > Trait::PAPER.len();
+        items.push(c.table(table, None, &explanation, folded));
+    }
     let mut drawn = Drawn::new();
+    let mut others = Vec::new();
     for row in first {
-        items.push(scatter_item(c, row, &mut drawn)?);
+        let item = scatter_item(c, row, &mut drawn)?;
+        if Trait::PAPER.contains(&row.trait_) {
+            items.push(item);
+        } else {
+            others.push(item);
+        }
+    }
+    if !others.is_empty() {
+        items.push(Item::Folded {
+            summary: format!(
+                "Scatter plots of the {} other traits",
+                others.len() / c.encodings.len().max(1)
+            ),
+            items: others,
+        });
     }
     Ok(Section {
+        id: "first-generation",
         title: "Heritability in the first generation".into(),
         intro: "The paper's main measurement: how much of the parents' trait values the first offspring \
                 inherit. In each scatter plot the red line is the regression of offspring (generation 1) on \
@@ -115,7 +163,12 @@ fn log_scale_and_influence(c: &mut Contents, first: &[HeritabilityRow]) -> Secti
         .copied()
         .filter(|t| scales[t.index()].offset.is_ok())
         .collect();
-    let first_log = heritability_rows(&logged, &log_traits, 1, &c.options.bootstrap);
+    let first_log = trait_major(&heritability_rows(
+        &logged,
+        &log_traits,
+        1,
+        &c.options.bootstrap,
+    ));
     let first_log_table = heritability_table(
         "first_generation_log",
         "Heritability between generation 0 and 1 on the log scale, pooled over runs",
@@ -140,6 +193,7 @@ fn log_scale_and_influence(c: &mut Contents, first: &[HeritabilityRow]) -> Secti
         .collect();
     let boot = bootstrap_line(c);
     Section {
+        id: "log-scale",
         title: "Heritability on the log scale, and its most influential pairs".into(),
         intro: format!(
             "Speed is strongly right-skewed: most first-generation robots barely move and a few move fast, so \
@@ -171,6 +225,7 @@ fn log_scale_and_influence(c: &mut Contents, first: &[HeritabilityRow]) -> Secti
 fn initial_fitness(c: &mut Contents) -> Section {
     let hist = fitness_histogram(c);
     Section {
+        id: "initial-fitness",
         title: "Fitness of the initial population".into(),
         intro: "What selection starts from.".into(),
         grid: false,
@@ -201,8 +256,8 @@ fn extreme_thumbnail(
         e.id,
         run.label(),
         ends.join(", "),
-        number(e.offspring),
-        number(e.midparent)
+        measured(e.offspring),
+        measured(e.midparent)
     );
     let files = match bodies.get(&run.source, e.id) {
         Some(Ok(body)) => match drawn.get(&(e.run, e.id)) {
@@ -255,16 +310,10 @@ fn scatter(row: &HeritabilityRow, colour: plotters::style::RGBColor) -> Scatter 
         .map(|p| (p.midparent, p.offspring))
         .collect();
     let (line, fit_label) = match &row.value {
-        Heritability::Defined(e) => {
-            let ci = match &e.ci {
-                Ok(ci) => format!(" [{}, {}]", number(ci.lower), number(ci.upper)),
-                Err(_) => String::new(),
-            };
-            (
-                Some((e.fit.intercept, e.fit.slope)),
-                format!("fit: h² = {}{ci}", number(e.h2())),
-            )
-        }
+        Heritability::Defined(e) => (
+            Some((e.fit.intercept, e.fit.slope)),
+            format!("fit: h² = {}", estimate_text(e)),
+        ),
         Heritability::Undefined(why) => (None, format!("h² undefined: {why}")),
     };
     Scatter {
@@ -278,6 +327,14 @@ fn scatter(row: &HeritabilityRow, colour: plotters::style::RGBColor) -> Scatter 
     }
 }
 
+/// h² with its interval at the digits the interval supports, or alone.
+fn estimate_text(e: &heritability::Estimate) -> String {
+    match &e.ci {
+        Ok(ci) => with_interval(e.h2(), ci.lower, ci.upper),
+        Err(_) => number(e.h2()),
+    }
+}
+
 fn scatter_caption(row: &HeritabilityRow) -> String {
     let what = format!(
         "Offspring against midparent {} in the {} encoding",
@@ -285,17 +342,13 @@ fn scatter_caption(row: &HeritabilityRow) -> String {
     );
     match &row.value {
         Heritability::Defined(e) => {
-            let ci = match &e.ci {
-                Ok(ci) => format!(
-                    ", bootstrap CI [{}, {}]",
-                    number(ci.lower),
-                    number(ci.upper)
-                ),
+            let why = match &e.ci {
+                Ok(_) => " (bootstrap interval)".to_string(),
                 Err(why) => format!(" (no interval: {why})"),
             };
             format!(
-                "{what}: h² = {}{ci}, n = {} pairs.",
-                number(e.h2()),
+                "{what}: h² = {}{why}, n = {} pairs.",
+                estimate_text(e),
                 e.fit.n
             )
         }
@@ -320,7 +373,8 @@ fn fitness_histogram(c: &Contents) -> Histogram {
                     }
                 }
             }
-            let median = crate::stats::summary::median(&values).map_or_else(|| "—".into(), number);
+            let median =
+                crate::stats::summary::median(&values).map_or_else(|| "—".into(), measured);
             HistogramPanel {
                 title: format!(
                     "{e}: n = {}, median {median}{}, {failed} without a fitness",

@@ -6,3 +6,4 @@ pub(super) mod dynamics;
 pub(super) mod estimators;
 pub(super) mod first_generation;
 pub(super) mod robots;
+pub(super) mod summary;

@@ -4,7 +4,7 @@ use super::super::assemble::{Contents, figure_item};
 use super::super::{Item, Section};
 use crate::dataset::Dataset;
 use crate::error::{AnalysisError, Result};
-use crate::format::number;
+use crate::format::{measured, number};
 use crate::gallery::{Entry, Gallery, Place};
 use crate::plots::{self, AnyFigure};
 use crate::render::{self, Render, Scene};
@@ -52,6 +52,7 @@ fn gallery_section(c: &mut Contents, gallery: &Gallery) -> Result<Section> {
         items.push(item);
     }
     Ok(Section {
+        id: "gallery",
         title: "Gallery".into(),
         intro: format!(
             "The fittest robot of every generation of every run, then the {} fittest of each run's last \
@@ -87,12 +88,12 @@ fn gallery_item(c: &mut Contents, e: &Entry, dir: &Path) -> Result<Item> {
     let value = |t: Trait| {
         run.individual(e.id)
             .and_then(|i| i.get(t))
-            .map_or("-".to_string(), number)
+            .map_or("-".to_string(), measured)
     };
     Ok(figure_item(
         &format!("{}, generation {}, {which}", run.label(), e.generation),
         &format!(
-            "id {}, {} modules; fitness {}, speed {}, balance {}",
+            "id {}, {} modules; fitness {}, speed {} cm/s, balance {}",
             e.id,
             e.body.size(),
             value(Trait::FITNESS),
@@ -133,6 +134,7 @@ fn trajectories_section(c: &mut Contents, t: &Trajectories) -> Section {
     });
     let explanation = trajectories_caption(t);
     Section {
+        id: "trajectories",
         title: "Trajectories".into(),
         intro: "Where the best robots go: paths on the ground, seen from above.".into(),
         grid: false,
