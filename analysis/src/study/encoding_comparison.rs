@@ -132,7 +132,7 @@ pub fn comparison_table(rows: &[ComparisonRow]) -> Table {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::dataset::{Individual, Run, Status};
     use crate::study::first_generation::heritability_rows;
@@ -160,7 +160,7 @@ mod tests {
 
     /// A run of 20 parents and 20 children whose fitness follows the midparent with slope `h2`; size is
     /// the same in every individual, so its h² is undefined.
-    fn run(encoding: &str, index: u32, h2: f64) -> Run {
+    pub(crate) fn run(encoding: &str, index: u32, h2: f64) -> Run {
         let mut v = Vec::new();
         for k in 0..20 {
             v.push(individual(k + 1, 0, &[], f64::from(k as u32 % 7), 3.0));

@@ -104,3 +104,51 @@ pub fn sensitivity_table(profiles: &[(String, Dataset)], bootstrap: &BootstrapCo
     }
     table
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::study::encoding_comparison::tests::run;
+
+    #[test]
+    fn each_profile_after_the_first_is_compared_with_it() {
+        let profile = |h2: f64| Dataset {
+            runs: vec![run("tree", 0, h2), run("tree", 1, h2)],
+        };
+        let profiles = vec![
+            ("default".to_string(), profile(0.9)),
+            ("other".to_string(), profile(0.1)),
+        ];
+        let config = BootstrapConfig {
+            replicates: 200,
+            ..BootstrapConfig::default()
+        };
+        let t = sensitivity_table(&profiles, &config);
+        let col = |name: &str| {
+            t.columns
+                .iter()
+                .position(|c| c == name)
+                .unwrap_or_else(|| panic!("no {name}: {:?}", t.columns))
+        };
+        let row = t
+            .rows
+            .iter()
+            .find(|r| r[1] == Cell::text("fitness"))
+            .expect("a fitness row");
+        let num = |c: &Cell| match c {
+            Cell::Num(v) | Cell::Fixed(v, _) => *v,
+            other => panic!("{other:?}"),
+        };
+        let difference = num(&row[col("other_minus_default")]);
+        let expected = num(&row[col("other_h2")]) - num(&row[col("default_h2")]);
+        assert!(
+            (difference - expected).abs() < 1e-12,
+            "{difference} vs {expected}"
+        );
+        assert!(
+            num(&row[col("other_minus_default_ci_high")]) < 0.0,
+            "{row:?}"
+        );
+        assert!(num(&row[col("other_minus_default_p")]) < 0.05, "{row:?}");
+    }
+}
