@@ -3,9 +3,11 @@
 //! fails. The wire (`proto`) and the database (`lineage`) speak this vocabulary without compiling the
 //! engine; `sim` produces it.
 
+mod environment;
 pub mod schema;
 mod settings;
 
+pub use environment::{Environment, GROUND_FRICTION, Ground};
 pub use schema::{FitnessTrait, TRAITS, TraitDescriptor};
 pub use settings::{CpgOutput, SERVO_SPEED_LIMIT, Settings, SettingsError};
 

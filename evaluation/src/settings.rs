@@ -1,5 +1,6 @@
 //! Simulation settings, their defaults, and the bounds a request must respect.
 
+use crate::environment::Environment;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -30,6 +31,10 @@ pub struct Settings {
     /// ([`SERVO_SPEED_LIMIT`], the default); the original code's PID clamp made it 1 rad/s.
     #[serde(skip_serializing_if = "is_motor_speed")]
     pub servo_speed_limit: f64,
+    /// The ground and its friction (`[sim.environment]`); left out of the stored config when flat at the
+    /// default friction, as configs from before environments were.
+    #[serde(skip_serializing_if = "Environment::is_default")]
+    pub environment: Environment,
 }
 
 /// How a CPG's y neuron becomes its joint's target, a fraction of the range in [-1, 1].
@@ -77,6 +82,7 @@ impl Default for Settings {
             record_trajectory: false,
             cpg_output: CpgOutput::Clamp,
             servo_speed_limit: SERVO_SPEED_LIMIT,
+            environment: Environment::default(),
         }
     }
 }
@@ -140,6 +146,6 @@ impl Settings {
             self.servo_speed_limit > 0.0 && self.servo_speed_limit <= SERVO_SPEED_LIMIT,
             "0 < servo_speed_limit <= 5.24 rad/s (the motor's no-load speed)",
         )?;
-        Ok(())
+        self.environment.validate()
     }
 }

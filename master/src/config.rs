@@ -503,6 +503,15 @@ mod tests {
         assert!(error("[hybrid]\nwings = 2\n").contains("wings"));
         assert!(error("[sim]\nservo_speed_limit = 9.0\n").contains("servo_speed_limit"));
         assert!(error("[sim]\ncpg_output = \"sine\"\n").contains("cpg_output"));
+        let steep = error("[sim.environment]\nkind = \"slope\"\nangle = 60.0\n");
+        assert!(steep.contains("sim.environment.angle = 60"), "{steep}");
+        let bumpy =
+            error("[sim.environment]\nkind = \"rough\"\namplitude = -0.1\nwavelength = 1.0\n");
+        assert!(bumpy.contains("sim.environment.amplitude"), "{bumpy}");
+        let icy = error("[sim.environment]\nkind = \"ice\"\n");
+        assert!(icy.contains("ice") && icy.contains("slope"), "{icy}");
+        let misplaced = error("[sim.environment]\nkind = \"slope\"\nangle = 5.0\ndepth = 0.3\n");
+        assert!(misplaced.contains("environment.depth"), "{misplaced}");
         assert!(error("[lsystem]\nneighbour_rule = \"far\"\n").contains("neighbour_rule"));
         assert!(error("[tree]\nallow_joint_on_joint = 1\n").contains("allow_joint_on_joint"));
         let dna = MINIMAL.replace("\"tree\"", "\"dna\"");

@@ -78,6 +78,34 @@ fn settings_round_trip() {
             record_trajectory: true,
             cpg_output: evaluation::CpgOutput::FourTanhPositionMotor,
             servo_speed_limit: 1.0,
+            environment: evaluation::Environment {
+                ground: evaluation::Ground::Slope {
+                    angle: 10.0,
+                    direction: -90.0,
+                },
+                friction: 0.4,
+            },
+        },
+        Settings {
+            environment: evaluation::Environment {
+                ground: evaluation::Ground::Rough {
+                    amplitude: 0.03,
+                    wavelength: 0.5,
+                    seed: u64::MAX,
+                },
+                ..evaluation::Environment::default()
+            },
+            ..Settings::default()
+        },
+        Settings {
+            environment: evaluation::Environment {
+                ground: evaluation::Ground::Steps {
+                    height: 0.02,
+                    depth: 0.3,
+                },
+                friction: 1.0,
+            },
+            ..Settings::default()
         },
         Settings {
             cpg_output: evaluation::CpgOutput::FourTanh,

@@ -9,6 +9,7 @@ mod controller;
 mod episode;
 pub mod export;
 pub mod geometry;
+mod ground;
 pub mod layout;
 mod measure;
 mod physics;
@@ -22,8 +23,8 @@ pub use physics::{JointModel, Physics};
 pub use record::{Recorded, RecordedFrame, Recording, record};
 // The vocabulary of an evaluation, re-exported so that users of the engine need one crate.
 pub use evaluation::{
-    CpgOutput, Evaluation, FitnessTrait, Pose, Settings, SettingsError, SimFailure, TRAITS,
-    TraitDescriptor, Traits, schema,
+    CpgOutput, Environment, Evaluation, FitnessTrait, GROUND_FRICTION, Ground, Pose, Settings,
+    SettingsError, SimFailure, TRAITS, TraitDescriptor, Traits, schema,
 };
 pub use world::World;
 
@@ -77,7 +78,7 @@ impl From<BrainError> for SimFailure {
     }
 }
 
-/// Simulates `phenotype` on flat ground for `settings.duration` and measures its traits.
+/// Simulates `phenotype` in `settings.environment` for `settings.duration` and measures its traits.
 pub fn evaluate(phenotype: &Phenotype, settings: &Settings) -> Result<Evaluation, SimFailure> {
     evaluate_with(phenotype, settings, &Physics::default())
 }
@@ -132,7 +133,7 @@ fn evaluate_inner(
     let body = &phenotype.body;
     let joints = body.joint_count();
     let mut controller = Controller::for_run(&phenotype.brain, joints, settings)?;
-    let mut world = world::build(body, settings.timestep, physics)
+    let mut world = world::build_in(body, settings.timestep, physics, &settings.environment)
         .map_err(|e| SimFailure::InvalidBody { reason: e.0 })?;
 
     let run = guarded_run(&mut world, &mut controller, settings, stop, observe)?;

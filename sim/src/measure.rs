@@ -4,7 +4,7 @@ use crate::world::World;
 use crate::{Pose, SimFailure};
 use rapier3d::math::Rotation;
 
-/// A part whose centre of mass is this far below the ground (m) went through it: more than the largest
+/// A part whose centre of mass is this far below the ground under it (m) went through it: more than the largest
 /// half-size of any module (the core's 0.0445), while contacts never let a part sink more than millimetres.
 pub const FELL_THROUGH_Z: f64 = -0.05;
 
@@ -79,7 +79,8 @@ pub fn check(world: &World, t: f64) -> Result<(), SimFailure> {
         {
             return Err(SimFailure::NonFinite { t });
         }
-        lowest = lowest.min(f64::from(com.z));
+        let below = f64::from(com.z) - world.terrain.height_at(f64::from(com.x), f64::from(com.y));
+        lowest = lowest.min(below);
         fastest = fastest.max(f64::from(v.length()));
     }
     if lowest < FELL_THROUGH_Z {

@@ -6,9 +6,11 @@
 //! of a bending joint never fight each other or the modules they touch.
 
 use crate::geometry;
+use crate::ground::Terrain;
 use crate::layout::{Layout, PlacedBox, PlacedHinge, Side};
 use crate::physics::{JointModel, Physics};
 use crate::servo;
+use evaluation::Environment;
 use rapier3d::math::{Mat3, Pose, Real, Rotation, Vec3};
 use rapier3d::prelude::*;
 use robot::{Body, ModuleKind};
@@ -34,6 +36,8 @@ pub struct World {
     pub hinges: Vec<Hinge>,
     /// Motor damping of every servo (N m s/rad).
     pub motor_damping: f64,
+    /// The ground.
+    pub terrain: Terrain,
 }
 
 /// Why the engine refused a body.
@@ -49,10 +53,22 @@ fn axes_rotation([f, l, u]: [[f64; 3]; 3]) -> Rotation {
     Rotation::from_mat3(&Mat3::from_cols(vec3(f), vec3(l), vec3(u)))
 }
 
-/// Builds the world of `body` for one evaluation with time step `dt`.
+/// Builds the world of `body` on flat ground for one evaluation with time step `dt`.
+#[cfg(test)]
 pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildError> {
+    build_in(body, dt, physics, &Environment::default())
+}
+
+/// Builds the world of `body` in `environment` for one evaluation with time step `dt`.
+pub fn build_in(
+    body: &Body,
+    dt: f64,
+    physics: &Physics,
+    environment: &Environment,
+) -> Result<World, BuildError> {
+    let terrain = Terrain::new(environment);
     let mut world = PhysicsWorld::new();
-    world.gravity = Vec3::new(0.0, 0.0, geometry::GRAVITY as Real);
+    world.gravity = terrain.gravity();
     let p = &mut world.integration_parameters;
     p.dt = dt as Real;
     p.num_solver_iterations = physics.solver_iterations;
@@ -72,15 +88,10 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
     p.static_contact_softness.natural_frequency = physics.ground_stiffness_hz as Real;
 
     let ground = world.insert_body(RigidBodyBuilder::fixed());
-    world.insert_collider(
-        ColliderBuilder::new(SharedShape::halfspace(Vec3::Z))
-            .friction(geometry::FRICTION as Real)
-            .collision_groups(InteractionGroups::new(
-                GROUND,
-                ROBOT,
-                InteractionTestMode::And,
-            )),
-        Some(ground),
+    terrain.insert(
+        &mut world,
+        ground,
+        InteractionGroups::new(GROUND, ROBOT, InteractionTestMode::And),
     );
 
     let modules = body.modules();
@@ -92,6 +103,7 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
     }
     let groups = robot_groups(physics);
     let layout = Layout::of(body);
+    let lift = start_lift(&layout, &terrain);
 
     // Boxes come module by module in pre-order, so every part is created (at its box's first use) before
     // the boxes and hinges that hang on it; a hinge follows its joint's child-side box.
@@ -100,7 +112,8 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
     let mut next_hinge = layout.hinges.iter();
     for b in &layout.boxes {
         if b.part == parts.len() {
-            parts.push(world.insert_body(rigid_body(layout.parts[b.part], physics)));
+            let [x, y, z] = layout.parts[b.part];
+            parts.push(world.insert_body(rigid_body([x, y, z + lift], physics)));
         }
         let body_handle = *parts
             .get(b.part)
@@ -137,7 +150,29 @@ pub fn build(body: &Body, dt: f64, physics: &Physics) -> Result<World, BuildErro
         parts,
         hinges,
         motor_damping: physics.motor_damping,
+        terrain,
     })
+}
+
+/// How far to raise the layout (which starts just above z = 0) so that it starts just above the ground
+/// under its footprint.
+fn start_lift(layout: &Layout, terrain: &Terrain) -> f64 {
+    let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for b in &layout.boxes {
+        let centre = [
+            layout.parts[b.part][0] + b.offset[0],
+            layout.parts[b.part][1] + b.offset[1],
+        ];
+        let reach = b.half.iter().fold(0.0, |r: f64, h| r.max(*h)) * 3f64.sqrt();
+        for k in 0..2 {
+            min[k] = min[k].min(centre[k] - reach);
+            max[k] = max[k].max(centre[k] + reach);
+        }
+    }
+    if min[0] > max[0] {
+        return 0.0;
+    }
+    terrain.highest_under(min, max)
 }
 
 /// Degrees of freedom of a multibody's free-floating root, which come first in its coordinates.

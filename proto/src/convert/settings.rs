@@ -2,7 +2,7 @@
 
 use super::ConvertError;
 use crate::v1;
-use evaluation::{CpgOutput, Settings};
+use evaluation::{CpgOutput, Environment, GROUND_FRICTION, Ground, Settings};
 use robot::{DecodeSettings, NeighbourRule, WeightMapping};
 
 pub use robot::genotype::MAX_DECODE_MODULES;
@@ -25,6 +25,63 @@ pub fn sim_settings_to_proto(settings: &Settings) -> v1::SimSettings {
             CpgOutput::FourTanhPositionMotor => v1::CpgOutput::FourTanhPositionMotor,
         } as i32,
         servo_speed_limit: settings.servo_speed_limit,
+        environment: (!settings.environment.is_default())
+            .then(|| environment_to_proto(&settings.environment)),
+    }
+}
+
+/// An environment as a message.
+fn environment_to_proto(e: &Environment) -> v1::Environment {
+    use v1::environment::Ground as G;
+    let ground = match e.ground {
+        Ground::Flat => None,
+        Ground::Slope { angle, direction } => Some(G::Slope(v1::SlopeGround { angle, direction })),
+        Ground::Rough {
+            amplitude,
+            wavelength,
+            seed,
+        } => Some(G::Rough(v1::RoughGround {
+            amplitude,
+            wavelength,
+            seed,
+        })),
+        Ground::Steps { height, depth } => Some(G::Steps(v1::StepsGround { height, depth })),
+    };
+    v1::Environment {
+        ground,
+        friction: e.friction,
+    }
+}
+
+/// An environment from a message (absent: flat; friction 0: the default); checked with the settings.
+fn environment_from_proto(e: Option<&v1::Environment>) -> Environment {
+    use v1::environment::Ground as G;
+    let Some(e) = e else {
+        return Environment::default();
+    };
+    let ground = match &e.ground {
+        None => Ground::Flat,
+        Some(G::Slope(s)) => Ground::Slope {
+            angle: s.angle,
+            direction: s.direction,
+        },
+        Some(G::Rough(r)) => Ground::Rough {
+            amplitude: r.amplitude,
+            wavelength: r.wavelength,
+            seed: r.seed,
+        },
+        Some(G::Steps(s)) => Ground::Steps {
+            height: s.height,
+            depth: s.depth,
+        },
+    };
+    Environment {
+        ground,
+        friction: if e.friction == 0.0 {
+            GROUND_FRICTION
+        } else {
+            e.friction
+        },
     }
 }
 
@@ -54,6 +111,7 @@ pub fn sim_settings_from_proto(settings: &v1::SimSettings) -> Result<Settings, C
         } else {
             settings.servo_speed_limit
         },
+        environment: environment_from_proto(settings.environment.as_ref()),
     };
     s.validate()?;
     // A recorded trajectory travels back in the response: bound it so that the answer can be delivered.
