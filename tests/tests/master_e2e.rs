@@ -181,6 +181,37 @@ fn results_do_not_depend_on_worker_count_or_a_kill_and_resume() {
 }
 
 #[test]
+fn an_environment_reaches_the_workers_and_its_results_do_not_depend_on_worker_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let flat = config(dir.path(), "flat", "");
+    let slope = config(
+        dir.path(),
+        "slope",
+        "[sim.environment]\nkind = \"slope\"\nangle = 20.0\ndirection = 45.0\nfriction = 0.5\n",
+    );
+    let a = start_worker("127.0.0.1:0", 1);
+    let b = start_worker("127.0.0.1:0", 1);
+    let on_flat = dir.path().join("flat.sqlite");
+    run_on(flat.to_str().unwrap(), &on_flat, &[&a, &b]);
+    let one = dir.path().join("slope-one.sqlite");
+    run_on(slope.to_str().unwrap(), &one, &[&a]);
+    let two = dir.path().join("slope-two.sqlite");
+    run_on(slope.to_str().unwrap(), &two, &[&a, &b]);
+    assert_integrity(&two);
+    let reference = contents(&one);
+    assert_eq!(
+        contents(&two),
+        reference,
+        "1 worker vs 2 workers on a slope"
+    );
+    assert_ne!(
+        reference,
+        contents(&on_flat),
+        "the slope changed nothing: it never reached the workers"
+    );
+}
+
+#[test]
 fn an_lsystem_run_resumes_exactly_with_its_innovation_registry() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = lsystem_config(dir.path(), "lsys");
