@@ -17,6 +17,9 @@
 //!
 //! The output ends with the rows of docs/performance.md, "Cost by body size (scaling)".
 //!
+//! `--environments N` also times the bodies of N modules on a slope, rough ground and steps beside flat
+//! ground (the rows of docs/performance.md, "Cost by environment").
+//!
 //! `--size N` runs only the bodies of N modules. `--digest true` also prints a hash of every evaluation's traits (their exact bits), so that an engine
 //! change meant to change no result can be checked against the build before it.
 
@@ -148,6 +151,96 @@ fn main() {
         "docs/performance.md, \"Cost by body size (scaling)\"",
         &[&table],
     );
+    if let Some(size) = opts.get::<usize>("environments") {
+        let bodies: Vec<_> = robots
+            .iter()
+            .filter(|(_, p)| p.body.size() == size)
+            .collect();
+        let table = by_environment(&bodies, &settings, &physics, runs);
+        bench_rows::print("docs/performance.md, \"Cost by environment\"", &[&table]);
+    }
+}
+
+/// The environments the cost is compared on: flat, and one of each other kind at a moderate setting.
+fn environments() -> [(&'static str, sim::Environment); 4] {
+    use sim::{Environment, Ground};
+    let on = |ground| Environment {
+        ground,
+        ..Environment::default()
+    };
+    [
+        ("flat", Environment::default()),
+        (
+            "slope 10°",
+            on(Ground::Slope {
+                angle: 10.0,
+                direction: 0.0,
+            }),
+        ),
+        (
+            "rough, 3 cm bumps 0.5 m apart",
+            on(Ground::Rough {
+                amplitude: 0.03,
+                wavelength: 0.5,
+                seed: 1,
+            }),
+        ),
+        (
+            "steps 2 cm high, 0.3 m deep",
+            on(Ground::Steps {
+                height: 0.02,
+                depth: 0.3,
+            }),
+        ),
+    ]
+}
+
+/// `--environments N`: the median CPU seconds per evaluation of the bodies of N modules in each environment
+/// (the median of `runs` per body, then over the bodies), beside flat ground's.
+fn by_environment(
+    bodies: &[&(String, robot::brain::Phenotype)],
+    settings: &sim::Settings,
+    physics: &sim::Physics,
+    runs: usize,
+) -> Table {
+    let mut table = Table::new(
+        &format!(
+            "| ground | CPU s per {}-s evaluation | vs flat |",
+            settings.duration
+        ),
+        "|---|---:|---:|",
+    );
+    let mut flat = None;
+    for (label, environment) in environments() {
+        let settings = sim::Settings {
+            environment,
+            ..settings.clone()
+        };
+        let per_body: Vec<f64> = bodies
+            .iter()
+            .map(|(name, p)| {
+                let times: Vec<f64> = (0..runs)
+                    .map(|_| {
+                        let (r, t) = cpu_timed(|| evaluate_with(p, &settings, physics));
+                        if let Err(e) = r {
+                            println!("    ({name} failed on {label}: {e})");
+                        }
+                        t
+                    })
+                    .collect();
+                median(&times)
+            })
+            .collect();
+        let m = median(&per_body);
+        let base = *flat.get_or_insert(m);
+        println!("  {label:32} {m:.3} s ({:.2}x flat)", m / base);
+        table.row(&[
+            label.to_string(),
+            format!("{m:.3}"),
+            format!("{:.2}", m / base),
+        ]);
+    }
+    table
 }
 
 /// Writes every robot's body as a body file in `dir`, and `dir/index.tsv` (name, modules, joints). A robot
