@@ -162,7 +162,7 @@ impl Terrain {
                 let scale = Vec3::new(side as Real, 1.0, side as Real);
                 // The heightfield lies in its x-z plane with y up: turned a quarter about x, its y is the
                 // world's z and its z the world's -y.
-                let turn = Rotation::from_rotation_x(std::f32::consts::FRAC_PI_2 as Real);
+                let turn = Rotation::from_rotation_x(std::f64::consts::FRAC_PI_2 as Real);
                 surface(
                     SharedShape::heightfield(heights, scale),
                     Pose::from_parts(Vec3::ZERO, turn),
