@@ -80,17 +80,21 @@ fn check_screenshot(png_bytes: &[u8], name: &str) {
     );
 }
 
-/// Scrolls to every image of the page in turn, as a reader would (the report's images load lazily), waiting
-/// at each for it to load, and returns the images that did not load, by source. Image by image rather than
-/// one sweep of the page, so that a slow machine's browser still reaches every image.
+/// Opens every folded part of the page and scrolls to every image in turn, as a reader would (the report's
+/// images load lazily, and not at all inside a closed `<details>`), waiting at each for it to load, and
+/// returns the images that did not load, by source. One call per image, so that a slow machine's browser
+/// reaches every image within each call's time.
 fn images_that_failed(b: &mut Browser) -> Vec<String> {
-    b.eval(
-        "(async () => { for (const img of Array.from(document.images)) { \
-             if (img.complete) continue; img.scrollIntoView(); \
-             const end = performance.now() + 20000; \
-             while (!img.complete && performance.now() < end) await new Promise(r => setTimeout(r, 20)); \
-           } })()",
-    );
+    b.eval("document.querySelectorAll('details').forEach(d => { d.open = true; })");
+    let images = b.eval("document.images.length").as_u64().unwrap();
+    for k in 0..images {
+        b.eval(&format!(
+            "(async () => {{ const img = document.images[{k}]; if (img.complete) return; \
+               img.scrollIntoView(); const end = performance.now() + 20000; \
+               while (!img.complete && performance.now() < end) await new Promise(r => setTimeout(r, 20)); \
+             }})()"
+        ));
+    }
     let settled = b.wait_for(
         Duration::from_secs(60),
         "Array.from(document.images).every(i => i.complete)",
