@@ -15,7 +15,7 @@
 //! `seed`; `steps` takes `height` (m, 0 < height <= 0.2) and `depth` (m, 0.05..=10). A key another kind
 //! takes is an error that names it.
 
-use crate::settings::SettingsError;
+use crate::settings::{SettingsError, check};
 use serde::{Deserialize, Serialize};
 
 /// The friction coefficient of the ground (and of every module) unless a config says otherwise.
@@ -80,17 +80,6 @@ impl Environment {
 
     /// Checks every parameter against its sane range; the error names it as the config does.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        let check = |name, value: f64, ok: bool, expected| {
-            if ok && value.is_finite() {
-                Ok(())
-            } else {
-                Err(SettingsError {
-                    name,
-                    value,
-                    expected,
-                })
-            }
-        };
         check(
             "environment.friction",
             self.friction,

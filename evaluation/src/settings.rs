@@ -87,6 +87,24 @@ impl Default for Settings {
     }
 }
 
+/// `Ok` when `ok` holds of a finite `value`, else the error naming the setting and what it allows.
+pub(crate) fn check(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), SettingsError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(SettingsError {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
 /// A setting outside its sane range.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("setting {name} = {value} is out of range: {expected}")]
@@ -105,17 +123,6 @@ impl Settings {
 
     /// Checks every setting against its sane range.
     pub fn validate(&self) -> Result<(), SettingsError> {
-        let check = |name, value: f64, ok: bool, expected| {
-            if ok && value.is_finite() {
-                Ok(())
-            } else {
-                Err(SettingsError {
-                    name,
-                    value,
-                    expected,
-                })
-            }
-        };
         check(
             "duration",
             self.duration,
