@@ -55,7 +55,12 @@ const CRATES: [&str; 11] = [
 /// convention ends the file); other `#[cfg(test)]` items are kept.
 fn production_code(p: &Path) -> String {
     let text = std::fs::read_to_string(p).unwrap();
-    match text.find("#[cfg(test)]\nmod ") {
+    // A test module other modules' tests share is `pub(crate)`.
+    let start = ["#[cfg(test)]\nmod ", "#[cfg(test)]\npub(crate) mod "]
+        .iter()
+        .filter_map(|m| text.find(m))
+        .min();
+    match start {
         Some(k) => text[..k].to_string(),
         None => text,
     }
