@@ -48,7 +48,10 @@ async fn main() {
             )
             .expect("report");
             figures = summary.figures.len();
-            best = best.min(t.elapsed().as_secs_f64());
+            let took = t.elapsed().as_secs_f64();
+            // Each repetition as it ends, so that a long case shows progress and its spread.
+            println!("  {size} size, one report: {took:.2} s");
+            best = best.min(took);
             load_best = load_best.min(loaded);
         }
         let individuals = 2 * population * generations * runs;
