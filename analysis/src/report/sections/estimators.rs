@@ -27,6 +27,8 @@ fn animal_model(c: &mut Contents, h: &Heritabilities) -> Option<Section> {
     }
     let all: Vec<AnimalRow> = h.animal.iter().flat_map(|(_, rows)| rows.clone()).collect();
     let table = animal::animal_table(&all);
+    // A row per run as well as per pool: hundreds at the paper's scale, whose pooled rows the summary shows.
+    let folded = table.rows.len() > 30;
     Some(Section {
         id: "animal-model",
         title: "Animal model".into(),
@@ -43,7 +45,7 @@ fn animal_model(c: &mut Contents, h: &Heritabilities) -> Option<Section> {
             None,
             "One row per trait, relationship matrix and run or pool; h² with its SE and 95 % \
              profile-likelihood interval, σ²_A, σ²_E and the log-likelihood, or why h² is not estimable.",
-            false,
+            folded,
         )],
     })
 }
