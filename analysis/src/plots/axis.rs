@@ -29,16 +29,8 @@ pub fn tick(v: f64, span: f64) -> String {
             ((v * scale).round() / scale - v).abs() <= tolerance
         })
         .unwrap_or(6);
-    let s = format!("{v:.decimals$}");
-    // "-0" reads as a different number from "0".
-    if s.trim_start_matches('-')
-        .chars()
-        .all(|c| c == '0' || c == '.')
-    {
-        s.trim_start_matches('-').to_string()
-    } else {
-        s
-    }
+    // Without "-0", which reads as a different number from "0".
+    crate::format::fixed(v, decimals)
 }
 
 /// A generation tick: the integer, or nothing between integers.
