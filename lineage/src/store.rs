@@ -338,6 +338,25 @@ impl Store {
         Ok(())
     }
 
+    /// Marks a generation evaluated whose results were all stored before the master stopped, if it is
+    /// not marked yet. Its wall time is left unknown: dispatch and the last result straddle the stop.
+    pub async fn complete_interrupted_generation(
+        &self,
+        experiment_id: i64,
+        generation: u32,
+    ) -> Result<()> {
+        sqlx::query(
+            "UPDATE generations SET completed_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now')
+             WHERE experiment_id = ? AND generation = ? AND completed_at IS NULL",
+        )
+        .bind(experiment_id)
+        .bind(generation)
+        .execute(&self.pool)
+        .await
+        .map_err(self.err(format!("cannot complete generation {generation}")))?;
+        Ok(())
+    }
+
     /// Adds time the master itself spent on a generation (variation and database writes).
     pub async fn add_master_seconds(
         &self,

@@ -367,6 +367,10 @@ async fn evaluate_generation(
         .filter(|i| i.status == Status::Pending)
         .collect();
     if pending.is_empty() {
+        // A master stopped between storing the last result and marking the generation done.
+        store
+            .complete_interrupted_generation(experiment_id, generation)
+            .await?;
         return Ok(());
     }
     let tally = Tally {

@@ -1,5 +1,5 @@
 //! The master with real worker processes on 127.0.0.1: a run to the end, determinism across worker counts and
-//! across a kill -9 plus resume, a worker killed mid-generation, and configs the master must refuse.
+//! across a kill -9 plus resume (also one between the last result and marking the generation done), a worker killed mid-generation, and configs the master must refuse.
 
 mod support;
 
@@ -178,6 +178,27 @@ fn results_do_not_depend_on_worker_count_or_a_kill_and_resume() {
     // Running a finished experiment again changes nothing.
     run_on(cfg, &one, &[&a]);
     assert_eq!(contents(&one), reference);
+
+    // A master stopped after storing a generation's last result but before marking it done: the resumed
+    // run marks it and finishes, with nothing re-evaluated.
+    let unmarked = dir.path().join("unmarked.sqlite");
+    std::fs::copy(&one, &unmarked).unwrap();
+    support::db::block_on(lineage::testing::execute(
+        &unmarked,
+        &format!(
+            "UPDATE generations SET completed_at = NULL WHERE generation = {};
+             UPDATE experiments SET finished_at = NULL",
+            GENERATIONS - 1
+        ),
+    ))
+    .unwrap();
+    resume_on(&unmarked, &b);
+    assert_integrity(&unmarked);
+    assert_eq!(
+        contents(&unmarked),
+        reference,
+        "resumed after the last result"
+    );
 }
 
 #[test]
