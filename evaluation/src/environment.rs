@@ -152,7 +152,10 @@ enum Kind {
 /// `[sim.environment]` as written: the kind and whichever parameters it takes.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-struct EnvironmentTable {
+pub(crate) struct EnvironmentTable {
+    /// An entry's name in a list of environments; refused in a single `[sim.environment]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) name: Option<String>,
     kind: Kind,
     #[serde(skip_serializing_if = "Option::is_none")]
     angle: Option<f64>,
@@ -176,6 +179,12 @@ impl TryFrom<EnvironmentTable> for Environment {
     type Error = String;
 
     fn try_from(t: EnvironmentTable) -> Result<Self, String> {
+        if t.name.is_some() {
+            return Err(
+                "environment.name names an entry of `environments = [...]`, not [sim.environment]"
+                    .into(),
+            );
+        }
         let kind = match t.kind {
             Kind::Flat => "flat",
             Kind::Slope => "slope",

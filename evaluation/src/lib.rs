@@ -4,10 +4,12 @@
 //! engine; `sim` produces it.
 
 mod environment;
+pub mod environments;
 pub mod schema;
 mod settings;
 
 pub use environment::{Environment, GROUND_FRICTION, Ground};
+pub use environments::{EnvironmentFitness, NamedEnvironment};
 pub use schema::{FitnessTrait, TRAITS, TraitDescriptor};
 pub use settings::{CpgOutput, SERVO_SPEED_LIMIT, Settings, SettingsError};
 

@@ -70,6 +70,16 @@ pub enum Error {
         /// The I/O error.
         source: std::io::Error,
     },
+    /// A file operation on the database or its migration copy failed.
+    #[error("{}: cannot {doing}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What was being done.
+        doing: &'static str,
+        /// The I/O error.
+        source: std::io::Error,
+    },
     /// Any other failure of a query or migration, with what was being done.
     #[error("{}: {doing}: {source}", path.display())]
     Database {

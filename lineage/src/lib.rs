@@ -16,13 +16,14 @@ pub mod testing;
 pub use error::{Error, Result};
 pub use read::{Ancestor, Best, Column, ExportTable, Reader, Snapshot, TraitRow, Value};
 pub use rows::{
-    EvalRecord, ExperimentRow, Failure, FailureCode, GenerationRow, IndividualRow, NewExperiment,
-    NewIndividual, ParentShares, Status, StoredIndividual,
+    EnvironmentRecord, EnvironmentRow, EvalRecord, ExperimentRow, Failure, FailureCode,
+    GenerationRow, IndividualRow, NewExperiment, NewIndividual, ParentShares, Status,
+    StoredIndividual,
 };
 pub use store::Store;
 
 /// The schema version this build writes; a database with a newer one is refused.
-pub const SCHEMA_VERSION: i64 = 4;
+pub const SCHEMA_VERSION: i64 = 5;
 
 /// The git commit this build comes from (`-modified` when the tree had uncommitted changes, `unknown`
 /// outside a git checkout).

@@ -2,7 +2,9 @@
 //! (no migration, no `-wal` or `-shm` file), so reading a colleague's results changes nothing on disk.
 
 use crate::identify::{Identity, identify, read_only_pool};
-use crate::rows::{ExperimentRow, FailureCode, GenerationRow, IndividualRow, ParentShares, Status};
+use crate::rows::{
+    EnvironmentRow, ExperimentRow, FailureCode, GenerationRow, IndividualRow, ParentShares, Status,
+};
 use crate::{Error, Result};
 use evaluation::{TRAITS, TraitDescriptor};
 use sqlx::sqlite::SqliteRow;
@@ -492,6 +494,60 @@ impl Snapshot<'_> {
                         .collect::<Result<_, _>>()
                         .map_err(e)?,
                     attempts: self.count("individuals.attempts", attempts)?,
+                })
+            })
+            .collect()
+    }
+
+    /// Every evaluation in an environment of a list, by individual and environment (none before schema 5
+    /// and in experiments without a list).
+    pub async fn environment_results(&mut self) -> Result<Vec<EnvironmentRow>> {
+        if self.reader.schema < 5 {
+            return Ok(Vec::new());
+        }
+        let sql = format!(
+            "SELECT individual_id, environment, name, status, failure, failure_code, attempts, {}
+             FROM environment_results ORDER BY individual_id, environment",
+            real_columns("")
+        );
+        let rows = self
+            .fetch(sql, "cannot read the environment results")
+            .await?;
+        rows.iter()
+            .map(|r| {
+                let e = |e| Error::sql(self.path(), "cannot read an environment result", e);
+                let id: i64 = r.try_get("individual_id").map_err(e)?;
+                let index: i64 = r.try_get("environment").map_err(e)?;
+                let status: String = r.try_get("status").map_err(e)?;
+                let status = self.status(id, &status)?;
+                if status == Status::Pending {
+                    return Err(Error::bad(
+                        self.path(),
+                        format!("individual {id} has a pending result in environment {index}"),
+                    ));
+                }
+                let failure = r
+                    .try_get::<Option<String>, _>("failure")
+                    .map_err(e)?
+                    .map(|text| -> Result<_> {
+                        let code: Option<String> = r.try_get("failure_code").map_err(e)?;
+                        Ok((code.as_deref().and_then(FailureCode::parse), text))
+                    })
+                    .transpose()?;
+                let attempts: i64 = r.try_get("attempts").map_err(e)?;
+                Ok(EnvironmentRow {
+                    individual_id: id,
+                    environment: self.count("environment_results.environment", index)?,
+                    name: r.try_get("name").map_err(e)?,
+                    status,
+                    failure,
+                    fitness: r.try_get("fitness").map_err(e)?,
+                    traits: TRAITS
+                        .iter()
+                        .map(|t| r.try_get::<Option<f64>, _>(t.name))
+                        .collect::<Result<_, _>>()
+                        .map_err(e)?,
+                    attempts: self.count("environment_results.attempts", attempts)?,
                 })
             })
             .collect()

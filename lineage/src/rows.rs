@@ -197,6 +197,29 @@ pub struct EvalRecord {
     pub id: i64,
     /// Traits, or why there are none.
     pub outcome: Result<Traits, Failure>,
+    /// The fitness selection reads, when evaluated.
+    pub fitness: Option<f64>,
+    /// Attempts it took (including the successful one).
+    pub attempts: u32,
+    /// The worker that answered last.
+    pub worker: Option<String>,
+    /// Seconds the worker spent simulating.
+    pub wall_seconds: Option<f64>,
+    /// Its evaluation in each environment of its experiment's list, in list order (none without a list).
+    pub environments: Vec<EnvironmentRecord>,
+}
+
+/// The outcome of one individual's evaluation in one environment of its experiment's list.
+#[derive(Debug, Clone)]
+pub struct EnvironmentRecord {
+    /// The environment's index in the list.
+    pub index: u32,
+    /// Its name.
+    pub name: String,
+    /// Traits, or why there are none.
+    pub outcome: Result<Traits, Failure>,
+    /// The fitness trait's value in this environment, when evaluated.
+    pub fitness: Option<f64>,
     /// Attempts it took (including the successful one).
     pub attempts: u32,
     /// The worker that answered last.
@@ -247,6 +270,28 @@ pub struct IndividualRow {
     /// The failure, when it failed (code `None` for rows written before schema 2 by a build without codes).
     pub failure: Option<(Option<FailureCode>, String)>,
     /// Fitness, when evaluated.
+    pub fitness: Option<f64>,
+    /// Trait values in [`evaluation::TRAITS`] order, when evaluated.
+    pub traits: Vec<Option<f64>>,
+    /// Attempts made.
+    pub attempts: u32,
+}
+
+/// One individual's evaluation in one environment of its experiment's list, as stored: every column the
+/// determinism contract covers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnvironmentRow {
+    /// The individual's row id.
+    pub individual_id: i64,
+    /// The environment's index in the list.
+    pub environment: u32,
+    /// Its name.
+    pub name: String,
+    /// Evaluation status (never pending: a row is written with its result).
+    pub status: Status,
+    /// The failure, when it failed.
+    pub failure: Option<(Option<FailureCode>, String)>,
+    /// The fitness trait's value in this environment, when evaluated.
     pub fitness: Option<f64>,
     /// Trait values in [`evaluation::TRAITS`] order, when evaluated.
     pub traits: Vec<Option<f64>>,

@@ -3,12 +3,15 @@
 //! Offspring are written (in one transaction per generation) before they are dispatched, so a crash never loses
 //! a genotype; results are written in batches, each batch one transaction.
 
-use crate::identify::identify_file;
+use crate::identify::{Identity, identify_file};
 use crate::read::experiment_rows;
-use crate::rows::{EvalRecord, ExperimentRow, NewExperiment, NewIndividual, StoredIndividual};
+use crate::rows::{
+    EnvironmentRecord, EvalRecord, ExperimentRow, Failure, NewExperiment, NewIndividual,
+    StoredIndividual,
+};
 use crate::{Error, Result, Status};
 use evaluation::schema::Storage;
-use evaluation::{FitnessTrait, TRAITS};
+use evaluation::{TRAITS, Traits};
 use sqlx::sqlite::{
     SqliteArguments, SqliteConnectOptions, SqliteJournalMode, SqlitePoolOptions, SqliteRow,
     SqliteSynchronous,
@@ -28,6 +31,7 @@ pub struct Store {
     path: PathBuf,
     pool: SqlitePool,
     update_result: String,
+    insert_environment_result: String,
 }
 
 type Query<'q> = sqlx::query::Query<'q, sqlx::Sqlite, SqliteArguments>;
@@ -39,6 +43,85 @@ fn update_result_sql() -> String {
         "UPDATE individuals SET status = ?, failure = ?, failure_code = ?, fitness = ?, {traits}\
          attempts = ?, worker = ?, wall_seconds = ?, evaluated_at = strftime('%Y-%m-%dT%H:%M:%fZ', 'now')
          WHERE id = ?"
+    )
+}
+
+/// `path` with `suffix` appended to its file name.
+fn sibling(path: &Path, suffix: &str) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(suffix);
+    PathBuf::from(name)
+}
+
+/// The writing pool on `file`, created if missing and migrated to this build's schema; errors name `shown`.
+async fn open_migrated(file: &Path, shown: &Path) -> Result<SqlitePool> {
+    let options = SqliteConnectOptions::new()
+        .filename(file)
+        .create_if_missing(true)
+        .journal_mode(SqliteJournalMode::Wal)
+        .synchronous(SqliteSynchronous::Normal)
+        .foreign_keys(true)
+        .busy_timeout(Duration::from_secs(10));
+    // One writer: SQLite serialises writes anyway, and a single connection never sees SQLITE_BUSY from itself.
+    let pool = SqlitePoolOptions::new()
+        .max_connections(1)
+        .connect_with(options)
+        .await
+        .map_err(|e| Error::sql(shown, "cannot open it", e))?;
+    if let Err(e) = MIGRATOR.run(&pool).await {
+        // Close before returning: a WAL connection dropped unclosed (or a process exiting with one open)
+        // leaves `-wal` and `-shm` files beside a file that was refused (a damaged page found only now).
+        pool.close().await;
+        return Err(Error::sql(shown, "cannot migrate it", e.into()));
+    }
+    Ok(pool)
+}
+
+/// Migrates an older database on a copy beside it and puts the copy in its place only when every migration
+/// succeeded: a migration that fails on a damaged page (or a crash) leaves the original byte for byte as it
+/// was. Only for a file nobody writes (no `-wal` beside it), so the copy holds everything.
+async fn migrate_a_copy(path: &Path) -> Result<()> {
+    let copy = sibling(path, ".migrating");
+    let io = |doing, source| Error::Io {
+        path: copy.clone(),
+        doing,
+        source,
+    };
+    let discard = || {
+        for f in [copy.clone(), sibling(&copy, "-wal"), sibling(&copy, "-shm")] {
+            let _ = std::fs::remove_file(f);
+        }
+    };
+    discard();
+    std::fs::copy(path, &copy).map_err(|e| io("copy the database to migrate it", e))?;
+    let migrated = async {
+        let pool = open_migrated(&copy, path).await?;
+        let checkpoint = sqlx::query("PRAGMA wal_checkpoint(TRUNCATE)")
+            .execute(&pool)
+            .await
+            .map_err(|e| Error::sql(path, "cannot migrate it", e));
+        pool.close().await;
+        checkpoint.map(drop)
+    }
+    .await;
+    if let Err(e) = migrated {
+        discard();
+        return Err(e);
+    }
+    std::fs::rename(&copy, path).map_err(|e| {
+        discard();
+        io("put the migrated copy in place", e)
+    })
+}
+
+/// The statement that stores one evaluation in one environment, its trait columns from the trait schema.
+fn insert_environment_result_sql() -> String {
+    let names: String = TRAITS.iter().map(|t| format!("{}, ", t.name)).collect();
+    let marks = "?, ".repeat(TRAITS.len());
+    format!(
+        "INSERT INTO environment_results (individual_id, environment, name, status, failure, failure_code,
+         fitness, {names}attempts, worker, wall_seconds)
+         VALUES (?, ?, ?, ?, ?, ?, ?, {marks}?, ?, ?)"
     )
 }
 
@@ -54,36 +137,24 @@ impl Store {
             });
         }
         if path.exists() {
-            identify_file(path).await?;
+            if let Identity::Heredity { schema } = identify_file(path).await?
+                && schema < crate::SCHEMA_VERSION
+                && !sibling(path, "-wal").exists()
+            {
+                migrate_a_copy(path).await?;
+            }
         } else if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|source| Error::CreateDir {
                 path: dir.to_path_buf(),
                 source,
             })?;
         }
-        let options = SqliteConnectOptions::new()
-            .filename(path)
-            .create_if_missing(true)
-            .journal_mode(SqliteJournalMode::Wal)
-            .synchronous(SqliteSynchronous::Normal)
-            .foreign_keys(true)
-            .busy_timeout(Duration::from_secs(10));
-        // One writer: SQLite serialises writes anyway, and a single connection never sees SQLITE_BUSY from itself.
-        let pool = SqlitePoolOptions::new()
-            .max_connections(1)
-            .connect_with(options)
-            .await
-            .map_err(|e| Error::sql(path, "cannot open it", e))?;
-        if let Err(e) = MIGRATOR.run(&pool).await {
-            // Close before returning: a WAL connection dropped unclosed (or a process exiting with one open)
-            // leaves `-wal` and `-shm` files beside a file that was refused (a damaged page found only now).
-            pool.close().await;
-            return Err(Error::sql(path, "cannot migrate it", e.into()));
-        }
+        let pool = open_migrated(path, path).await?;
         Ok(Store {
             path: path.to_path_buf(),
             pool,
             update_result: update_result_sql(),
+            insert_environment_result: insert_environment_result_sql(),
         })
     }
 
@@ -292,8 +363,9 @@ impl Store {
         })
     }
 
-    /// Stores a batch of evaluation results in one transaction, with the fitness read by `fitness`.
-    pub async fn record_results(&self, fitness: FitnessTrait, batch: &[EvalRecord]) -> Result<()> {
+    /// Stores a batch of evaluation results in one transaction, each with its evaluations in the
+    /// environments of a list.
+    pub async fn record_results(&self, batch: &[EvalRecord]) -> Result<()> {
         if batch.is_empty() {
             return Ok(());
         }
@@ -305,12 +377,24 @@ impl Store {
         for r in batch {
             bind_result(
                 sqlx::query(sqlx::AssertSqlSafe(self.update_result.as_str())),
-                fitness,
                 r,
             )
             .execute(&mut *tx)
             .await
             .map_err(self.err(format!("cannot store the result of individual {}", r.id)))?;
+            for e in &r.environments {
+                bind_environment_result(
+                    sqlx::query(sqlx::AssertSqlSafe(self.insert_environment_result.as_str())),
+                    r.id,
+                    e,
+                )
+                .execute(&mut *tx)
+                .await
+                .map_err(self.err(format!(
+                    "cannot store the result of individual {} in environment {}",
+                    r.id, e.name
+                )))?;
+            }
         }
         tx.commit()
             .await
@@ -389,14 +473,43 @@ impl Store {
 }
 
 /// Binds one result to the statement of [`update_result_sql`], in its column order.
-fn bind_result<'q>(q: Query<'q>, fitness: FitnessTrait, r: &'q EvalRecord) -> Query<'q> {
-    let t = r.outcome.as_ref().ok();
-    let failure = r.outcome.as_ref().err();
+fn bind_result<'q>(q: Query<'q>, r: &'q EvalRecord) -> Query<'q> {
+    bind_outcome(q, &r.outcome, r.fitness)
+        .bind(r.attempts)
+        .bind(r.worker.as_deref())
+        .bind(r.wall_seconds)
+        .bind(r.id)
+}
+
+/// Binds one evaluation in one environment to the statement of [`insert_environment_result_sql`].
+fn bind_environment_result<'q>(
+    q: Query<'q>,
+    individual: i64,
+    e: &'q EnvironmentRecord,
+) -> Query<'q> {
+    bind_outcome(
+        q.bind(individual).bind(e.index).bind(&e.name),
+        &e.outcome,
+        e.fitness,
+    )
+    .bind(e.attempts)
+    .bind(e.worker.as_deref())
+    .bind(e.wall_seconds)
+}
+
+/// Binds status, failure, failure code, fitness and the trait columns, in that order.
+fn bind_outcome<'q>(
+    q: Query<'q>,
+    outcome: &'q std::result::Result<Traits, Failure>,
+    fitness: Option<f64>,
+) -> Query<'q> {
+    let t = outcome.as_ref().ok();
+    let failure = outcome.as_ref().err();
     let mut q = q
         .bind(if t.is_some() { "ok" } else { "failed" })
         .bind(failure.map(|f| f.message.as_str()))
         .bind(failure.map(|f| f.code.name()))
-        .bind(t.map(|t| fitness.of(t)));
+        .bind(fitness);
     for d in &TRAITS {
         let v = t.map(|t| d.read(t));
         q = match d.storage {
@@ -405,8 +518,5 @@ fn bind_result<'q>(q: Query<'q>, fitness: FitnessTrait, r: &'q EvalRecord) -> Qu
             Storage::Real => q.bind(v),
         };
     }
-    q.bind(r.attempts)
-        .bind(r.worker.as_deref())
-        .bind(r.wall_seconds)
-        .bind(r.id)
+    q
 }

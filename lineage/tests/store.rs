@@ -3,8 +3,8 @@
 
 use evaluation::{FitnessTrait, TRAITS, Traits};
 use lineage::{
-    EvalRecord, Failure, FailureCode, NewExperiment, NewIndividual, ParentShares, Reader, Status,
-    Store,
+    EnvironmentRecord, EvalRecord, Failure, FailureCode, NewExperiment, NewIndividual,
+    ParentShares, Reader, Status, Store,
 };
 use robot::Morphology;
 use std::path::Path;
@@ -81,30 +81,47 @@ async fn generations_round_trip_with_parents_results_and_failure_codes() {
         .insert_generation(e, 1, Some("{\"state\":1}"), &gen1)
         .await
         .unwrap();
-    let balance: FitnessTrait = "balance".parse().unwrap();
+    let failure = Failure {
+        code: FailureCode::Simulation,
+        message: "simulation failed: non-finite".into(),
+    };
+    let in_environment =
+        |index: u32, name: &str, outcome: Result<Traits, Failure>| EnvironmentRecord {
+            index,
+            name: name.into(),
+            fitness: outcome.as_ref().ok().map(|t| t.balance),
+            outcome,
+            attempts: 1 + index,
+            worker: Some("w".into()),
+            wall_seconds: Some(0.05),
+        };
     store
-        .record_results(
-            balance,
-            &[
-                EvalRecord {
-                    id: ids[0],
-                    outcome: Ok(traits(1.5)),
-                    attempts: 1,
-                    worker: Some("w".into()),
-                    wall_seconds: Some(0.1),
-                },
-                EvalRecord {
-                    id: ids[1],
-                    outcome: Err(Failure {
-                        code: FailureCode::Simulation,
-                        message: "simulation failed: non-finite".into(),
-                    }),
-                    attempts: 3,
-                    worker: None,
-                    wall_seconds: None,
-                },
-            ],
-        )
+        .record_results(&[
+            EvalRecord {
+                id: ids[0],
+                outcome: Ok(traits(1.5)),
+                fitness: Some(0.9),
+                attempts: 1,
+                worker: Some("w".into()),
+                wall_seconds: Some(0.1),
+                environments: vec![
+                    in_environment(0, "flat", Ok(traits(1.5))),
+                    in_environment(1, "hill", Ok(traits(0.5))),
+                ],
+            },
+            EvalRecord {
+                id: ids[1],
+                outcome: Err(failure.clone()),
+                fitness: None,
+                attempts: 3,
+                worker: None,
+                wall_seconds: None,
+                environments: vec![
+                    in_environment(0, "flat", Ok(traits(1.0))),
+                    in_environment(1, "hill", Err(failure.clone())),
+                ],
+            },
+        ])
         .await
         .unwrap();
     let back = store.load_generation(e, 0).await.unwrap();
@@ -158,6 +175,37 @@ async fn generations_round_trip_with_parents_results_and_failure_codes() {
     };
     assert_eq!(rows[4].shares, Some(shares));
     assert!(rows[..3].iter().all(|r| r.shares.is_none()));
+    // Each environment's evaluation comes back as written, every schema trait included.
+    let per_environment = snap.environment_results().await.unwrap();
+    let keys: Vec<(i64, u32, &str)> = per_environment
+        .iter()
+        .map(|r| (r.individual_id, r.environment, r.name.as_str()))
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            (ids[0], 0, "flat"),
+            (ids[0], 1, "hill"),
+            (ids[1], 0, "flat"),
+            (ids[1], 1, "hill")
+        ]
+    );
+    let hill = traits(0.5);
+    assert_eq!(
+        per_environment[1].traits,
+        TRAITS
+            .iter()
+            .map(|d| Some(d.read(&hill)))
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(per_environment[1].attempts, 2);
+    assert_eq!(per_environment[2].fitness, Some(0.9));
+    assert_eq!(per_environment[3].status, Status::Failed);
+    assert_eq!(
+        per_environment[3].failure,
+        Some((Some(FailureCode::Simulation), failure.message.clone()))
+    );
+    assert!(per_environment[3].traits.iter().all(Option::is_none));
     let by_trait = snap.trait_rows().await.unwrap();
     assert_eq!(by_trait[4].shares, Some(shares));
     let experiments = snap.experiments().await.unwrap();

@@ -46,9 +46,16 @@ pub struct Config {
     /// [`Config::encoding_params`] fills in its defaults.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hybrid: Option<HybridParams>,
+    /// How the fitness is made from the environments' when there is a list (the mean by default).
+    // New keys are left out of the stored config at their defaults, so stored config texts stay as they were.
+    #[serde(default, skip_serializing_if = "sim::EnvironmentFitness::is_default")]
+    pub environment_fitness: sim::EnvironmentFitness,
     /// Simulation settings sent with every evaluation.
     #[serde(default)]
     pub sim: sim::Settings,
+    /// The environments every individual is evaluated in, each under its name; none: `[sim]`'s one.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub environments: Vec<sim::NamedEnvironment>,
     /// Where evaluations run.
     #[serde(default)]
     pub dispatch: Dispatch,
@@ -162,6 +169,8 @@ impl Config {
             encoding: self.encoding,
             params: self.encoding_params(),
             sim: self.sim.clone(),
+            environments: self.environments.clone(),
+            environment_fitness: self.environment_fitness.clone(),
         }
     }
 
@@ -512,6 +521,23 @@ mod tests {
         assert!(icy.contains("ice") && icy.contains("slope"), "{icy}");
         let misplaced = error("[sim.environment]\nkind = \"slope\"\nangle = 5.0\ndepth = 0.3\n");
         assert!(misplaced.contains("environment.depth"), "{misplaced}");
+        let hill = "[[environments]]\nname = \"flat\"\n[[environments]]\nname = \"hill\"\nkind = \"slope\"\n";
+        let e = error(&format!("{hill}angle = 50.0\n"));
+        assert!(
+            e.contains("environments[1] (hill): setting environment.angle = 50"),
+            "{e}"
+        );
+        let e = error(&format!(
+            "{hill}angle = 5.0\n[[environments]]\nname = \"flat\"\n"
+        ));
+        assert!(e.contains("environments[2].name = \"flat\""), "{e}");
+        let e = error("[[environments]]\nkind = \"flat\"\n");
+        assert!(e.contains("needs a name"), "{e}");
+        let e = Config::parse(&format!(
+            "environment_fitness = \"best\"\n{MINIMAL}{hill}angle = 5.0\n"
+        ));
+        let e = format!("{:#}", e.unwrap_err());
+        assert!(e.contains("environment_fitness = \"best\""), "{e}");
         assert!(error("[lsystem]\nneighbour_rule = \"far\"\n").contains("neighbour_rule"));
         assert!(error("[tree]\nallow_joint_on_joint = 1\n").contains("allow_joint_on_joint"));
         let dna = MINIMAL.replace("\"tree\"", "\"dna\"");

@@ -76,16 +76,27 @@ impl MasterMetrics {
         }
     }
 
-    /// Counts a batch of results once it is committed to the database.
+    /// Counts a batch of results once it is committed to the database: an individual's result once, its
+    /// retries and worker seconds per evaluation (one in each environment of a list).
     pub fn stored(&self, batch: &[EvalRecord]) {
         for r in batch {
             self.done.inc();
-            self.retried.add(u64::from(r.attempts.saturating_sub(1)));
             if let Err(f) = &r.outcome {
                 self.failed.inc(f.code.name());
             }
-            if let Some(s) = r.wall_seconds {
-                self.seconds.observe(s);
+            let evaluations: Vec<(u32, Option<f64>)> = if r.environments.is_empty() {
+                vec![(r.attempts, r.wall_seconds)]
+            } else {
+                r.environments
+                    .iter()
+                    .map(|e| (e.attempts, e.wall_seconds))
+                    .collect()
+            };
+            for (attempts, wall) in evaluations {
+                self.retried.add(u64::from(attempts.saturating_sub(1)));
+                if let Some(s) = wall {
+                    self.seconds.observe(s);
+                }
             }
         }
     }
@@ -179,9 +190,11 @@ mod tests {
         let record = |attempts, outcome, wall| EvalRecord {
             id: 1,
             outcome,
+            fitness: None,
             attempts,
             worker: None,
             wall_seconds: wall,
+            environments: Vec::new(),
         };
         m.stored(&[
             record(

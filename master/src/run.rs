@@ -9,13 +9,15 @@ use crate::evolution::{Breeder, Fitness};
 use crate::progress::{GenerationProgress, StudyProgress};
 use anyhow::{Context, bail};
 use lineage::{
-    EvalRecord, ExperimentRow, Failure, FailureCode, NewExperiment, NewIndividual, ParentShares,
-    Status, Store, StoredIndividual,
+    EnvironmentRecord, EvalRecord, ExperimentRow, Failure, FailureCode, NewExperiment,
+    NewIndividual, ParentShares, Status, Store, StoredIndividual,
 };
 use prost::Message;
 use proto::convert::{self, EvaluateJob, Outcome};
 use robot::Genotype;
 use robot::rng::{Purpose, stream};
+use sim::Traits;
+use std::collections::HashMap;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 
@@ -313,7 +315,7 @@ fn expected_cost(genotype: &Genotype, decode: &robot::DecodeSettings) -> usize {
 /// large body that started last. Results do not depend on the order (each individual's random stream
 /// comes from its own seed), only the generation's wall time does.
 fn longest_first(jobs: &mut [(usize, Job)]) {
-    jobs.sort_by_key(|(cost, job)| (std::cmp::Reverse(*cost), job.individual_id));
+    jobs.sort_by_key(|(cost, job)| (std::cmp::Reverse(*cost), job.individual_id, job.environment));
 }
 
 /// A new individual before it is stored: parents and their shares are none in generation 0.
@@ -390,7 +392,7 @@ async fn evaluate_generation(
     metrics.watch_workers(alive.clone());
     metrics.run.set(run.into());
     metrics.generation.set(generation.into());
-    metrics.in_flight.set(pending.len() as i64);
+    metrics.in_flight.set(jobs.len() as i64);
     let writer = store_results(store, config, rx, tally, |t: &Tally| {
         progress.advance(
             &t.fitness,
@@ -435,33 +437,46 @@ struct Tally {
     failed: usize,
 }
 
-/// The evaluation jobs of the pending individuals, largest body first.
+/// The evaluation jobs of the pending individuals, one per environment, largest body first.
 fn jobs_of(
     pending: &[&StoredIndividual],
     breeder: &Breeder,
     config: &Config,
 ) -> anyhow::Result<Vec<Job>> {
     let decode = breeder.decode_settings();
-    let mut jobs = pending
-        .iter()
-        .map(|i| {
-            let genotype = decode_stored(i, breeder)?;
-            let cost = expected_cost(&genotype, &decode);
+    let settings = config.evaluation().evaluation_settings();
+    let listed = !config.environments.is_empty();
+    let mut jobs = Vec::with_capacity(pending.len() * settings.len());
+    for i in pending {
+        let genotype = decode_stored(i, breeder)?;
+        let cost = expected_cost(&genotype, &decode);
+        for (environment, settings) in settings.iter().enumerate() {
             let job = Job {
                 individual_id: i.id,
+                environment,
                 request: convert::evaluate_request(&EvaluateJob {
                     individual_id: i.id as u64,
-                    seed: i.eval_seed,
-                    genotype,
+                    seed: evaluation_seed(i.eval_seed, listed.then_some(environment)),
+                    genotype: genotype.clone(),
                     decode,
-                    settings: config.sim.clone(),
+                    settings: settings.clone(),
                 }),
             };
-            Ok((cost, job))
-        })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+            jobs.push((cost, job));
+        }
+    }
     longest_first(&mut jobs);
     Ok(jobs.into_iter().map(|(_, job)| job).collect())
+}
+
+/// The seed of an individual's evaluation: its own, or in an environment of a list a stream of its own for
+/// each (individual, environment).
+fn evaluation_seed(eval_seed: u64, environment: Option<usize>) -> u64 {
+    use rand::RngExt;
+    match environment {
+        None => eval_seed,
+        Some(k) => stream(eval_seed, Purpose::Environment, 0, k as u64).random(),
+    }
 }
 
 /// Stores the results as they arrive, in batches of `FLUSH_ROWS` or every `FLUSH_EVERY`, until the
@@ -478,39 +493,40 @@ async fn store_results(
     let mut db_seconds = 0.0;
     let mut last_flush = Instant::now();
     let mut ticker = tokio::time::interval(FLUSH_EVERY);
+    let mut gather = Gather::new(config);
     loop {
         tokio::select! {
             r = rx.recv() => {
                 let Some(r) = r else { break };
                 metrics.in_flight.dec();
-                let record = to_record(r);
-                match &record.outcome {
-                    Ok(t) => tally.fitness.push(config.fitness.of(t)),
-                    Err(_) => tally.failed += 1,
+                let Some(record) = gather.add(r) else { continue };
+                match record.fitness {
+                    Some(f) => tally.fitness.push(f),
+                    None => tally.failed += 1,
                 }
                 advance(&tally);
                 batch.push(record);
                 if batch.len() >= FLUSH_ROWS {
-                    db_seconds += flush(store, config, &mut batch).await?;
+                    db_seconds += flush(store, &mut batch).await?;
                     last_flush = Instant::now();
                 }
             },
             _ = ticker.tick() => {
                 if !batch.is_empty() && last_flush.elapsed() >= FLUSH_EVERY {
-                    db_seconds += flush(store, config, &mut batch).await?;
+                    db_seconds += flush(store, &mut batch).await?;
                     last_flush = Instant::now();
                 }
             }
         }
     }
-    db_seconds += flush(store, config, &mut batch).await?;
+    db_seconds += flush(store, &mut batch).await?;
     Ok(db_seconds)
 }
 
 /// Writes and empties `batch`; gives the seconds it took.
-async fn flush(store: &Store, config: &Config, batch: &mut Vec<EvalRecord>) -> anyhow::Result<f64> {
+async fn flush(store: &Store, batch: &mut Vec<EvalRecord>) -> anyhow::Result<f64> {
     let t = Instant::now();
-    store.record_results(config.fitness, batch).await?;
+    store.record_results(batch).await?;
     crate::metrics::get().stored(batch);
     batch.clear();
     Ok(t.elapsed().as_secs_f64())
@@ -520,9 +536,132 @@ fn fmt_speed(v: Option<f64>) -> String {
     v.map_or_else(|| "-".into(), |v| format!("{v:.3}"))
 }
 
-fn to_record(r: JobResult) -> EvalRecord {
+/// Turns job results into individuals' records: at once without a list of environments, else once an
+/// individual has a result in every environment.
+struct Gather<'c> {
+    config: &'c Config,
+    waiting: HashMap<i64, Vec<Option<EnvironmentRecord>>>,
+}
+
+impl<'c> Gather<'c> {
+    fn new(config: &'c Config) -> Self {
+        Gather {
+            config,
+            waiting: HashMap::new(),
+        }
+    }
+
+    /// The record of `r`'s individual when `r` completes it.
+    fn add(&mut self, r: JobResult) -> Option<EvalRecord> {
+        let list = &self.config.environments;
+        let fitness = self.config.fitness;
+        if list.is_empty() {
+            let (outcome, wall) = outcome_of(r.outcome);
+            return Some(EvalRecord {
+                id: r.individual_id,
+                fitness: outcome.as_ref().ok().map(|t| fitness.of(t)),
+                outcome,
+                attempts: r.attempts,
+                worker: r.worker,
+                wall_seconds: wall,
+                environments: Vec::new(),
+            });
+        }
+        let id = r.individual_id;
+        let index = r.environment;
+        let slots = self
+            .waiting
+            .entry(id)
+            .or_insert_with(|| vec![None; list.len()]);
+        let (outcome, wall) = outcome_of(r.outcome);
+        let Some(slot) = slots.get_mut(index) else {
+            tracing::error!(
+                individual = id,
+                environment = index,
+                "a result for no environment"
+            );
+            return None;
+        };
+        *slot = Some(EnvironmentRecord {
+            index: index as u32,
+            name: list[index].name.clone(),
+            fitness: outcome.as_ref().ok().map(|t| fitness.of(t)),
+            outcome,
+            attempts: r.attempts,
+            worker: r.worker,
+            wall_seconds: wall,
+        });
+        if slots.iter().any(Option::is_none) {
+            return None;
+        }
+        let environments = self.waiting.remove(&id)?.into_iter().flatten().collect();
+        Some(across_environments(self.config, id, environments))
+    }
+}
+
+/// An individual's record from its evaluations in every environment of the list: the mean of each trait
+/// (the body's traits are the same in each), the fitness by `environment_fitness`, and the first failure
+/// in list order if any environment failed.
+fn across_environments(
+    config: &Config,
+    id: i64,
+    environments: Vec<EnvironmentRecord>,
+) -> EvalRecord {
+    let failure = environments.iter().find_map(|e| {
+        e.outcome.as_ref().err().map(|f| Failure {
+            code: f.code,
+            message: format!("in environment {}: {}", e.name, f.message),
+        })
+    });
+    let outcome = match failure {
+        Some(f) => Err(f),
+        None => {
+            let traits: Vec<&Traits> = environments
+                .iter()
+                .filter_map(|e| e.outcome.as_ref().ok())
+                .collect();
+            Ok(mean_traits(&traits))
+        }
+    };
+    let fitness = outcome.is_ok().then(|| {
+        let values: Vec<f64> = environments.iter().filter_map(|e| e.fitness).collect();
+        config.environment_fitness.of(&config.environments, &values)
+    });
+    let mut workers: Vec<&str> = Vec::new();
+    for w in environments.iter().filter_map(|e| e.worker.as_deref()) {
+        if !workers.contains(&w) {
+            workers.push(w);
+        }
+    }
+    let walls: Vec<f64> = environments.iter().filter_map(|e| e.wall_seconds).collect();
+    EvalRecord {
+        id,
+        outcome,
+        fitness,
+        attempts: environments.iter().map(|e| e.attempts).sum(),
+        worker: (!workers.is_empty()).then(|| workers.join(", ")),
+        wall_seconds: (!walls.is_empty()).then(|| walls.iter().sum()),
+        environments,
+    }
+}
+
+/// The body of the first (the body is the same in every environment) with the mean of each behavioural
+/// trait.
+fn mean_traits(traits: &[&Traits]) -> Traits {
+    let n = traits.len() as f64;
+    Traits {
+        morphology: traits[0].morphology,
+        speed: traits.iter().map(|t| t.speed).sum::<f64>() / n,
+        balance: traits.iter().map(|t| t.balance).sum::<f64>() / n,
+    }
+}
+
+/// The traits in a worker's answer, or why there are none, with the worker's simulation time.
+fn outcome_of(
+    outcome: Result<proto::v1::EvaluateResponse, NoAnswer>,
+) -> (Result<Traits, Failure>, Option<f64>) {
     let failure = |code, message| Err(Failure { code, message });
-    let (outcome, wall) = match r.outcome {
+    match outcome {
         Ok(resp) => {
             let wall = Some(resp.wall_seconds);
             match convert::outcome_from_proto(&resp) {
@@ -545,13 +684,6 @@ fn to_record(r: JobResult) -> EvalRecord {
         }
         Err(NoAnswer::Rejected(reason)) => (failure(FailureCode::Rejected, reason), None),
         Err(NoAnswer::GaveUp(reason)) => (failure(FailureCode::GaveUp, reason), None),
-    };
-    EvalRecord {
-        id: r.individual_id,
-        outcome,
-        attempts: r.attempts,
-        worker: r.worker,
-        wall_seconds: wall,
     }
 }
 
@@ -562,6 +694,7 @@ mod tests {
     fn job(id: i64) -> Job {
         Job {
             individual_id: id,
+            environment: 0,
             request: Default::default(),
         }
     }

@@ -27,6 +27,8 @@ pub enum Purpose {
     Run = 6,
     /// Resampling in the statistics.
     Bootstrap = 7,
+    /// An individual's evaluation in one environment of a list, from its own evaluation seed.
+    Environment = 8,
 }
 
 /// The stream for `purpose` at `generation` for individual `id` of the experiment seeded with `seed`.

@@ -6,6 +6,7 @@
 //! and stored config texts with it, ignoring every other key.
 
 use crate::{Settings, SettingsError};
+use evaluation::environments::{self, EnvironmentFitness, EnvironmentsError, NamedEnvironment};
 use robot::encoding::ExperimentEncoding;
 use robot::{DecodeSettings, EncodingKind, EncodingParams, ParamsError};
 use thiserror::Error;
@@ -19,6 +20,11 @@ pub struct EvaluationConfig {
     pub params: EncodingParams,
     /// How every robot is simulated.
     pub sim: Settings,
+    /// The environments each robot is evaluated in, when more than `[sim]`'s one (top-level
+    /// `environments`).
+    pub environments: Vec<NamedEnvironment>,
+    /// How the fitness is made from the environments' (top-level `environment_fitness`).
+    pub environment_fitness: EnvironmentFitness,
 }
 
 /// Why a config's encoding or `[sim]` part cannot be used; each names the key at fault.
@@ -33,6 +39,9 @@ pub enum ConfigError {
     /// A simulation setting out of range (the message names it as the config does: `sim.duration`).
     #[error("sim.{} = {}: {}", .0.name, .0.value, .0.expected)]
     Sim(SettingsError),
+    /// A list of environments that cannot be used.
+    #[error(transparent)]
+    Environments(#[from] EnvironmentsError),
 }
 
 // Not `#[from]`, which would make the setting's own message a source and say it twice.
@@ -42,11 +51,15 @@ impl From<SettingsError> for ConfigError {
     }
 }
 
-/// The `[sim]` section (other keys are ignored).
+/// The `[sim]` section and the list of environments (other keys are ignored).
 #[derive(serde::Deserialize)]
 struct SimSection {
     #[serde(default)]
     sim: Settings,
+    #[serde(default)]
+    environments: Vec<NamedEnvironment>,
+    #[serde(default)]
+    environment_fitness: EnvironmentFitness,
 }
 
 impl EvaluationConfig {
@@ -59,6 +72,8 @@ impl EvaluationConfig {
             encoding: encoding.encoding,
             params: encoding.params,
             sim: section.sim,
+            environments: section.environments,
+            environment_fitness: section.environment_fitness,
         };
         config.validate()?;
         Ok(config)
@@ -67,8 +82,28 @@ impl EvaluationConfig {
     /// Checks every encoding parameter and simulation setting.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.sim.validate()?;
+        environments::validate(
+            &self.environments,
+            &self.environment_fitness,
+            &self.sim.environment,
+        )?;
         self.params.validate()?;
         Ok(())
+    }
+
+    /// The settings of each evaluation of one robot: one per environment of the list, in its order, or
+    /// `[sim]`'s alone.
+    pub fn evaluation_settings(&self) -> Vec<Settings> {
+        if self.environments.is_empty() {
+            return vec![self.sim.clone()];
+        }
+        self.environments
+            .iter()
+            .map(|e| Settings {
+                environment: e.environment,
+                ..self.sim.clone()
+            })
+            .collect()
     }
 
     /// How this experiment's genotypes decode.
@@ -94,6 +129,28 @@ mod tests {
         assert_eq!(c.decode_settings().max_modules, 12);
         let d = EvaluationConfig::parse(TREE).unwrap();
         assert_eq!(d.sim, Settings::default());
+        assert_eq!(d.evaluation_settings(), [Settings::default()]);
+    }
+
+    #[test]
+    fn a_list_of_environments_gives_one_evaluation_in_each() {
+        let c = EvaluationConfig::parse(&format!(
+            "environment_fitness = \"min\"\n{TREE}[sim]\nduration = 5.0\n\
+             [[environments]]\nname = \"flat\"\n\
+             [[environments]]\nname = \"hill\"\nkind = \"slope\"\nangle = 10.0\n"
+        ))
+        .unwrap();
+        assert_eq!(c.environment_fitness, EnvironmentFitness::Min);
+        let settings = c.evaluation_settings();
+        assert_eq!(settings.len(), 2);
+        assert!(settings.iter().all(|s| s.duration == 5.0));
+        assert_eq!(settings[0].environment, c.environments[0].environment);
+        assert_eq!(settings[1].environment, c.environments[1].environment);
+        let e = EvaluationConfig::parse(&format!(
+            "{TREE}[sim.environment]\nfriction = 0.5\n[[environments]]\nname = \"flat\"\n"
+        ))
+        .unwrap_err();
+        assert!(e.to_string().contains("both set"), "{e}");
     }
 
     #[test]

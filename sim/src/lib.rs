@@ -23,8 +23,9 @@ pub use physics::{JointModel, Physics};
 pub use record::{Recorded, RecordedFrame, Recording, record};
 // The vocabulary of an evaluation, re-exported so that users of the engine need one crate.
 pub use evaluation::{
-    CpgOutput, Environment, Evaluation, FitnessTrait, GROUND_FRICTION, Ground, Pose, Settings,
-    SettingsError, SimFailure, TRAITS, TraitDescriptor, Traits, schema,
+    CpgOutput, Environment, EnvironmentFitness, Evaluation, FitnessTrait, GROUND_FRICTION, Ground,
+    NamedEnvironment, Pose, Settings, SettingsError, SimFailure, TRAITS, TraitDescriptor, Traits,
+    environments, schema,
 };
 pub use world::World;
 

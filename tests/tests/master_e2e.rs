@@ -232,6 +232,83 @@ fn an_environment_reaches_the_workers_and_its_results_do_not_depend_on_worker_co
     );
 }
 
+/// Two environments of a list, the fitness the lower of the two.
+const TWO_ENVIRONMENTS: &str = "environment_fitness = \"min\"\n\
+    [[environments]]\nname = \"flat\"\n\
+    [[environments]]\nname = \"hill\"\nkind = \"slope\"\nangle = 10.0\n";
+
+#[test]
+fn a_run_in_two_environments_on_two_local_workers_killed_and_resumed_is_the_one_worker_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = config(dir.path(), "two", TWO_ENVIRONMENTS);
+    let cfg = cfg.to_str().unwrap();
+    let a = start_worker("127.0.0.1:0", 1);
+    let one = dir.path().join("one.sqlite");
+    run_on(cfg, &one, &[&a]);
+    assert_integrity(&one);
+    let reference = contents(&one);
+
+    let resumed = dir.path().join("resumed.sqlite");
+    let local = |command: &str| {
+        let mut args = vec![command];
+        if command == "run" {
+            args.extend(["--config", cfg]);
+        }
+        args.extend(["--db", resumed.to_str().unwrap(), "--local-workers", "2"]);
+        args.into_iter().map(String::from).collect::<Vec<_>>()
+    };
+    let args = local("run");
+    let mut m = spawn_master(
+        &args.iter().map(String::as_str).collect::<Vec<_>>(),
+        &dir.path().join("resumed.log"),
+    );
+    assert!(wait_until(Duration::from_secs(120), || {
+        resumed.exists() && evaluated(&resumed) >= POPULATION * GENERATIONS / 2
+    }));
+    m.kill();
+    assert!(
+        evaluated(&resumed) < POPULATION * GENERATIONS,
+        "killed too late"
+    );
+    run_master(
+        &local("resume")
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_integrity(&resumed);
+    assert_eq!(
+        contents(&resumed),
+        reference,
+        "one worker vs two, killed and resumed"
+    );
+
+    // Every evaluated individual has a result in each environment; its fitness is the lower speed, its
+    // speed the mean, and the body's traits are the same in both.
+    let c = read(&one).unwrap();
+    let speed = sim::TRAITS.iter().position(|t| t.name == "speed").unwrap();
+    let size = sim::TRAITS.iter().position(|t| t.name == "size").unwrap();
+    let mut differ = 0;
+    for i in c.individuals.iter().filter(|i| i.status == Status::Ok) {
+        let e: Vec<_> = c
+            .environment_results
+            .iter()
+            .filter(|r| r.individual_id == i.id)
+            .collect();
+        assert_eq!(
+            e.iter().map(|r| r.name.as_str()).collect::<Vec<_>>(),
+            ["flat", "hill"]
+        );
+        let (flat, hill) = (e[0].traits[speed].unwrap(), e[1].traits[speed].unwrap());
+        assert_eq!(i.fitness, Some(flat.min(hill)), "{}", i.id);
+        assert_eq!(i.traits[speed], Some((flat + hill) / 2.0), "{}", i.id);
+        assert_eq!(e[0].traits[size], i.traits[size]);
+        assert_eq!(e[1].traits[size], i.traits[size]);
+        differ += usize::from(flat != hill);
+    }
+    assert!(differ > 0, "the slope changes how far robots go");
+}
+
 #[test]
 fn an_lsystem_run_resumes_exactly_with_its_innovation_registry() {
     let dir = tempfile::tempdir().unwrap();

@@ -275,16 +275,15 @@ impl SyntheticRun {
             };
             records.push(EvalRecord {
                 id,
+                fitness: outcome.as_ref().ok().map(|t| FitnessTrait::speed().of(t)),
                 outcome,
                 attempts: 1,
                 worker: Some("synthetic".into()),
                 wall_seconds: Some(0.5),
+                environments: Vec::new(),
             });
         }
-        store
-            .record_results(FitnessTrait::speed(), &records)
-            .await
-            .expect("results");
+        store.record_results(&records).await.expect("results");
         store
             .complete_generation(self.experiment_id, self.next_generation - 1, 1.0)
             .await

@@ -24,6 +24,9 @@ use tonic::{Code, Status};
 pub struct Job {
     /// Database id of the individual.
     pub individual_id: i64,
+    /// Which of the individual's evaluations: its environment's index in the experiment's list (0 without
+    /// a list).
+    pub environment: usize,
     /// The request sent to a worker.
     pub request: EvaluateRequest,
 }
@@ -33,6 +36,8 @@ pub struct Job {
 pub struct JobResult {
     /// Database id of the individual.
     pub individual_id: i64,
+    /// The job's environment index.
+    pub environment: usize,
     /// The worker's answer, or why no worker could give one.
     pub outcome: Result<EvaluateResponse, NoAnswer>,
     /// Attempts made, the final one included.
@@ -626,6 +631,7 @@ impl Pool {
             // The receiver lives as long as the run; if it is gone, the run is being torn down.
             let _ = results.send(JobResult {
                 individual_id: p.job.individual_id,
+                environment: p.job.environment,
                 outcome,
                 attempts,
                 worker: Some(url.clone()),

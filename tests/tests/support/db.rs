@@ -1,6 +1,6 @@
 //! Reading a run database in end-to-end tests, through the lineage crate's snapshot API.
 
-use lineage::{ExperimentRow, GenerationRow, IndividualRow, Reader, Status};
+use lineage::{EnvironmentRow, ExperimentRow, GenerationRow, IndividualRow, Reader, Status};
 use std::path::Path;
 
 /// What a database holds, read through the lineage crate's snapshot API.
@@ -11,6 +11,8 @@ pub struct Contents {
     pub generations: Vec<GenerationRow>,
     /// Every individual.
     pub individuals: Vec<IndividualRow>,
+    /// Every evaluation in an environment of a list.
+    pub environment_results: Vec<EnvironmentRow>,
 }
 
 /// Runs a future to completion on a fresh single-threaded runtime.
@@ -31,6 +33,7 @@ pub fn read(db: &Path) -> lineage::Result<Contents> {
             experiments: snapshot.experiments().await?,
             generations: snapshot.generations().await?,
             individuals: snapshot.individuals().await?,
+            environment_results: snapshot.environment_results().await?,
         };
         drop(snapshot);
         reader.close().await;
@@ -53,10 +56,23 @@ pub fn encoding_states(db: &Path) -> Vec<(u32, Option<String>)> {
 }
 
 /// Everything the determinism contract covers, per individual in id order, every trait of the schema
-/// included; floats as bits.
+/// included, then each evaluation in an environment of a list; floats as bits.
 pub fn contents(db: &Path) -> Vec<String> {
     let bits = |v: Option<f64>| v.map(f64::to_bits);
-    individuals(db)
+    let c = read(db).unwrap();
+    let per_environment = c.environment_results.iter().map(|r| {
+        format!(
+            "environment {} {} {} {} {:?} {:?} {:?}",
+            r.individual_id,
+            r.environment,
+            r.name,
+            r.status.name(),
+            r.failure,
+            bits(r.fitness),
+            r.traits.iter().map(|v| bits(*v)).collect::<Vec<_>>(),
+        )
+    });
+    c.individuals
         .iter()
         .map(|r| {
             format!(
@@ -75,6 +91,7 @@ pub fn contents(db: &Path) -> Vec<String> {
                 r.traits.iter().map(|v| bits(*v)).collect::<Vec<_>>(),
             )
         })
+        .chain(per_environment)
         .collect()
 }
 
