@@ -71,7 +71,25 @@ pub struct Run {
     pub config: String,
     /// Individuals by generation, each in position order; index = generation number.
     pub generations: Vec<Vec<Individual>>,
+    /// Each individual's evaluation in each environment of the run's list (none without a list).
+    pub environments: Environments,
     by_id: HashMap<i64, (usize, usize)>,
+}
+
+/// The environments of a run's list and every individual's traits in each.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Environments {
+    /// The environments' names, in list order.
+    pub names: Vec<String>,
+    /// By individual id: its traits in each environment, in list order; `None` where it failed there.
+    pub values: HashMap<i64, Vec<Option<[Option<f64>; Trait::COUNT]>>>,
+}
+
+impl Environments {
+    /// Whether the run had no list.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
 }
 
 impl Run {
@@ -116,8 +134,33 @@ impl Run {
             code_version: String::new(),
             config: String::new(),
             generations,
+            environments: Environments::default(),
             by_id,
         }
+    }
+
+    /// The run as evaluated in its environment `name` alone: each individual's traits are those it had
+    /// there (failed where it failed there); none when the run's list has no such environment.
+    pub fn in_environment(&self, name: &str) -> Option<Run> {
+        let k = self.environments.names.iter().position(|n| n == name)?;
+        let mut out = self.clone();
+        out.environments = Environments::default();
+        for i in out.generations.iter_mut().flatten() {
+            if i.status == Status::Pending {
+                continue;
+            }
+            match self.environments.values.get(&i.id).and_then(|v| v.get(k)) {
+                Some(Some(traits)) => {
+                    i.traits = *traits;
+                    i.status = Status::Ok;
+                }
+                _ => {
+                    i.traits = [None; Trait::COUNT];
+                    i.status = Status::Failed;
+                }
+            }
+        }
+        Some(out)
     }
 
     /// The individual with row id `id`, if it belongs to this run.
@@ -218,6 +261,29 @@ impl Dataset {
             }
         }
         (out, scales)
+    }
+
+    /// The environments of the runs' lists, in the order the runs list them first.
+    pub fn environment_names(&self) -> Vec<String> {
+        let mut names: Vec<String> = Vec::new();
+        for n in self.runs.iter().flat_map(|r| &r.environments.names) {
+            if !names.contains(n) {
+                names.push(n.clone());
+            }
+        }
+        names
+    }
+
+    /// The runs that were evaluated in environment `name`, as evaluated there alone
+    /// ([`Run::in_environment`]).
+    pub fn in_environment(&self, name: &str) -> Dataset {
+        Dataset {
+            runs: self
+                .runs
+                .iter()
+                .filter_map(|r| r.in_environment(name))
+                .collect(),
+        }
     }
 
     /// The encodings present, sorted by name.

@@ -45,8 +45,13 @@ fn lsystem_config(dir: &Path, name: &str) -> PathBuf {
 
 /// Integrity of a finished run: full generations, parents from the previous generation, nothing pending.
 fn assert_integrity(db: &Path) {
+    assert_integrity_of(db, POPULATION, GENERATIONS);
+}
+
+/// [`assert_integrity`] of a run of `population` robots and `generations` generations.
+fn assert_integrity_of(db: &Path, population: i64, generations: i64) {
     let c = read(db).unwrap();
-    let per_gen: Vec<(i64, i64)> = (0..GENERATIONS)
+    let per_gen: Vec<(i64, i64)> = (0..generations)
         .map(|g| {
             let n = c
                 .individuals
@@ -56,9 +61,9 @@ fn assert_integrity(db: &Path) {
             (g, n as i64)
         })
         .collect();
-    let expected: Vec<(i64, i64)> = (0..GENERATIONS).map(|g| (g, POPULATION)).collect();
+    let expected: Vec<(i64, i64)> = (0..generations).map(|g| (g, population)).collect();
     assert_eq!(per_gen, expected, "individuals per generation");
-    assert_eq!(c.individuals.len() as i64, POPULATION * GENERATIONS);
+    assert_eq!(c.individuals.len() as i64, population * generations);
     let by_id: std::collections::HashMap<i64, &IndividualRow> =
         c.individuals.iter().map(|i| (i.id, i)).collect();
     for child in &c.individuals {
@@ -87,7 +92,7 @@ fn assert_integrity(db: &Path) {
         .filter(|i| i.status == Status::Ok && i.fitness.is_some() && i.traits[size] >= Some(1.0))
         .count() as i64;
     assert!(
-        ok > POPULATION * GENERATIONS / 2,
+        ok > population * generations / 2,
         "most robots evaluate fine, got {ok}"
     );
 }
@@ -232,20 +237,31 @@ fn an_environment_reaches_the_workers_and_its_results_do_not_depend_on_worker_co
     );
 }
 
-/// Two environments of a list, the fitness the lower of the two.
+/// Two environments of a list, the fitness the lower of the two, in a population large enough for the
+/// report's genetic correlations between them to have intervals.
 const TWO_ENVIRONMENTS: &str = "environment_fitness = \"min\"\n\
     [[environments]]\nname = \"flat\"\n\
     [[environments]]\nname = \"hill\"\nkind = \"slope\"\nangle = 10.0\n";
+const GXE_POPULATION: i64 = 30;
+const GXE_GENERATIONS: i64 = 3;
 
 #[test]
 fn a_run_in_two_environments_on_two_local_workers_killed_and_resumed_is_the_one_worker_run() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = config(dir.path(), "two", TWO_ENVIRONMENTS);
+    let sized = std::fs::read_to_string(config(dir.path(), "two", TWO_ENVIRONMENTS))
+        .unwrap()
+        .replace(
+            &format!("population_size = {POPULATION}\ngenerations = {GENERATIONS}"),
+            &format!("population_size = {GXE_POPULATION}\ngenerations = {GXE_GENERATIONS}"),
+        );
+    let cfg = dir.path().join("two.toml");
+    std::fs::write(&cfg, sized).unwrap();
     let cfg = cfg.to_str().unwrap();
+    let total = GXE_POPULATION * GXE_GENERATIONS;
     let a = start_worker("127.0.0.1:0", 1);
     let one = dir.path().join("one.sqlite");
     run_on(cfg, &one, &[&a]);
-    assert_integrity(&one);
+    assert_integrity_of(&one, GXE_POPULATION, GXE_GENERATIONS);
     let reference = contents(&one);
 
     let resumed = dir.path().join("resumed.sqlite");
@@ -263,20 +279,17 @@ fn a_run_in_two_environments_on_two_local_workers_killed_and_resumed_is_the_one_
         &dir.path().join("resumed.log"),
     );
     assert!(wait_until(Duration::from_secs(120), || {
-        resumed.exists() && evaluated(&resumed) >= POPULATION * GENERATIONS / 2
+        resumed.exists() && evaluated(&resumed) >= total / 2
     }));
     m.kill();
-    assert!(
-        evaluated(&resumed) < POPULATION * GENERATIONS,
-        "killed too late"
-    );
+    assert!(evaluated(&resumed) < total, "killed too late");
     run_master(
         &local("resume")
             .iter()
             .map(String::as_str)
             .collect::<Vec<_>>(),
     );
-    assert_integrity(&resumed);
+    assert_integrity_of(&resumed, GXE_POPULATION, GXE_GENERATIONS);
     assert_eq!(
         contents(&resumed),
         reference,
@@ -307,6 +320,36 @@ fn a_run_in_two_environments_on_two_local_workers_killed_and_resumed_is_the_one_
         differ += usize::from(flat != hill);
     }
     assert!(differ > 0, "the slope changes how far robots go");
+
+    // The report has the genotype-by-environment section, with a finite r_G and interval for a trait the
+    // slope changes (over every generation: the first alone has too few families).
+    let dataset = support::db::block_on(analysis::db::load_all(&[&one])).unwrap();
+    let out = dir.path().join("report");
+    let options = analysis::report::ReportOptions {
+        gallery: None,
+        bodies: None,
+        trajectories: None,
+        replays: false,
+        ..Default::default()
+    };
+    analysis::report::write_report(&dataset, &out, &options).unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Genotype by environment"), "no G×E section");
+    let csv =
+        std::fs::read_to_string(out.join("tables/cross_environment_correlations_all.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let finite = |line: &str| {
+        let cells: Vec<&str> = line.split(',').collect();
+        ["r_g", "ci_low", "ci_high"]
+            .iter()
+            .all(|c| cells[column(c)].parse::<f64>().is_ok_and(f64::is_finite))
+    };
+    assert!(
+        csv.lines().skip(1).any(finite),
+        "no finite r_G with an interval:\n{csv}"
+    );
+    assert!(out.join("figures/reaction_norms_speed.png").exists());
 }
 
 #[test]

@@ -7,11 +7,13 @@ mod bands;
 mod histogram;
 mod labels;
 mod legend;
+mod reaction_norms;
 mod scatter;
 mod trajectory;
 
 pub use bands::{BandFigure, Line, Panel};
 pub use histogram::{Histogram, HistogramPanel};
+pub use reaction_norms::{NormPanel, ReactionNorms};
 pub use scatter::{Label, Scatter};
 pub use trajectory::{TEN, TrajectoryFigure, TrajectoryLine};
 
@@ -127,6 +129,8 @@ pub enum AnyFigure {
     Histogram(Histogram),
     /// Paths on the ground.
     Trajectory(TrajectoryFigure),
+    /// Each robot's trait across environments.
+    ReactionNorms(ReactionNorms),
 }
 
 impl Figure for AnyFigure {
@@ -136,6 +140,7 @@ impl Figure for AnyFigure {
             AnyFigure::Bands(f) => f.size(),
             AnyFigure::Histogram(f) => f.size(),
             AnyFigure::Trajectory(f) => f.size(),
+            AnyFigure::ReactionNorms(f) => f.size(),
         }
     }
 
@@ -145,6 +150,7 @@ impl Figure for AnyFigure {
             AnyFigure::Bands(f) => f.draw(root),
             AnyFigure::Histogram(f) => f.draw(root),
             AnyFigure::Trajectory(f) => f.draw(root),
+            AnyFigure::ReactionNorms(f) => f.draw(root),
         }
     }
 }

@@ -4,7 +4,9 @@
 
 use super::analyses::Heritabilities;
 use super::provenance::ConfigFile;
-use super::sections::{bookkeeping, dynamics, estimators, first_generation, robots, summary};
+use super::sections::{
+    bookkeeping, dynamics, environments, estimators, first_generation, robots, summary,
+};
 use super::{Item, Section, html, markdown, relative};
 use crate::dataset::Dataset;
 use crate::error::{AnalysisError, Result};
@@ -115,6 +117,7 @@ pub fn write_report(
     let mut sections = summary::sections(&mut c, &h);
     sections.extend(first_generation::sections(&mut c, &h)?);
     sections.extend(estimators::sections(&mut c, &h));
+    sections.extend(environments::sections(&mut c));
     sections.extend(dynamics::sections(&mut c));
     sections.extend(robots::sections(&mut c)?);
     let (appendix, configs) = bookkeeping::sections(&mut c);

@@ -2,7 +2,7 @@
 //! the runs of the encoding, either of generation 1 on 0 (the paper's generations: the parents are the random
 //! generation 0, selected once) or of every complete generation on its parents.
 
-use crate::dataset::{Dataset, Status};
+use crate::dataset::{Dataset, Individual, Run, Status};
 use crate::format::number;
 use crate::stats::bootstrap::{BootstrapConfig, NoInterval};
 use crate::stats::genetic_correlation::{self, NotEstimable, Records};
@@ -32,7 +32,7 @@ impl Generations {
         }
     }
 
-    fn stem(self) -> &'static str {
+    pub(crate) fn stem(self) -> &'static str {
         match self {
             Generations::First => "first",
             Generations::All => "all",
@@ -96,7 +96,21 @@ fn records(
     traits: &[Trait],
     generations: Generations,
 ) -> (Records, LeftOut, usize) {
-    let mut out = Records::new(traits.len());
+    column_records(dataset, encoding, traits.len(), generations, |_, i, k| {
+        i.get(traits[k])
+    })
+}
+
+/// The midparent-offspring records of `columns` values, `value(run, individual, column)` each, for the
+/// runs of `encoding`: offspring whose own and whose parents' evaluations succeeded with every value known.
+pub(crate) fn column_records(
+    dataset: &Dataset,
+    encoding: &str,
+    columns: usize,
+    generations: Generations,
+    value: impl Fn(&Run, &Individual, usize) -> Option<f64>,
+) -> (Records, LeftOut, usize) {
+    let mut out = Records::new(columns);
     let mut left_out = LeftOut::default();
     let mut families: HashMap<(usize, usize, Vec<i64>), usize> = HashMap::new();
     let mut groups = 0;
@@ -124,14 +138,18 @@ fn records(
                     left_out.failed += 1;
                     continue;
                 }
-                let value = |t: Trait| -> Option<(f64, f64)> {
-                    let v: Option<Vec<f64>> =
-                        parents.iter().map(|p| p.and_then(|p| p.get(t))).collect();
+                let pair = |k: usize| -> Option<(f64, f64)> {
+                    let v: Option<Vec<f64>> = parents
+                        .iter()
+                        .map(|p| p.and_then(|p| value(run, p, k)))
+                        .collect();
                     let v = v?;
-                    Some((v.iter().sum::<f64>() / v.len() as f64, child.get(t)?))
+                    Some((
+                        v.iter().sum::<f64>() / v.len() as f64,
+                        value(run, child, k)?,
+                    ))
                 };
-                let Some(values) = traits.iter().map(|&t| value(t)).collect::<Option<Vec<_>>>()
-                else {
+                let Some(values) = (0..columns).map(pair).collect::<Option<Vec<_>>>() else {
                     left_out.missing += 1;
                     continue;
                 };
@@ -148,6 +166,15 @@ fn records(
 }
 
 fn note(traits: &[Trait], pair: &genetic_correlation::Pair) -> String {
+    not_estimable_note(traits, pair)
+}
+
+/// Why a pair of columns named `names` has no estimate or no interval, or that it is outside [−1, 1];
+/// empty otherwise.
+pub(crate) fn not_estimable_note(
+    names: &[impl std::fmt::Display],
+    pair: &genetic_correlation::Pair,
+) -> String {
     match &pair.value {
         Err(NotEstimable::TooFewRecords { n, needed }) => {
             format!("not estimable: {n} offspring with every trait, at least {needed} needed")
@@ -158,7 +185,7 @@ fn note(traits: &[Trait], pair: &genetic_correlation::Pair) -> String {
         }) => format!(
             "not estimable: the midparent-offspring covariance of {} is {} (≤ 0: no heritable variance \
              detected)",
-            traits[*trait_index],
+            names[*trait_index],
             number(*covariance)
         ),
         Ok(e) => {

@@ -6,6 +6,7 @@
 pub mod animal;
 pub mod breeder;
 pub mod encoding_comparison;
+pub mod environments;
 pub mod estimate;
 pub mod extremes;
 pub mod first_generation;

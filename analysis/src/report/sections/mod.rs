@@ -3,6 +3,7 @@
 
 pub(super) mod bookkeeping;
 pub(super) mod dynamics;
+pub(super) mod environments;
 pub(super) mod estimators;
 pub(super) mod first_generation;
 pub(super) mod robots;

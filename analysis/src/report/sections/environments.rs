@@ -1,0 +1,126 @@
+//! Genotype by environment, for runs that evaluated every robot in several environments: each trait's
+//! heritability in each, its genetic correlation r_G between them, and each robot's trait across them.
+
+use super::super::assemble::Contents;
+use super::super::{Item, Section};
+use crate::plots::{AnyFigure, NormPanel, ReactionNorms};
+use crate::study::environments::{
+    correlation_table, cross_environment, heritability_by_environment, heritability_table, reading,
+    varying_traits,
+};
+use crate::study::genetic_correlations::Generations;
+use crate::traits::Trait;
+
+/// The most robots drawn per panel of a reaction-norm figure (generation 0 in position order).
+const NORM_LINES: usize = 200;
+
+/// The genotype-by-environment section, when the runs have a list of two environments or more.
+pub(in crate::report) fn sections(c: &mut Contents) -> Option<Section> {
+    let environments = c.dataset.environment_names();
+    if environments.len() < 2 {
+        return None;
+    }
+    let traits = varying_traits(c.dataset);
+    let bootstrap = c.options.bootstrap;
+    let first = cross_environment(c.dataset, &traits, Generations::First, &bootstrap);
+    let all = cross_environment(c.dataset, &traits, Generations::All, &bootstrap);
+    let mut items: Vec<Item> = vec![Item::Text(reading(&first).join(" "))];
+    items.push(c.table(
+        correlation_table(&first),
+        None,
+        "r_G of each trait between each pair of environments, generation 1 on 0, runs of an encoding \
+         pooled; \"clearly below 1\" when the whole interval is.",
+        false,
+    ));
+    let by_environment = heritability_by_environment(c.dataset, &traits, &bootstrap);
+    items.push(c.table(
+        heritability_table(&by_environment),
+        None,
+        "The first-generation table of each environment alone: h² of offspring on midparent there.",
+        false,
+    ));
+    for &t in &traits {
+        let figure = reaction_norms(c, &environments, t);
+        items.push(c.figure(
+            AnyFigure::ReactionNorms(figure),
+            &crate::report::stem(&["reaction_norms", t.name()]),
+            &format!("Reaction norms of {}", t.name()),
+            &format!(
+                "Each of up to {NORM_LINES} robots of generation 0 per encoding: its {} in each \
+                 environment (black: the median). Crossing lines are robots the environments rank \
+                 differently.",
+                t.label()
+            ),
+        ));
+    }
+    let mut all_table = correlation_table(&all);
+    all_table.name = "cross_environment_correlations_all".into();
+    items.push(Item::Folded {
+        summary: "r_G over every generation".into(),
+        items: vec![c.table(
+            all_table,
+            None,
+            "As above, every complete generation on its parents, each run's generation centred on its \
+             own means (selection shapes these parents).",
+            false,
+        )],
+    });
+    Some(Section {
+        id: "environments",
+        title: "Genotype by environment".into(),
+        intro: format!(
+            "Every robot was evaluated in each of {} environments ({}). A trait measured in two \
+             environments is read as two traits: r_G = ½ [cov(X_mp, Y_o) + cov(Y_mp, X_o)] / \
+             √(cov(X_mp, X_o) cov(Y_mp, Y_o)) (Falconer 1952), X and Y the trait in each environment, \
+             midparent (mp) and offspring (o) values, 95 % bootstrap interval over families. r_G near 1: \
+             the genes that make a robot good in one environment make it good in the other; below 1: \
+             selection in one environment is partly wasted in the other.",
+            environments.len(),
+            environments.join(", ")
+        ),
+        grid: false,
+        items,
+    })
+}
+
+/// Each encoding's first `NORM_LINES` robots of generation 0 evaluated in every environment.
+fn reaction_norms(c: &Contents, environments: &[String], t: Trait) -> ReactionNorms {
+    let panels = c
+        .encodings
+        .iter()
+        .map(|encoding| {
+            let lines = c
+                .dataset
+                .runs_of(encoding)
+                .flat_map(|run| {
+                    run.generations
+                        .first()
+                        .into_iter()
+                        .flatten()
+                        .filter_map(|i| {
+                            let values = run.environments.values.get(&i.id)?;
+                            environments
+                                .iter()
+                                .map(|name| {
+                                    let k =
+                                        run.environments.names.iter().position(|n| n == name)?;
+                                    values.get(k)?.as_ref()?[t.index()]
+                                })
+                                .collect::<Option<Vec<f64>>>()
+                        })
+                })
+                .take(NORM_LINES)
+                .collect();
+            NormPanel {
+                title: format!("{encoding} encoding"),
+                lines,
+                colour: c.colour(encoding),
+            }
+        })
+        .collect();
+    ReactionNorms {
+        environments: environments.to_vec(),
+        y_label: t.label(),
+        panels,
+    }
+}
