@@ -1,5 +1,6 @@
 //! The ground of an [`Environment`] in the world: its colliders, the gravity it implies, and its height under
-//! a point (for the start pose and the check that no part went through it).
+//! a point (for the start pose and the check that no part went through it). The pictures of a robot draw
+//! their ground from the same [`Terrain`] (its height, terraces and start pose).
 //!
 //! A slope is simulated in the slope's own frame: the ground stays the plane z = 0 and gravity tilts. That is
 //! the same physics as a tilted plane, keeps every measure in the ground's frame (speed along the surface,
@@ -7,6 +8,7 @@
 //! random function; steps are square terraces of boxes rising outward from the start.
 
 use crate::geometry;
+use crate::layout::Layout;
 use evaluation::{Environment, GROUND_FRICTION, Ground};
 use rapier3d::math::{Pose, Real, Rotation, Vec3};
 use rapier3d::prelude::*;
@@ -37,6 +39,18 @@ enum Shape {
     },
     /// Terraces `height` above each other and `depth` deep.
     Steps { height: f64, depth: f64 },
+}
+
+/// One terrace of steps: the square ring between `inner` and `outer` (half sides, m) with its tread at
+/// `top` (m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Terrace {
+    /// Half the side of the square the terrace surrounds (its riser).
+    pub inner: f64,
+    /// Half the side of its outer edge.
+    pub outer: f64,
+    /// The height of its tread.
+    pub top: f64,
 }
 
 /// One sinusoid of rough ground: height w sin(k · p + phase), the weights summing to 1.
@@ -97,6 +111,43 @@ impl Terrain {
             } => amplitude * field(waves, x, y),
             Shape::Steps { height, depth } => height * terrace(x, y, *depth) as f64,
         }
+    }
+
+    /// The distance between the heightfield's samples of rough ground (m); none for other grounds.
+    pub fn cell(&self) -> Option<f64> {
+        match &self.shape {
+            Shape::Rough { cell, .. } => Some(*cell),
+            _ => None,
+        }
+    }
+
+    /// The terraces of steps around the central plateau, inside out; none for other grounds.
+    pub fn terraces(&self) -> Vec<Terrace> {
+        match &self.shape {
+            Shape::Steps { height, depth } => terraces(*height, *depth),
+            _ => Vec::new(),
+        }
+    }
+
+    /// How far to raise `layout` (which starts just above z = 0) so that it starts just above the ground
+    /// under its footprint: the world's start pose, and the pictures' of a robot in this environment.
+    pub fn start_lift(&self, layout: &Layout) -> f64 {
+        let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for b in &layout.boxes {
+            let centre = [
+                layout.parts[b.part][0] + b.offset[0],
+                layout.parts[b.part][1] + b.offset[1],
+            ];
+            let reach = b.half.iter().fold(0.0, |r: f64, h| r.max(*h)) * 3f64.sqrt();
+            for k in 0..2 {
+                min[k] = min[k].min(centre[k] - reach);
+                max[k] = max[k].max(centre[k] + reach);
+            }
+        }
+        if min[0] > max[0] {
+            return 0.0;
+        }
+        self.highest_under(min, max)
     }
 
     /// The highest the ground's surface reaches over the rectangle from `min` to `max` (x, y), or above it:
@@ -203,18 +254,29 @@ fn terrace(x: f64, y: f64, depth: f64) -> u32 {
     ((r + depth / 2.0) / depth).floor().min(f64::from(u32::MAX)) as u32
 }
 
-/// The boxes of every terrace out to [`HALF_EXTENT`]: (half extents, centre), each from 1 m below the ground
-/// up to its top.
-fn terrace_boxes(height: f64, depth: f64) -> Vec<([f64; 3], [f64; 3])> {
-    let mut boxes = Vec::new();
+/// Every terrace of steps `height` high and `depth` deep out to [`HALF_EXTENT`], inside out.
+fn terraces(height: f64, depth: f64) -> Vec<Terrace> {
+    let mut out = Vec::new();
     let mut k = 1u32;
     loop {
         let inner = depth / 2.0 + f64::from(k - 1) * depth;
         if inner >= HALF_EXTENT {
             break;
         }
-        let outer = inner + depth;
-        let top = f64::from(k) * height;
+        out.push(Terrace {
+            inner,
+            outer: inner + depth,
+            top: f64::from(k) * height,
+        });
+        k += 1;
+    }
+    out
+}
+
+/// The boxes of every terrace: (half extents, centre), each from 1 m below the ground up to its top.
+fn terrace_boxes(height: f64, depth: f64) -> Vec<([f64; 3], [f64; 3])> {
+    let mut boxes = Vec::new();
+    for Terrace { inner, outer, top } in terraces(height, depth) {
         let (hz, cz) = ((top + 1.0) / 2.0, (top - 1.0) / 2.0);
         let (mid, half_tread) = ((inner + outer) / 2.0, depth / 2.0);
         // Two strips across the whole terrace in y, two between them in x.
@@ -222,7 +284,6 @@ fn terrace_boxes(height: f64, depth: f64) -> Vec<([f64; 3], [f64; 3])> {
             boxes.push(([half_tread, outer, hz], [s * mid, 0.0, cz]));
             boxes.push(([inner, half_tread, hz], [0.0, s * mid, cz]));
         }
-        k += 1;
     }
     boxes
 }
@@ -328,5 +389,14 @@ mod tests {
         assert!((t.highest_under([-0.3, -0.1], [0.1, 0.1]) - 0.03).abs() < 1e-12);
         let boxes = terrace_boxes(0.03, 0.4);
         assert_eq!(boxes.len(), 4 * 30);
+        // The terraces the pictures draw are the ground's: each tread at its top, its riser at its inner edge.
+        let terraces = t.terraces();
+        assert_eq!(terraces.len(), 30);
+        for (k, r) in terraces.iter().enumerate() {
+            assert_eq!(t.height_at((r.inner + r.outer) / 2.0, 0.0), r.top);
+            assert_eq!(t.height_at(0.0, r.outer - 1e-9), r.top);
+            let below = if k == 0 { 0.0 } else { terraces[k - 1].top };
+            assert_eq!(t.height_at(r.inner - 1e-9, 0.0), below, "{k}");
+        }
     }
 }

@@ -103,7 +103,7 @@ pub fn build_in(
     }
     let groups = robot_groups(physics);
     let layout = Layout::of(body);
-    let lift = start_lift(&layout, &terrain);
+    let lift = terrain.start_lift(&layout);
 
     // Boxes come module by module in pre-order, so every part is created (at its box's first use) before
     // the boxes and hinges that hang on it; a hinge follows its joint's child-side box.
@@ -152,27 +152,6 @@ pub fn build_in(
         motor_damping: physics.motor_damping,
         terrain,
     })
-}
-
-/// How far to raise the layout (which starts just above z = 0) so that it starts just above the ground
-/// under its footprint.
-fn start_lift(layout: &Layout, terrain: &Terrain) -> f64 {
-    let (mut min, mut max) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for b in &layout.boxes {
-        let centre = [
-            layout.parts[b.part][0] + b.offset[0],
-            layout.parts[b.part][1] + b.offset[1],
-        ];
-        let reach = b.half.iter().fold(0.0, |r: f64, h| r.max(*h)) * 3f64.sqrt();
-        for k in 0..2 {
-            min[k] = min[k].min(centre[k] - reach);
-            max[k] = max[k].max(centre[k] + reach);
-        }
-    }
-    if min[0] > max[0] {
-        return 0.0;
-    }
-    terrain.highest_under(min, max)
 }
 
 /// Degrees of freedom of a multibody's free-floating root, which come first in its coordinates.
