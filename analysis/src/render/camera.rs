@@ -1,5 +1,7 @@
 //! From world coordinates to the picture: a view direction, a projection, and the fit to the image.
 
+use super::floor::{Tilt, to_simulation};
+
 /// How depth shows.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Projection {
@@ -77,7 +79,21 @@ impl View {
     /// A view of the points `extent` (every point that must show) by `camera`, filling a `size` picture with
     /// a margin.
     pub fn fit(camera: &Camera, extent: &[[f64; 3]], size: [u32; 2]) -> View {
-        let basis = camera.basis();
+        View::fit_in(camera, None, extent, size)
+    }
+
+    /// [`View::fit`] of a scene shown turned by `tilt` ([`super::floor::tilt`]): the camera is where
+    /// `camera` says in the display, so in the simulation's frame (the scene's) its basis is turned back.
+    pub fn fit_in(
+        camera: &Camera,
+        tilt: Option<&Tilt>,
+        extent: &[[f64; 3]],
+        size: [u32; 2],
+    ) -> View {
+        let basis = match tilt {
+            None => camera.basis(),
+            Some(t) => camera.basis().map(|b| to_simulation(t, b)),
+        };
         let n = extent.len().max(1) as f64;
         let mut centre = [0.0; 3];
         for p in extent {
@@ -127,6 +143,16 @@ impl View {
         let mut v = self.clone();
         v.offset = [v.offset[0] + by[0], v.offset[1] + by[1]];
         v
+    }
+
+    /// Towards the eye, in the scene's frame (unit length).
+    pub fn eye(&self) -> [f64; 3] {
+        self.basis[0]
+    }
+
+    /// Whether the ground plane z = 0 of the scene is seen from above (not edge-on or from below).
+    pub fn sees_ground(&self) -> bool {
+        self.basis[0][2] > 0.0
     }
 
     /// The picture's size in pixels.

@@ -1,9 +1,16 @@
-//! Drawing a scene: the ground grid, the visible faces of every box far to near, shaded, and the hinge
-//! axes on top; into an RGB buffer (then PNG) or an SVG document, from the same drawing code.
+//! Drawing a scene: the ground (a grid on flat ground and slopes, shaded terraces for steps, a shaded
+//! relief for rough ground), the visible faces of every box far to near, shaded, and the hinge axes on top;
+//! into an RGB buffer (then PNG) or an SVG document, from the same drawing code.
+//!
+//! The ground is drawn first and the robot over it: a robot stands on its ground, and the camera looks from
+//! above, so only a crest or a terrace's edge in front of it could hide part of it, which is left unhidden.
 
 use super::camera::{Camera, View, sub};
+use super::floor::{self, Relief};
 use super::scene::{FACES, Scene};
+use plotters::coord::Shift;
 use plotters::prelude::*;
+use sim::Terrain;
 use std::path::{Path, PathBuf};
 
 /// How a picture is made.
@@ -214,8 +221,14 @@ fn layout(scene: &Scene, render: &Render) -> Layout {
         grid_corner(x1, y0),
         grid_corner(x1, y1),
     ]);
+    let tilt = floor::tilt(&scene.environment);
     Layout {
-        view: View::fit(&render.camera, &extent, [render.size, render.size]),
+        view: View::fit_in(
+            &render.camera,
+            tilt.as_ref(),
+            &extent,
+            [render.size, render.size],
+        ),
         grid: [x0, x1, y0, y1],
     }
 }
@@ -233,7 +246,7 @@ fn paint<DB: DrawingBackend>(backend: DB, scene: &Scene, render: &Render) {
         &view,
         &Ground {
             grid,
-            visible: render.camera.elevation > 0.0,
+            visible: view.sees_ground(),
         },
         &Overlay::default(),
     );
@@ -273,27 +286,19 @@ pub fn paint_with<DB: DrawingBackend>(
     // Drawing into memory with in-range coordinates does not fail; a failure would only leave the
     // picture incomplete, never corrupt anything, so the results are ignored.
     let _ = root.fill(&WHITE);
-    let [x0, x1, y0, y1] = ground.grid;
-    let pitch = sim::geometry::PITCH;
-    let grid_corner = |i: i64, j: i64| [i as f64 * pitch, j as f64 * pitch, 0.0];
     let px = |p: [f64; 3]| {
         let [x, y] = view.pixel(p);
         (x.round() as i32, y.round() as i32)
     };
 
-    // The ground grid, unless the ground is seen edge-on or from below.
+    // The ground, unless it is seen edge-on or from below.
     if ground.visible {
-        for i in x0..=x1 {
-            let _ = root.draw(&PathElement::new(
-                vec![px(grid_corner(i, y0)), px(grid_corner(i, y1))],
-                GRID,
-            ));
-        }
-        for j in y0..=y1 {
-            let _ = root.draw(&PathElement::new(
-                vec![px(grid_corner(x0, j)), px(grid_corner(x1, j))],
-                GRID,
-            ));
+        let terrain = Terrain::new(&scene.environment);
+        match scene.environment.ground {
+            sim::Ground::Steps { .. } => steps(&root, &terrain, ground.grid, view),
+            sim::Ground::Rough { .. } => relief(&root, &terrain, ground.grid, view),
+            // A slope is the plane z = 0 of the simulation, shown turned by the view.
+            sim::Ground::Flat | sim::Ground::Slope { .. } => grid(&root, ground.grid, &px),
         }
     }
 
@@ -358,6 +363,263 @@ pub fn paint_with<DB: DrawingBackend>(
         ));
     }
     let _ = root.present();
+}
+
+/// The grid lines of flat ground over the cells `grid` (first and last line along x, then along y).
+fn grid<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    grid: [i64; 4],
+    px: &dyn Fn([f64; 3]) -> (i32, i32),
+) {
+    let [x0, x1, y0, y1] = grid;
+    let pitch = sim::geometry::PITCH;
+    let grid_corner = |i: i64, j: i64| [i as f64 * pitch, j as f64 * pitch, 0.0];
+    for i in x0..=x1 {
+        let _ = root.draw(&PathElement::new(
+            vec![px(grid_corner(i, y0)), px(grid_corner(i, y1))],
+            GRID,
+        ));
+    }
+    for j in y0..=y1 {
+        let _ = root.draw(&PathElement::new(
+            vec![px(grid_corner(x0, j)), px(grid_corner(x1, j))],
+            GRID,
+        ));
+    }
+}
+
+/// Colour of a terrace's edges.
+pub const EDGE_COLOUR: [u8; 3] = [110, 110, 110];
+const EDGE: RGBColor = RGBColor(EDGE_COLOUR[0], EDGE_COLOUR[1], EDGE_COLOUR[2]);
+/// How much darker every other terrace's tread is than white, so that neighbours stand apart from above.
+pub const ODD_TREAD: f64 = 0.94;
+
+/// The grey of ground facing `normal`: white where it faces up as flat ground does, darker the more it
+/// turns away from the light (the viewer's `groundGrey` is the same).
+pub fn ground_grey(normal: [f64; 3]) -> f64 {
+    let away = (LIGHT[2] - dot(normal, LIGHT)).max(0.0);
+    255.0 * (1.0 - 0.75 * away).clamp(0.45, 1.0)
+}
+
+fn grey(v: f64) -> RGBColor {
+    let v = v.round().clamp(0.0, 255.0) as u8;
+    RGBColor(v, v, v)
+}
+
+/// The part of the rectangle x in `xs`, y in `ys` inside `rect` (x0, x1, y0, y1, m), if any.
+fn clip(xs: [f64; 2], ys: [f64; 2], rect: [f64; 4]) -> Option<([f64; 2], [f64; 2])> {
+    let x = [xs[0].max(rect[0]), xs[1].min(rect[1])];
+    let y = [ys[0].max(rect[2]), ys[1].min(rect[3])];
+    (x[0] < x[1] && y[0] < y[1]).then_some((x, y))
+}
+
+/// The cells `grid` in metres: x0, x1, y0, y1.
+fn extent(grid: [i64; 4]) -> [f64; 4] {
+    grid.map(|g| g as f64 * sim::geometry::PITCH)
+}
+
+/// Steps over the cells `grid`: from the central plateau outward (lower terraces first, as the ones
+/// outside them stand higher and nearer the camera on the near side), each terrace's riser where it faces
+/// the eye, its tread with the grid lines on it, and its edges.
+fn steps<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    terrain: &Terrain,
+    grid: [i64; 4],
+    view: &View,
+) {
+    let rect = extent(grid);
+    let reach = rect.iter().fold(0.0f64, |r, v| r.max(v.abs()));
+    let terraces = terrain.terraces();
+    let plateau = terraces.first().map_or(reach, |t| t.inner);
+    tread(
+        root,
+        view,
+        rect,
+        ([-plateau, plateau], [-plateau, plateau]),
+        0.0,
+        255.0,
+    );
+    let mut below = 0.0;
+    for (k, t) in terraces.iter().enumerate() {
+        if t.inner >= reach {
+            break;
+        }
+        risers(root, view, rect, t.inner, [below, t.top]);
+        let white = if k % 2 == 0 { 255.0 * ODD_TREAD } else { 255.0 };
+        let (a, b) = (t.inner, t.outer);
+        for strip in [
+            ([a, b], [-b, b]),
+            ([-b, -a], [-b, b]),
+            ([-a, a], [a, b]),
+            ([-a, a], [-b, -a]),
+        ] {
+            tread(root, view, rect, strip, t.top, white);
+        }
+        square(root, view, rect, t.inner, t.top);
+        below = t.top;
+    }
+}
+
+/// A flat tread over the rectangle `(xs, ys)` at height `z`, clipped to `rect`, with the grid lines on it.
+fn tread<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    view: &View,
+    rect: [f64; 4],
+    (xs, ys): ([f64; 2], [f64; 2]),
+    z: f64,
+    white: f64,
+) {
+    let Some((x, y)) = clip(xs, ys, rect) else {
+        return;
+    };
+    let px = |p: [f64; 2]| {
+        let [u, v] = view.pixel([p[0], p[1], z]);
+        (u.round() as i32, v.round() as i32)
+    };
+    let corners = vec![
+        px([x[0], y[0]]),
+        px([x[1], y[0]]),
+        px([x[1], y[1]]),
+        px([x[0], y[1]]),
+    ];
+    let colour = grey(white * ground_grey([0.0, 0.0, 1.0]) / 255.0);
+    let _ = root.draw(&Polygon::new(corners, colour.filled()));
+    let pitch = sim::geometry::PITCH;
+    let lines = |lo: f64, hi: f64| (lo / pitch).ceil() as i64..=(hi / pitch).floor() as i64;
+    for i in lines(x[0], x[1]) {
+        let u = i as f64 * pitch;
+        let _ = root.draw(&PathElement::new(vec![px([u, y[0]]), px([u, y[1]])], GRID));
+    }
+    for j in lines(y[0], y[1]) {
+        let v = j as f64 * pitch;
+        let _ = root.draw(&PathElement::new(vec![px([x[0], v]), px([x[1], v])], GRID));
+    }
+}
+
+/// The four sides of the square of half side `r` at height `z`, as edges, clipped to `rect`.
+fn square<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    view: &View,
+    rect: [f64; 4],
+    r: f64,
+    z: f64,
+) {
+    for (a, b) in square_sides(r, rect) {
+        let px = |p: [f64; 2]| {
+            let [u, v] = view.pixel([p[0], p[1], z]);
+            (u.round() as i32, v.round() as i32)
+        };
+        let _ = root.draw(&PathElement::new(vec![px(a), px(b)], EDGE));
+    }
+}
+
+/// The sides of the square of half side `r` centred on the origin, clipped to `rect`: (from, to) in x-y.
+fn square_sides(r: f64, rect: [f64; 4]) -> Vec<([f64; 2], [f64; 2])> {
+    let mut sides = Vec::new();
+    for s in [-1.0, 1.0] {
+        let x = s * r;
+        if (rect[0]..=rect[1]).contains(&x)
+            && let Some((_, y)) = clip([x - 1.0, x + 1.0], [-r, r], rect)
+        {
+            sides.push(([x, y[0]], [x, y[1]]));
+        }
+        let y = s * r;
+        if (rect[2]..=rect[3]).contains(&y)
+            && let Some((x, _)) = clip([-r, r], [y - 1.0, y + 1.0], rect)
+        {
+            sides.push(([x[0], y], [x[1], y]));
+        }
+    }
+    sides
+}
+
+/// The risers of the terrace whose inner edge is the square of half side `r`, from `z[0]` up to `z[1]`: the
+/// sides facing the eye, shaded, with their bottom edge.
+fn risers<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    view: &View,
+    rect: [f64; 4],
+    r: f64,
+    z: [f64; 2],
+) {
+    for (a, b) in square_sides(r, rect) {
+        // A riser faces the centre: its normal points from its side towards the origin.
+        let normal = if a[0] == b[0] {
+            [-a[0].signum(), 0.0, 0.0]
+        } else {
+            [0.0, -a[1].signum(), 0.0]
+        };
+        let mid = [
+            (a[0] + b[0]) / 2.0,
+            (a[1] + b[1]) / 2.0,
+            (z[0] + z[1]) / 2.0,
+        ];
+        if !view.faces_eye(mid, normal) {
+            continue;
+        }
+        let px = |p: [f64; 2], h: f64| {
+            let [u, v] = view.pixel([p[0], p[1], h]);
+            (u.round() as i32, v.round() as i32)
+        };
+        let quad = vec![px(a, z[0]), px(b, z[0]), px(b, z[1]), px(a, z[1])];
+        let _ = root.draw(&Polygon::new(quad, grey(ground_grey(normal)).filled()));
+        let _ = root.draw(&PathElement::new(vec![px(a, z[0]), px(b, z[0])], EDGE));
+    }
+}
+
+/// Rough ground over the cells `grid`: the [`Relief`]'s quads far to near, each shaded by its slope, with
+/// the grid lines that run along its sides.
+fn relief<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    terrain: &Terrain,
+    grid: [i64; 4],
+    view: &View,
+) {
+    let Some(r) = Relief::of(terrain, grid) else {
+        return;
+    };
+    let px = |p: [f64; 3]| {
+        let [x, y] = view.pixel(p);
+        (x.round() as i32, y.round() as i32)
+    };
+    let mut quads = Vec::new();
+    for j in 0..r.count[1].saturating_sub(1) {
+        for i in 0..r.count[0].saturating_sub(1) {
+            let c = [
+                r.point(i, j),
+                r.point(i + 1, j),
+                r.point(i + 1, j + 1),
+                r.point(i, j + 1),
+            ];
+            let normal = unit(cross(sub(c[2], c[0]), sub(c[3], c[1])));
+            let centre = [0, 1, 2].map(|k| c.iter().map(|q| q[k]).sum::<f64>() / 4.0);
+            // The sides on grid lines: (from corner, to corner).
+            let mut lines = Vec::new();
+            for (along_x, index, side) in [
+                (true, j, (0, 1)),
+                (true, j + 1, (3, 2)),
+                (false, i, (0, 3)),
+                (false, i + 1, (1, 2)),
+            ] {
+                if r.on_grid(index, along_x) {
+                    lines.push(side);
+                }
+            }
+            quads.push((view.depth(centre), c, grey(ground_grey(normal)), lines));
+        }
+    }
+    quads.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for (_, c, colour, lines) in &quads {
+        let pixels: Vec<(i32, i32)> = c.iter().map(|&p| px(p)).collect();
+        let _ = root.draw(&Polygon::new(pixels.clone(), colour.filled()));
+        // The outline in the fill's colour closes the seams between neighbouring quads.
+        let mut outline = pixels.clone();
+        outline.push(pixels[0]);
+        let _ = root.draw(&PathElement::new(outline, *colour));
+        for &(a, b) in lines {
+            let _ = root.draw(&PathElement::new(vec![pixels[a], pixels[b]], GRID));
+        }
+    }
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {

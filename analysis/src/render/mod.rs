@@ -3,10 +3,12 @@
 //! A small software renderer (no GPU, no window system): the body's boxes in their start pose
 //! ([`scene`]), projected by an isometric or perspective [`camera`], their visible faces shaded and drawn
 //! far to near (painter's order, [`draw`]). Each module kind has its colour; a joint's hinge axis is drawn
-//! through it.
+//! through it. The ground under the robot is its environment's ([`floor`]): a grid on flat ground, the
+//! same grid turned with the robot on a slope, terraces for steps, a shaded relief for rough ground.
 
 pub mod camera;
 pub mod draw;
+pub mod floor;
 pub mod scene;
 pub mod source;
 

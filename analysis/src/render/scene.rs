@@ -1,8 +1,9 @@
-//! The boxes of a body in world coordinates (m): in its start pose, or in a recorded frame of a replay.
+//! The boxes of a body in world coordinates (m): in its start pose, or in a recorded frame of a replay, on
+//! the ground of the environment it is evaluated in.
 
 use robot::{Body, ModuleKind};
 use sim::geometry;
-use sim::{Layout, PartPose};
+use sim::{Environment, Layout, PartPose, Terrain};
 
 /// What a box is part of, which decides its colour.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -64,6 +65,8 @@ pub struct Scene {
     pub cuboids: Vec<Cuboid>,
     /// The hinge axis of every joint.
     pub axes: Vec<Axis>,
+    /// Where the robot is: its ground is drawn under it ([`super::floor`]).
+    pub environment: Environment,
 }
 
 impl Scene {
@@ -72,6 +75,34 @@ impl Scene {
     pub fn of_body(body: &Body) -> Scene {
         let layout = Layout::of(body);
         Scene::posed(&layout, &layout.rest())
+    }
+
+    /// The body in the start pose the simulator gives it in `environment`: raised just above the highest
+    /// ground under its footprint, on that ground.
+    pub fn of_body_in(body: &Body, environment: &Environment) -> Scene {
+        Scene::start(&Layout::of(body), environment)
+    }
+
+    /// The start pose of `layout` in `environment` ([`Scene::of_body_in`]).
+    pub fn start(layout: &Layout, environment: &Environment) -> Scene {
+        let lift = Terrain::new(environment).start_lift(layout);
+        let rest: Vec<PartPose> = layout
+            .rest()
+            .into_iter()
+            .map(|mut p| {
+                p.position[2] += lift;
+                p
+            })
+            .collect();
+        Scene::posed(layout, &rest).on(*environment)
+    }
+
+    /// The same boxes on the ground of `environment` (their poses are the simulation's already).
+    pub fn on(self, environment: Environment) -> Scene {
+        Scene {
+            environment,
+            ..self
+        }
     }
 
     /// The boxes of `layout` with its rigid parts at `poses` (in [`Layout::parts`] order, as a recorded
@@ -110,7 +141,11 @@ impl Scene {
                 }
             })
             .collect();
-        Scene { cuboids, axes }
+        Scene {
+            cuboids,
+            axes,
+            environment: Environment::default(),
+        }
     }
 
     /// The smallest and largest world coordinates of the boxes.
