@@ -1,8 +1,11 @@
-//! A replay's frames as pictures: a camera that follows the core at a fixed scale, the ground grid under
-//! it, the core's path so far on the ground, and the time and speed in the top left corner.
+//! A replay's frames as pictures: a camera that follows the core at a fixed scale, the ground of the
+//! environment under it, the core's path so far on the ground, and the time and speed in the top left
+//! corner.
 
 use super::Replay;
+use crate::render::floor::{self, Tilt};
 use crate::render::{Camera, Ground, Overlay, Picture, Projection, Scene, View, picture_with};
+use sim::Terrain;
 use sim::geometry::PITCH;
 
 /// Every frame of a replay, ready to draw.
@@ -23,6 +26,9 @@ pub struct Film {
     pub radius: f64,
     /// Height of the highest point of any frame (m).
     pub height: f64,
+    /// How the scene is turned for display (a slope's [`floor::tilt`]).
+    pub tilt: Option<Tilt>,
+    terrain: Terrain,
     camera: Camera,
     size: u32,
 }
@@ -31,16 +37,18 @@ impl Film {
     /// The frames of `replay`; a replay without frames (its run could not start) has one, the start pose.
     pub fn new(replay: &Replay, look: &super::Look) -> Film {
         let layout = &replay.recording.layout;
+        let environment = replay.environment;
         let (mut scenes, mut times, mut core) = (Vec::new(), Vec::new(), Vec::new());
         for f in &replay.recording.frames {
-            scenes.push(Scene::posed(layout, &f.parts));
+            scenes.push(Scene::posed(layout, &f.parts).on(environment));
             times.push(f.t);
             core.push(f.parts.first().map_or([0.0; 3], |p| p.position));
         }
         if scenes.is_empty() {
-            scenes.push(Scene::posed(layout, &layout.rest()));
+            scenes.push(Scene::start(layout, &environment));
             times.push(0.0);
-            core.push(layout.parts.first().copied().unwrap_or([0.0; 3]));
+            let [x, y, z] = layout.parts.first().copied().unwrap_or([0.0; 3]);
+            core.push([x, y, z + Terrain::new(&environment).start_lift(layout)]);
         }
         let centre = smoothed(&times, &core);
         let (mut radius, mut height) = (0.1f64, 0.05f64);
@@ -65,6 +73,8 @@ impl Film {
             notes,
             radius: radius + PITCH,
             height,
+            tilt: floor::tilt(&environment),
+            terrain: Terrain::new(&environment),
             camera: look.camera,
             size: look.size,
         }
@@ -107,7 +117,12 @@ impl Film {
                 ]
             })
             .collect();
-        View::fit(&self.camera, &extent, [self.size, self.size])
+        View::fit_in(
+            &self.camera,
+            self.tilt.as_ref(),
+            &extent,
+            [self.size, self.size],
+        )
     }
 
     /// The ground grid of frame `k`: the cells around the camera's centre.
@@ -124,7 +139,7 @@ impl Film {
         let (y0, y1) = cells(cy);
         Ground {
             grid: [x0, x1, y0, y1],
-            visible: self.camera.elevation > 0.0,
+            visible: self.fitted(self.centre[k]).sees_ground(),
         }
     }
 
@@ -153,7 +168,7 @@ impl Film {
         let overlay = Overlay {
             path: self.core[..=k]
                 .iter()
-                .map(|&[x, y, _]| [x, y, 0.0])
+                .map(|&[x, y, _]| [x, y, self.terrain.height_at(x, y)])
                 .collect(),
             text,
         };

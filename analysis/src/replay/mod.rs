@@ -33,6 +33,8 @@ pub struct Replay {
     pub fps: f64,
     /// The evaluation time (s).
     pub duration: f64,
+    /// Where it was evaluated: the ground drawn under it.
+    pub environment: sim::Environment,
 }
 
 /// Whether a replayed trait equals the stored one.
@@ -100,6 +102,7 @@ impl Replay {
             stored,
             fps,
             duration: settings.duration,
+            environment: settings.environment,
         }
     }
 
