@@ -68,15 +68,17 @@ enum Command {
     /// Draws a robot's body in its start pose as a PNG or SVG picture (by the extension of --out).
     ///
     /// Every module is drawn as its boxes, coloured by kind (core yellow, brick blue, joint red, with its
-    /// hinge axis in black), on a ground grid one cell wide.
+    /// hinge axis in black), on the ground of its experiment's (or --config's) environment: a grid one cell
+    /// wide on flat ground, turned with the robot on a slope, terraces for steps, a shaded relief for rough
+    /// ground.
     ///
     /// Example: analysis render --db runs/quick-tree.sqlite --id 240 --out robot.png
     Render(robot::RenderArgs),
     /// Simulates a robot's evaluation again and writes its gait as an animated GIF or one self-contained
     /// HTML page (by the extension of --out), saying whether speed and balance equal the stored ones.
     ///
-    /// The frames follow the core, with its path so far on the ground and the time and average speed in a
-    /// corner; the HTML page can play, pause, scrub and turn the camera (drag). A stored individual is
+    /// The frames follow the core over the ground it was evaluated on, with its path so far on the ground
+    /// and the time and average speed in a corner; the HTML page can play, pause, scrub and turn the camera (drag). A stored individual is
     /// simulated with its experiment's settings; a body file gets the reference gait. An individual whose
     /// evaluation failed is drawn as far as its simulation goes (its start pose at least) with the failure
     /// stated; one not evaluated yet is refused.

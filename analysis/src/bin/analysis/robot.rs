@@ -30,9 +30,10 @@ impl RenderArgs {
         } = self;
         let camera = camera.camera()?;
         let robot = robot.source()?;
-        let body = render::source::body_of(&robot).await?;
+        let (body, environment) = render::source::pictured(&robot).await?;
         let render = render::Render { camera, size };
-        render::write_picture(&render::Scene::of_body(&body), &render, &out)?;
+        let scene = render::Scene::of_body_in(&body, &environment);
+        render::write_picture(&scene, &render, &out)?;
         eprintln!("wrote {} ({} modules)", out.display(), body.size());
         Ok(())
     }
