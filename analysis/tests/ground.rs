@@ -308,6 +308,12 @@ fn data(page: &str) -> serde_json::Value {
     serde_json::from_str(&page[start..end]).unwrap()
 }
 
+/// The page's viewer script (its last).
+fn script(page: &str) -> &str {
+    let s = page.rsplit("<script>").next().unwrap();
+    &s[..s.find("</script>").unwrap()]
+}
+
 fn replayed(environment: Environment) -> Replay {
     let b = body("gecko");
     let robot = Phenotype {
@@ -375,7 +381,6 @@ fn a_replay_page_holds_the_ground_the_physics_has() {
         assert!(x1 * per < origin[0] + count[0] as i64);
         assert!(y1 * per < origin[1] + count[1] as i64);
     }
-    assert!(page.contains("function ground()"));
 
     // Steps carry their terraces, a slope its tilt; flat ground carries nothing, as before.
     let steps = on(Ground::Steps {
@@ -421,7 +426,8 @@ fn a_replay_page_holds_the_ground_the_physics_has() {
     );
     let flat = replay::page::html(&replayed(Environment::default()), &look);
     assert!(data(&flat).get("ground").is_none());
-    assert!(!flat.contains("function ground()"));
+    // One viewer draws every ground: the flat page's script is the rough one's.
+    assert_eq!(script(&flat), script(&page));
 }
 
 #[test]

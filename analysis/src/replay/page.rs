@@ -73,7 +73,7 @@ struct Data<'a> {
     speed_after: f64,
     notes: &'a [String],
     verdict: &'static str,
-    /// The environment's ground; none on flat ground, whose page is what it was before environments.
+    /// The environment's ground; none on flat ground, which the viewer draws as the plain grid.
     #[serde(skip_serializing_if = "Option::is_none")]
     ground: Option<GroundData>,
 }
@@ -259,7 +259,7 @@ pub fn html(replay: &Replay, look: &Look) -> String {
     out.push_str("</ul>\n<script type=\"application/json\" id=\"replay-data\">");
     out.push_str(&json);
     out.push_str("</script>\n<script>");
-    out.push_str(&viewer(data.ground.is_some()));
+    out.push_str(VIEWER);
     out.push_str("</script>\n</body>\n</html>\n");
     out
 }
@@ -275,7 +275,8 @@ canvas { border: 1px solid #ddd; cursor: grab; touch-action: none; max-width: 10
 #summary { font-size: .9em; }
 ";
 
-/// The viewer: the camera model of `render::View`, the drawing of `render::draw`, the controls.
+/// The viewer of every page, whatever its ground: the camera model of `render::View`, the drawing of
+/// `render::draw` (the ground from the page data's optional `ground`, flat when it is absent), the controls.
 const VIEWER: &str = r##"
 (function () {
   "use strict";
@@ -294,6 +295,148 @@ const VIEWER: &str = r##"
   const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
   const unit = (v) => { const l = Math.max(Math.sqrt(dot(v, v)), 1e-12); return [v[0] / l, v[1] / l, v[2] / l]; };
 
+  // The ground of the page's environment, as render::draw draws it: G.turn turns a display direction into
+  // the simulation's frame (a slope's tilt), G.height is the ground's height under a point, G.draw draws the
+  // ground of Film::ground's cells around the camera's centre. Flat ground (no D.ground) is the identity: no
+  // turn, height 0, the plain grid.
+  function ground() {
+    const g = D.ground || { kind: "flat" }, pitch = D.pitch, L = D.light;
+    const GRID = "rgb(200,200,200)", EDGE = "rgb(110,110,110)";
+    const t = g.tilt;
+    const turn = t ? (v) => [0, 1, 2].map((j) => t[j] * v[0] + t[3 + j] * v[1] + t[6 + j] * v[2]) : (v) => v;
+    // draw::ground_grey
+    const grey = (nrm, white) => {
+      const away = Math.max(L[2] - dot(nrm, L), 0);
+      const x = Math.round(white * Math.min(Math.max(1 - 0.75 * away, 0.45), 1));
+      return "rgb(" + x + "," + x + "," + x + ")";
+    };
+    function line(v, a, b, colour) {
+      const p = v.pixel(a), q = v.pixel(b);
+      ctx.strokeStyle = colour; ctx.lineWidth = 1;
+      ctx.beginPath(); ctx.moveTo(p[0], p[1]); ctx.lineTo(q[0], q[1]); ctx.stroke();
+    }
+    function fill(v, pts, colour, outline) {
+      ctx.beginPath();
+      pts.forEach((p, i) => { const q = v.pixel(p); if (i === 0) ctx.moveTo(q[0], q[1]); else ctx.lineTo(q[0], q[1]); });
+      ctx.closePath(); ctx.fillStyle = colour; ctx.fill();
+      if (outline) { ctx.strokeStyle = colour; ctx.lineWidth = 1; ctx.stroke(); }
+    }
+    const clip = (xs, ys, R) => {
+      const x = [Math.max(xs[0], R[0]), Math.min(xs[1], R[1])], y = [Math.max(ys[0], R[2]), Math.min(ys[1], R[3])];
+      return x[0] < x[1] && y[0] < y[1] ? [x, y] : null;
+    };
+    // The plain grid of flat ground and of a slope (turned by G.turn), in one stroke.
+    function plane(v, c) {
+      ctx.strokeStyle = GRID;
+      ctx.lineWidth = 1;
+      ctx.beginPath();
+      for (let i = c[0]; i <= c[1]; i++) {
+        const a = v.pixel([i * pitch, c[2] * pitch, 0]), b = v.pixel([i * pitch, c[3] * pitch, 0]);
+        ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
+      }
+      for (let j = c[2]; j <= c[3]; j++) {
+        const a = v.pixel([c[0] * pitch, j * pitch, 0]), b = v.pixel([c[1] * pitch, j * pitch, 0]);
+        ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
+      }
+      ctx.stroke();
+    }
+    function tread(v, R, xs, ys, z, white) {
+      const c = clip(xs, ys, R);
+      if (!c) return;
+      const [x, y] = c;
+      fill(v, [[x[0], y[0], z], [x[1], y[0], z], [x[1], y[1], z], [x[0], y[1], z]], grey([0, 0, 1], white), false);
+      for (let i = Math.ceil(x[0] / pitch); i <= Math.floor(x[1] / pitch); i++) line(v, [i * pitch, y[0], z], [i * pitch, y[1], z], GRID);
+      for (let j = Math.ceil(y[0] / pitch); j <= Math.floor(y[1] / pitch); j++) line(v, [x[0], j * pitch, z], [x[1], j * pitch, z], GRID);
+    }
+    // draw::square_sides
+    function sides(r, R) {
+      const out = [];
+      for (const s of [-1, 1]) {
+        const x = s * r;
+        if (x >= R[0] && x <= R[1]) { const c = clip([x - 1, x + 1], [-r, r], R); if (c) out.push([[x, c[1][0]], [x, c[1][1]]]); }
+        const y = s * r;
+        if (y >= R[2] && y <= R[3]) { const c = clip([-r, r], [y - 1, y + 1], R); if (c) out.push([[c[0][0], y], [c[0][1], y]]); }
+      }
+      return out;
+    }
+    function steps(v, R) {
+      const reach = Math.max(...R.map(Math.abs));
+      const T = g.terraces;
+      const p0 = T.length ? T[0][0] : reach;
+      tread(v, R, [-p0, p0], [-p0, p0], 0, 255);
+      let below = 0;
+      T.forEach((tr, k) => {
+        const [a, b, top] = tr;
+        if (a >= reach) return;
+        for (const [u, w] of sides(a, R)) {
+          const nrm = u[0] === w[0] ? [-Math.sign(u[0]), 0, 0] : [0, -Math.sign(u[1]), 0];
+          const mid = [(u[0] + w[0]) / 2, (u[1] + w[1]) / 2, (below + top) / 2];
+          if (!v.facesEye(mid, nrm)) continue;
+          fill(v, [[u[0], u[1], below], [w[0], w[1], below], [w[0], w[1], top], [u[0], u[1], top]], grey(nrm, 255), false);
+          line(v, [u[0], u[1], below], [w[0], w[1], below], EDGE);
+        }
+        const white = k % 2 === 0 ? 255 * 0.94 : 255;
+        for (const [xs, ys] of [[[a, b], [-b, b]], [[-b, -a], [-b, b]], [[-a, a], [a, b]], [[-a, a], [-b, -a]]]) tread(v, R, xs, ys, top, white);
+        for (const [u, w] of sides(a, R)) line(v, [u[0], u[1], top], [w[0], w[1], top], EDGE);
+        below = top;
+      });
+    }
+    const hAt = (i, j) => g.h[j * g.count[0] + i] * D.unit;
+    const point = (i, j) => [(g.origin[0] + i) * g.step, (g.origin[1] + j) * g.step, hAt(i, j)];
+    function relief(v, c) {
+      const lim = (a, n) => Math.max(0, Math.min(n - 1, a));
+      const i0 = lim(c[0] * g.per_pitch - g.origin[0], g.count[0]), i1 = lim(c[1] * g.per_pitch - g.origin[0], g.count[0]);
+      const j0 = lim(c[2] * g.per_pitch - g.origin[1], g.count[1]), j1 = lim(c[3] * g.per_pitch - g.origin[1], g.count[1]);
+      const onGrid = (index, axis) => (((g.origin[axis] + index) % g.per_pitch) + g.per_pitch) % g.per_pitch === 0;
+      const quads = [];
+      for (let j = j0; j < j1; j++) {
+        for (let i = i0; i < i1; i++) {
+          const q = [point(i, j), point(i + 1, j), point(i + 1, j + 1), point(i, j + 1)];
+          const nrm = unit(cross(sub(q[2], q[0]), sub(q[3], q[1])));
+          const mid = [0, 1, 2].map((k) => (q[0][k] + q[1][k] + q[2][k] + q[3][k]) / 4);
+          const lines = [];
+          if (onGrid(j, 1)) lines.push([0, 1]);
+          if (onGrid(j + 1, 1)) lines.push([3, 2]);
+          if (onGrid(i, 0)) lines.push([0, 3]);
+          if (onGrid(i + 1, 0)) lines.push([1, 2]);
+          quads.push({ q: q, col: grey(nrm, 255), depth: v.depth(mid), lines: lines });
+        }
+      }
+      quads.sort((a, b) => a.depth - b.depth);
+      for (const f of quads) {
+        fill(v, f.q, f.col, true);
+        for (const [a, b] of f.lines) line(v, f.q[a], f.q[b], GRID);
+      }
+    }
+    function height(x, y) {
+      if (g.kind === "steps") {
+        const r = Math.max(Math.abs(x), Math.abs(y));
+        let top = 0;
+        for (const tr of g.terraces) if (r >= tr[0]) top = tr[2];
+        return top;
+      }
+      if (g.kind !== "rough") return 0;
+      // Between the samples, linearly.
+      const u = Math.max(0, Math.min(g.count[0] - 1, x / g.step - g.origin[0]));
+      const w = Math.max(0, Math.min(g.count[1] - 1, y / g.step - g.origin[1]));
+      const i = Math.min(Math.floor(u), g.count[0] - 2), j = Math.min(Math.floor(w), g.count[1] - 2);
+      if (i < 0 || j < 0) return hAt(0, 0);
+      const fu = u - i, fw = w - j;
+      return (1 - fw) * ((1 - fu) * hAt(i, j) + fu * hAt(i + 1, j)) + fw * ((1 - fu) * hAt(i, j + 1) + fu * hAt(i + 1, j + 1));
+    }
+    // The cells of Film::ground around the camera's centre: x0 x1 y0 y1.
+    function draw(v, at) {
+      const r = D.radius;
+      const cl = (c) => [Math.floor((c - r) / pitch) - 1, Math.ceil((c + r) / pitch) + 1];
+      const c = cl(at[0]).concat(cl(at[1]));
+      if (g.kind === "steps") steps(v, c.map((x) => x * pitch));
+      else if (g.kind === "rough") relief(v, c);
+      else plane(v, c);
+    }
+    return { turn: turn, height: height, draw: draw };
+  }
+  const G = ground();
+
   function pose(k, part) {
     const p = D.poses[k], i = 7 * part, u = D.unit;
     return [p[i] * u, p[i + 1] * u, p[i + 2] * u, p[i + 3] * u, p[i + 4] * u, p[i + 5] * u, p[i + 6] * u];
@@ -308,7 +451,7 @@ const VIEWER: &str = r##"
   // The camera of render::View, fitted to the square around the core as the GIF's is.
   function view(at) {
     const se = Math.sin(el), ce = Math.cos(el), sa = Math.sin(az), ca = Math.cos(az);
-    const eye = [ce * ca, ce * sa, se], right = [-sa, ca, 0], up = cross(eye, right);
+    const eye = G.turn([ce * ca, ce * sa, se]), right = G.turn([-sa, ca, 0]), up = cross(eye, right);
     const r = D.radius, ext = [];
     for (let i = 0; i < 8; i++) {
       ext.push([at[0] + (i & 1 ? r : -r), at[1] + (i & 2 ? r : -r), i & 4 ? D.height : 0]);
@@ -349,24 +492,10 @@ const VIEWER: &str = r##"
     const v = view(at);
     ctx.fillStyle = "#fff";
     ctx.fillRect(0, 0, D.size, D.size);
-    const ground = el > 0;
-    if (ground) {
-      // The grid of Film::ground: the cells around the camera's centre.
-      const r = D.radius, pitch = D.pitch;
-      const cells = (c) => [Math.floor((c - r) / pitch) - 1, Math.ceil((c + r) / pitch) + 1];
-      const [x0, x1] = cells(at[0]), [y0, y1] = cells(at[1]);
-      ctx.strokeStyle = "rgb(200,200,200)";
-      ctx.lineWidth = 1;
-      ctx.beginPath();
-      for (let i = x0; i <= x1; i++) {
-        const a = v.pixel([i * pitch, y0 * pitch, 0]), b = v.pixel([i * pitch, y1 * pitch, 0]);
-        ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
-      }
-      for (let j = y0; j <= y1; j++) {
-        const a = v.pixel([x0 * pitch, j * pitch, 0]), b = v.pixel([x1 * pitch, j * pitch, 0]);
-        ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
-      }
-      ctx.stroke();
+    // Whether the eye is above the ground's plane (on a slope, the turned vertical).
+    const above = G.turn([Math.cos(el) * Math.cos(az), Math.cos(el) * Math.sin(az), Math.sin(el)])[2] > 0;
+    if (above) {
+      G.draw(v, at);
       // The core's path so far.
       if (k > 0) {
         ctx.strokeStyle = rgb(D.path);
@@ -374,7 +503,7 @@ const VIEWER: &str = r##"
         ctx.beginPath();
         for (let f = 0; f <= k; f++) {
           const c = pose(f, 0);
-          const q = v.pixel([c[0], c[1], 0]);
+          const q = v.pixel([c[0], c[1], G.height(c[0], c[1])]);
           if (f === 0) ctx.moveTo(q[0], q[1]); else ctx.lineTo(q[0], q[1]);
         }
         ctx.stroke();
@@ -479,211 +608,77 @@ const VIEWER: &str = r##"
 })();
 "##;
 
-/// The viewer of a page: [`VIEWER`] itself on flat ground; on any other, with [`GROUND_VIEWER`] and the
-/// changes of [`SPLICES`] that make it draw the ground, so that a flat page keeps every byte it had before
-/// environments existed.
-fn viewer(ground: bool) -> String {
-    let mut v = VIEWER.to_string();
-    if ground {
-        for (anchor, with) in SPLICES {
-            v = v.replacen(anchor, with, 1);
-        }
-        let call = "  const G = ground();\n";
-        v = v.replacen(call, &format!("{call}{GROUND_VIEWER}"), 1);
-    }
-    v
-}
-
-/// What a page with a ground changes in [`VIEWER`]: each anchor (found exactly once, which a test checks)
-/// and what replaces it.
-const SPLICES: [(&str, &str); 5] = [
-    (
-        "  const unit = (v) => { const l = Math.max(Math.sqrt(dot(v, v)), 1e-12); return [v[0] / l, v[1] / l, v[2] / l]; };\n",
-        concat!(
-            "  const unit = (v) => { const l = Math.max(Math.sqrt(dot(v, v)), 1e-12); return [v[0] / l, v[1] / l, v[2] / l]; };\n",
-            "  const G = ground();\n"
-        ),
-    ),
-    (
-        "const eye = [ce * ca, ce * sa, se], right = [-sa, ca, 0], up = cross(eye, right);",
-        "const eye = G.turn([ce * ca, ce * sa, se]), right = G.turn([-sa, ca, 0]), up = cross(eye, right);",
-    ),
-    (
-        "    const ground = el > 0;\n",
-        "    const ground = G.turn([Math.cos(el) * Math.cos(az), Math.cos(el) * Math.sin(az), Math.sin(el)])[2] > 0;\n",
-    ),
-    (
-        r#"      // The grid of Film::ground: the cells around the camera's centre.
-      const r = D.radius, pitch = D.pitch;
-      const cells = (c) => [Math.floor((c - r) / pitch) - 1, Math.ceil((c + r) / pitch) + 1];
-      const [x0, x1] = cells(at[0]), [y0, y1] = cells(at[1]);
-      ctx.strokeStyle = "rgb(200,200,200)";
-      ctx.lineWidth = 1;
-      ctx.beginPath();
-      for (let i = x0; i <= x1; i++) {
-        const a = v.pixel([i * pitch, y0 * pitch, 0]), b = v.pixel([i * pitch, y1 * pitch, 0]);
-        ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
-      }
-      for (let j = y0; j <= y1; j++) {
-        const a = v.pixel([x0 * pitch, j * pitch, 0]), b = v.pixel([x1 * pitch, j * pitch, 0]);
-        ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
-      }
-      ctx.stroke();
-"#,
-        "      G.draw(v, at);\n",
-    ),
-    (
-        "const q = v.pixel([c[0], c[1], 0]);",
-        "const q = v.pixel([c[0], c[1], G.height(c[0], c[1])]);",
-    ),
-];
-
-/// The ground of a page's environment, as `render::draw` draws it: `G.turn` turns a display direction into
-/// the simulation's frame (a slope's tilt), `G.height` is the ground's height under a point, `G.draw` draws
-/// the ground of Film::ground's cells around the camera's centre.
-const GROUND_VIEWER: &str = r##"
-  function ground() {
-    const g = D.ground, pitch = D.pitch, L = D.light;
-    const GRID = "rgb(200,200,200)", EDGE = "rgb(110,110,110)";
-    const t = g.tilt;
-    const turn = t ? (v) => [0, 1, 2].map((j) => t[j] * v[0] + t[3 + j] * v[1] + t[6 + j] * v[2]) : (v) => v;
-    // draw::ground_grey
-    const grey = (nrm, white) => {
-      const away = Math.max(L[2] - dot(nrm, L), 0);
-      const x = Math.round(white * Math.min(Math.max(1 - 0.75 * away, 0.45), 1));
-      return "rgb(" + x + "," + x + "," + x + ")";
-    };
-    function line(v, a, b, colour) {
-      const p = v.pixel(a), q = v.pixel(b);
-      ctx.strokeStyle = colour; ctx.lineWidth = 1;
-      ctx.beginPath(); ctx.moveTo(p[0], p[1]); ctx.lineTo(q[0], q[1]); ctx.stroke();
-    }
-    function fill(v, pts, colour, outline) {
-      ctx.beginPath();
-      pts.forEach((p, i) => { const q = v.pixel(p); if (i === 0) ctx.moveTo(q[0], q[1]); else ctx.lineTo(q[0], q[1]); });
-      ctx.closePath(); ctx.fillStyle = colour; ctx.fill();
-      if (outline) { ctx.strokeStyle = colour; ctx.lineWidth = 1; ctx.stroke(); }
-    }
-    const clip = (xs, ys, R) => {
-      const x = [Math.max(xs[0], R[0]), Math.min(xs[1], R[1])], y = [Math.max(ys[0], R[2]), Math.min(ys[1], R[3])];
-      return x[0] < x[1] && y[0] < y[1] ? [x, y] : null;
-    };
-    function plane(v, c) {
-      for (let i = c[0]; i <= c[1]; i++) line(v, [i * pitch, c[2] * pitch, 0], [i * pitch, c[3] * pitch, 0], GRID);
-      for (let j = c[2]; j <= c[3]; j++) line(v, [c[0] * pitch, j * pitch, 0], [c[1] * pitch, j * pitch, 0], GRID);
-    }
-    function tread(v, R, xs, ys, z, white) {
-      const c = clip(xs, ys, R);
-      if (!c) return;
-      const [x, y] = c;
-      fill(v, [[x[0], y[0], z], [x[1], y[0], z], [x[1], y[1], z], [x[0], y[1], z]], grey([0, 0, 1], white), false);
-      for (let i = Math.ceil(x[0] / pitch); i <= Math.floor(x[1] / pitch); i++) line(v, [i * pitch, y[0], z], [i * pitch, y[1], z], GRID);
-      for (let j = Math.ceil(y[0] / pitch); j <= Math.floor(y[1] / pitch); j++) line(v, [x[0], j * pitch, z], [x[1], j * pitch, z], GRID);
-    }
-    // draw::square_sides
-    function sides(r, R) {
-      const out = [];
-      for (const s of [-1, 1]) {
-        const x = s * r;
-        if (x >= R[0] && x <= R[1]) { const c = clip([x - 1, x + 1], [-r, r], R); if (c) out.push([[x, c[1][0]], [x, c[1][1]]]); }
-        const y = s * r;
-        if (y >= R[2] && y <= R[3]) { const c = clip([-r, r], [y - 1, y + 1], R); if (c) out.push([[c[0][0], y], [c[0][1], y]]); }
-      }
-      return out;
-    }
-    function steps(v, R) {
-      const reach = Math.max(...R.map(Math.abs));
-      const T = g.terraces;
-      const p0 = T.length ? T[0][0] : reach;
-      tread(v, R, [-p0, p0], [-p0, p0], 0, 255);
-      let below = 0;
-      T.forEach((tr, k) => {
-        const [a, b, top] = tr;
-        if (a >= reach) return;
-        for (const [u, w] of sides(a, R)) {
-          const nrm = u[0] === w[0] ? [-Math.sign(u[0]), 0, 0] : [0, -Math.sign(u[1]), 0];
-          const mid = [(u[0] + w[0]) / 2, (u[1] + w[1]) / 2, (below + top) / 2];
-          if (!v.facesEye(mid, nrm)) continue;
-          fill(v, [[u[0], u[1], below], [w[0], w[1], below], [w[0], w[1], top], [u[0], u[1], top]], grey(nrm, 255), false);
-          line(v, [u[0], u[1], below], [w[0], w[1], below], EDGE);
-        }
-        const white = k % 2 === 0 ? 255 * 0.94 : 255;
-        for (const [xs, ys] of [[[a, b], [-b, b]], [[-b, -a], [-b, b]], [[-a, a], [a, b]], [[-a, a], [-b, -a]]]) tread(v, R, xs, ys, top, white);
-        for (const [u, w] of sides(a, R)) line(v, [u[0], u[1], top], [w[0], w[1], top], EDGE);
-        below = top;
-      });
-    }
-    const hAt = (i, j) => g.h[j * g.count[0] + i] * D.unit;
-    const point = (i, j) => [(g.origin[0] + i) * g.step, (g.origin[1] + j) * g.step, hAt(i, j)];
-    function relief(v, c) {
-      const lim = (a, n) => Math.max(0, Math.min(n - 1, a));
-      const i0 = lim(c[0] * g.per_pitch - g.origin[0], g.count[0]), i1 = lim(c[1] * g.per_pitch - g.origin[0], g.count[0]);
-      const j0 = lim(c[2] * g.per_pitch - g.origin[1], g.count[1]), j1 = lim(c[3] * g.per_pitch - g.origin[1], g.count[1]);
-      const onGrid = (index, axis) => (((g.origin[axis] + index) % g.per_pitch) + g.per_pitch) % g.per_pitch === 0;
-      const quads = [];
-      for (let j = j0; j < j1; j++) {
-        for (let i = i0; i < i1; i++) {
-          const q = [point(i, j), point(i + 1, j), point(i + 1, j + 1), point(i, j + 1)];
-          const nrm = unit(cross(sub(q[2], q[0]), sub(q[3], q[1])));
-          const mid = [0, 1, 2].map((k) => (q[0][k] + q[1][k] + q[2][k] + q[3][k]) / 4);
-          const lines = [];
-          if (onGrid(j, 1)) lines.push([0, 1]);
-          if (onGrid(j + 1, 1)) lines.push([3, 2]);
-          if (onGrid(i, 0)) lines.push([0, 3]);
-          if (onGrid(i + 1, 0)) lines.push([1, 2]);
-          quads.push({ q: q, col: grey(nrm, 255), depth: v.depth(mid), lines: lines });
-        }
-      }
-      quads.sort((a, b) => a.depth - b.depth);
-      for (const f of quads) {
-        fill(v, f.q, f.col, true);
-        for (const [a, b] of f.lines) line(v, f.q[a], f.q[b], GRID);
-      }
-    }
-    function height(x, y) {
-      if (g.kind === "steps") {
-        const r = Math.max(Math.abs(x), Math.abs(y));
-        let top = 0;
-        for (const tr of g.terraces) if (r >= tr[0]) top = tr[2];
-        return top;
-      }
-      if (g.kind !== "rough") return 0;
-      // Between the samples, linearly.
-      const u = Math.max(0, Math.min(g.count[0] - 1, x / g.step - g.origin[0]));
-      const w = Math.max(0, Math.min(g.count[1] - 1, y / g.step - g.origin[1]));
-      const i = Math.min(Math.floor(u), g.count[0] - 2), j = Math.min(Math.floor(w), g.count[1] - 2);
-      if (i < 0 || j < 0) return hAt(0, 0);
-      const fu = u - i, fw = w - j;
-      return (1 - fw) * ((1 - fu) * hAt(i, j) + fu * hAt(i + 1, j)) + fw * ((1 - fu) * hAt(i, j + 1) + fu * hAt(i + 1, j + 1));
-    }
-    function draw(v, at) {
-      const r = D.radius;
-      const cl = (c) => [Math.floor((c - r) / pitch) - 1, Math.ceil((c + r) / pitch) + 1];
-      const c = cl(at[0]).concat(cl(at[1]));
-      if (g.kind === "steps") steps(v, c.map((x) => x * pitch));
-      else if (g.kind === "rough") relief(v, c);
-      else plane(v, c);
-    }
-    return { turn: turn, height: height, draw: draw };
-  }
-"##;
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use robot::brain::{Brain, reference_gait};
+
+    fn replayed(ground: sim::Ground) -> Replay {
+        let path = format!("{}/../bodies/gecko.json", env!("CARGO_MANIFEST_DIR"));
+        let tree = robot::body::from_json(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let body = robot::Body::build(&tree).unwrap();
+        let robot = robot::Phenotype {
+            brain: Brain::Oscillators(reference_gait(body.joint_count())),
+            body,
+        };
+        let settings = sim::Settings {
+            duration: 0.2,
+            environment: sim::Environment {
+                ground,
+                ..sim::Environment::default()
+            },
+            ..sim::Settings::default()
+        };
+        Replay::simulate("gecko".into(), &robot, &settings, 10.0, None)
+    }
+
+    /// The page's data and its viewer script.
+    fn parts(page: &str) -> (serde_json::Value, &str) {
+        let data = page.split("id=\"replay-data\">").nth(1).unwrap();
+        let data = &data[..data.find("</script>").unwrap()];
+        let script = page.rsplit("<script>").next().unwrap();
+        let script = &script[..script.find("</script>").unwrap()];
+        (serde_json::from_str(data).unwrap(), script)
+    }
 
     #[test]
-    fn every_splice_finds_its_anchor_in_the_viewer_exactly_once() {
-        for (anchor, _) in SPLICES {
-            assert_eq!(VIEWER.matches(anchor).count(), 1, "{anchor}");
+    fn every_ground_is_drawn_by_the_one_viewer_and_flat_ground_has_no_ground_entry() {
+        let look = Look {
+            size: 64,
+            threads: 1,
+            ..Look::default()
+        };
+        let grounds = [
+            sim::Ground::Flat,
+            sim::Ground::Slope {
+                angle: 10.0,
+                direction: 0.0,
+            },
+            sim::Ground::Steps {
+                height: 0.02,
+                depth: 0.3,
+            },
+            sim::Ground::Rough {
+                amplitude: 0.02,
+                wavelength: 0.4,
+                seed: 1,
+            },
+        ];
+        for ground in grounds {
+            let page = html(&replayed(ground), &look);
+            let (data, script) = parts(&page);
+            assert_eq!(script, VIEWER, "{ground:?}");
+            let kind = data.get("ground").map(|g| g["kind"].clone());
+            let want = match ground {
+                sim::Ground::Flat => None,
+                sim::Ground::Slope { .. } => Some("slope"),
+                sim::Ground::Steps { .. } => Some("steps"),
+                sim::Ground::Rough { .. } => Some("rough"),
+            };
+            assert_eq!(kind, want.map(serde_json::Value::from), "{ground:?}");
         }
-        let spliced = viewer(true);
-        for (anchor, with) in SPLICES {
-            assert!(spliced.contains(with), "{with}");
-            if !with.contains(anchor) {
-                assert!(!spliced.contains(anchor), "{anchor}");
-            }
-        }
-        assert_eq!(viewer(false), VIEWER);
+        // The viewer falls back to the identity ground when the page has none.
+        assert_eq!(VIEWER.matches("function ground()").count(), 1);
+        assert!(VIEWER.contains("D.ground || { kind: \"flat\" }"));
     }
 }
