@@ -120,6 +120,18 @@ pub enum JointRule {
     AnyToFront,
 }
 
+/// What the original code's touch sensors fill (see [`Reader::sensor`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum SensorRule {
+    /// A sensor takes its slot and nothing else: a module may still fill its cell from elsewhere.
+    #[default]
+    Slot,
+    /// A sensor also fills its cell, as the original's grid check counts sensors. Placing a sensor is not
+    /// checked there, so one may land on a filled cell; the original then re-checks the whole body at
+    /// every later module and finds that overlap each time, so from then on no module attaches.
+    Cell,
+}
+
 /// The turtle's reading rules. The default is ours; the others exist to measure what the original
 /// code's rules change (`robot/examples/lsystem_size_heritability.rs`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -128,6 +140,11 @@ pub struct ReadRules {
     pub mount: MountRule,
     /// Mounting and moving on a joint.
     pub joints: JointRule,
+    /// What a touch sensor fills.
+    pub sensors: SensorRule,
+    /// Once the core's front, left and right slots are taken, every mount on the core goes to its back
+    /// slot (the original code's special case); otherwise the back slot is never used (ours).
+    pub core_back: bool,
 }
 
 /// The turtle: the body so far, the cursor and the pending mounting command.
@@ -138,6 +155,8 @@ struct Turtle {
     pending: Option<Slot>,
     max_modules: usize,
     rules: ReadRules,
+    /// A sensor overlaps another module or sensor: no module attaches any more ([`SensorRule::Cell`]).
+    jammed: bool,
 }
 
 impl Turtle {
@@ -156,6 +175,7 @@ impl Turtle {
             pending: None,
             max_modules: max_modules.max(1),
             rules,
+            jammed: false,
         }
     }
 
@@ -209,12 +229,29 @@ impl Turtle {
         }
     }
 
+    /// The slot a mount on `slot` goes to on the cursor's module, under the reading rules.
+    fn mount_slot(&self, slot: Slot) -> Slot {
+        let here = &self.modules[self.cursor];
+        if self.rules.joints == JointRule::AnyToFront && self.is_joint(self.cursor) {
+            return Slot::Front;
+        }
+        let taken = |s: Slot| here.children[s.index()].is_some();
+        if self.rules.core_back
+            && self.cursor == 0
+            && [Slot::Front, Slot::Left, Slot::Right]
+                .into_iter()
+                .all(taken)
+            && !taken(Slot::Back)
+        {
+            return Slot::Back;
+        }
+        slot
+    }
+
     /// Attaches `symbol` where the pending mount says, consuming the mount whatever happens.
     fn attach(&mut self, symbol: ModuleSymbol) -> Result<(), Dropped> {
-        let mut slot = self.pending.take().ok_or(Dropped::NoMount)?;
-        if self.rules.joints == JointRule::AnyToFront && self.is_joint(self.cursor) {
-            slot = Slot::Front;
-        }
+        let pending = self.pending.take().ok_or(Dropped::NoMount)?;
+        let slot = self.mount_slot(pending);
         let parent = &self.modules[self.cursor];
         let parent_kind = parent.symbol.kind();
         if !parent_kind.has_slot(slot) {
@@ -230,7 +267,7 @@ impl Turtle {
             return Err(Dropped::Full);
         }
         let cell = parent.cell + parent.frame.slot_direction(slot);
-        if self.occupied.contains(&cell) {
+        if self.jammed || self.occupied.contains(&cell) {
             return Err(Dropped::Collision);
         }
         let rot = rotation(parent.symbol, symbol);
@@ -335,19 +372,26 @@ impl Reader {
     }
 
     /// Reads the original code's touch-sensor symbol: with a mount pending on a core or brick whose
-    /// slot is free, the sensor takes the slot and the mount; the cursor stays, nothing counts towards
-    /// the body, and no move enters it. Otherwise nothing happens and the mount stays pending.
+    /// slot (after the reading rules' core-back case) is free, the sensor takes the slot and the mount;
+    /// the cursor stays, nothing counts towards the body, and no move enters it. Under
+    /// [`SensorRule::Cell`] it also fills its cell, or jams the body if that cell is filled already.
+    /// Otherwise nothing happens and the mount stays pending.
     pub fn sensor(&mut self) {
         self.reading.read += 1;
         let t = &mut self.turtle;
         if t.rules.mount == MountRule::Adjacent {
             t.pending = None;
         }
-        let Some(slot) = t.pending else { return };
+        let Some(pending) = t.pending else { return };
+        let slot = t.mount_slot(pending);
         let here = &mut t.modules[t.cursor];
         if here.symbol.kind() != ModuleKind::Joint && here.children[slot.index()].is_none() {
             here.children[slot.index()] = Some(SENSOR);
             t.pending = None;
+            if t.rules.sensors == SensorRule::Cell {
+                let cell = here.cell + here.frame.slot_direction(slot);
+                t.jammed |= !t.occupied.insert(cell);
+            }
         }
     }
 
@@ -439,7 +483,11 @@ mod tests {
     fn the_original_rules_read_the_same_sentence_differently() {
         use Symbol::{Module as M, Mount as A, Move as V};
         let ours = ReadRules::default();
-        let rules = |mount, joints| ReadRules { mount, joints };
+        let rules = |mount, joints| ReadRules {
+            mount,
+            joints,
+            ..ReadRules::default()
+        };
         // A brick into a taken slot is dropped; with the mount kept, the next brick takes it elsewhere.
         let s = [
             Symbol::CORE,
@@ -503,6 +551,90 @@ mod tests {
         let (tree, reading) = reader.finish();
         // The cursor stayed on the core: its front is the sensor's, its left took the brick.
         assert_eq!(tree.size(), 2);
+        assert_eq!(reading.dropped, vec![(Dropped::SlotTaken, 1)]);
+    }
+
+    fn read_with_sensors(symbols: &[Option<Symbol>], rules: ReadRules) -> (usize, Reading) {
+        let mut reader = Reader::new(50, rules);
+        for s in symbols {
+            match s {
+                Some(s) => reader.step(*s),
+                None => reader.sensor(),
+            }
+        }
+        let (tree, reading) = reader.finish();
+        (tree.size(), reading)
+    }
+
+    #[test]
+    fn a_sensor_in_its_cell_blocks_it_and_one_on_a_filled_cell_jams_the_body() {
+        use Symbol::{Module as M, Mount as A, Move as V};
+        let b = || Some(M(ModuleSymbol::Brick));
+        let cells = ReadRules {
+            sensors: SensorRule::Cell,
+            ..ReadRules::default()
+        };
+        // A sensor on the core's front; then bricks left, right, right curl round into that cell.
+        let curl = [
+            Some(Symbol::CORE),
+            Some(A(Mount::Front)),
+            None,
+            Some(A(Mount::Left)),
+            b(),
+            Some(A(Mount::Right)),
+            b(),
+            Some(A(Mount::Right)),
+            b(),
+        ];
+        assert_eq!(read_with_sensors(&curl, ReadRules::default()).0, 4);
+        let (size, reading) = read_with_sensors(&curl, cells);
+        assert_eq!(size, 3);
+        assert_eq!(reading.dropped, vec![(Dropped::Collision, 1)]);
+        // The bricks first, then the sensor onto the last one's cell: no module attaches after it.
+        let jam = [
+            Some(Symbol::CORE),
+            Some(A(Mount::Left)),
+            b(),
+            Some(A(Mount::Right)),
+            b(),
+            Some(A(Mount::Right)),
+            b(),
+            Some(V(Move::Back)),
+            Some(V(Move::Back)),
+            Some(V(Move::Back)),
+            Some(A(Mount::Front)),
+            None,
+            Some(A(Mount::Right)),
+            b(),
+        ];
+        assert_eq!(read_with_sensors(&jam, ReadRules::default()).0, 5);
+        let (size, reading) = read_with_sensors(&jam, cells);
+        assert_eq!(size, 4);
+        assert_eq!(reading.dropped, vec![(Dropped::Collision, 1)]);
+    }
+
+    #[test]
+    fn the_core_back_takes_every_mount_once_the_other_slots_are_full() {
+        use Symbol::{Module as M, Mount as A, Move as V};
+        let b = M(ModuleSymbol::Brick);
+        let mut s = vec![Symbol::CORE];
+        for m in [
+            Mount::Front,
+            Mount::Left,
+            Mount::Right,
+            Mount::Front,
+            Mount::Left,
+        ] {
+            s.extend([A(m), b, V(Move::Back)]);
+        }
+        let back = ReadRules {
+            core_back: true,
+            ..ReadRules::default()
+        };
+        assert_eq!(size_under(&s, ReadRules::default()), 4);
+        let (tree, reading) = read_with(&s, 50, back);
+        assert_eq!(tree.size(), 5);
+        assert!(tree.child(Slot::Back).is_some());
         assert_eq!(reading.dropped, vec![(Dropped::SlotTaken, 1)]);
     }
 }

@@ -19,7 +19,7 @@ mod random;
 pub use brain::{cpg_network, cpg_network_with, joint_cells, neighbours, neighbours_by};
 pub use develop::{
     Dropped, JointRule, MAX_SENTENCE_LENGTH, MountRule, REWRITE_PASSES, ReadRules, Reader, Reading,
-    develop, read, read_with, rewrite, rotation,
+    SensorRule, develop, read, read_with, rewrite, rotation,
 };
 pub use error::LSystemError;
 pub use grammar::{Grammar, MAX_RULE_LENGTH, ModuleSymbol, Mount, Move, Symbol};
