@@ -17,17 +17,18 @@ mod common;
 
 use clap::Parser;
 use common::{Bred, breed_random_pairs, mean, ols, sd};
+use original::Original;
 use rand::RngExt;
 use robot::LSystemParams;
 use robot::lsystem::operators::{crossover_grammar, mutate_grammar, random_grammar};
 use robot::lsystem::{
     Grammar, JointRule, MAX_RULE_LENGTH, MAX_SENTENCE_LENGTH, ModuleSymbol, Mount, MountRule, Move,
-    REWRITE_PASSES, ReadRules, Reader, Symbol, read_with, rewrite,
+    REWRITE_PASSES, ReadRules, Reader, SensorRule, Symbol, read_with, rewrite,
 };
 use robot::rng::{Purpose, StreamRng, stream};
 
 /// Slope of child size on midparent size for the L-system encoding, per operator and reading rule.
-#[derive(Parser)]
+#[derive(Parser, Clone)]
 struct Args {
     /// Genomes in generation 0.
     #[arg(long, default_value_t = 2000)]
@@ -38,6 +39,9 @@ struct Args {
     /// Experiment seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// With more than one, runs seeds `seed`.. and prints each midparent slope's mean and sd over them.
+    #[arg(long, default_value_t = 1)]
+    seeds: u64,
 }
 
 /// One breeding and development setup.
@@ -82,8 +86,8 @@ fn breed(gen0: &[Grammar], var: &Variant, args: &Args) -> Bred {
     breed_random_pairs(gen0, |g| size(g, var), child, args.seed, args.children)
 }
 
-fn main() {
-    let args = Args::parse();
+/// The variants' bred generations, in table order.
+fn run(args: &Args) -> Vec<(&'static str, usize, Bred)> {
     let p = LSystemParams::default();
     let gen0: Vec<Grammar> = (0..args.parents)
         .map(|i| {
@@ -96,6 +100,7 @@ fn main() {
     let original = ReadRules {
         mount: MountRule::UntilAttached,
         joints: JointRule::AnyToFront,
+        ..ReadRules::default()
     };
     let variants = [
         Variant {
@@ -141,65 +146,221 @@ fn main() {
             rules: original,
             ..Variant::ours("both of the original's reading rules")
         },
+        Variant {
+            rules: ReadRules {
+                core_back: true,
+                ..ReadRules::default()
+            },
+            ..Variant::ours("the core's back once its other slots are full (original)")
+        },
     ];
-    println!(
-        "L-system size: {} random genomes in generation 0, {} children from random pairs, seed {}\n",
-        args.parents, args.children, args.seed
+    let mut rows: Vec<_> = variants
+        .iter()
+        .map(|v| (v.name, v.max_modules, breed(&gen0, v, args)))
+        .collect();
+    let st = Original {
+        st: true,
+        ..Original::default()
+    };
+    let cells = ReadRules {
+        sensors: SensorRule::Cell,
+        ..ReadRules::default()
+    };
+    let all = ReadRules {
+        sensors: SensorRule::Cell,
+        core_back: true,
+        ..original
+    };
+    let everything = Original {
+        st: true,
+        brain: true,
+        mutation: true,
+        rules: all,
+    };
+    let emulations = [
+        (
+            "six-rule emulation, every switch off (must equal ours)",
+            Original::default(),
+        ),
+        ("touch sensors ST in the alphabet, taking a slot", st),
+        (
+            "ST, filling its cell too; one on a filled cell jams the body (original)",
+            Original { rules: cells, ..st },
+        ),
+        (
+            "brain commands in the rules, inert (original)",
+            Original {
+                brain: true,
+                ..Original::default()
+            },
+        ),
+        (
+            "the original's mutation details",
+            Original {
+                mutation: true,
+                ..Original::default()
+            },
+        ),
+        (CENSORED, everything),
+        (
+            "all of the original's, but ST only takes a slot",
+            Original {
+                rules: ReadRules {
+                    sensors: SensorRule::Slot,
+                    ..all
+                },
+                ..everything
+            },
+        ),
+    ];
+    let emulated = emulations.map(|(name, o)| (name, 50, original::breed(o, args)));
+    assert_eq!(
+        emulated[0].2.y, rows[3].2.y,
+        "the emulation with every switch off breeds other children than the library"
     );
+    rows.extend(emulated);
+    rows
+}
+
+/// The variant whose children the censoring table leaves out.
+const CENSORED: &str = "all of the original's rules together";
+
+/// Children larger than these are left out in the censoring table.
+const CENSOR_AT: [f64; 5] = [50.0, 20.0, 15.0, 10.0, 7.0];
+
+/// The share of children of at most `k` modules, and the midparent slope (with its standard error) on
+/// them alone.
+fn censored(bred: &Bred, k: f64) -> (f64, f64, f64) {
+    let kept: Vec<usize> = (0..bred.y.len()).filter(|&i| bred.y[i] <= k).collect();
+    let mid: Vec<f64> = kept.iter().map(|&i| bred.mid[i]).collect();
+    let y: Vec<f64> = kept.iter().map(|&i| bred.y[i]).collect();
+    let (slope, se) = ols(&mid, &y);
+    (kept.len() as f64 / bred.y.len() as f64, slope, se)
+}
+
+fn main() {
+    let args = Args::parse();
+    println!(
+        "L-system size: {} random genomes in generation 0, {} children from random pairs, seed {}{}\n",
+        args.parents,
+        args.children,
+        args.seed,
+        if args.seeds > 1 {
+            format!(" and the next {}", args.seeds - 1)
+        } else {
+            String::new()
+        }
+    );
+    if args.seeds > 1 {
+        let runs: Vec<_> = (args.seed..args.seed + args.seeds)
+            .map(|seed| {
+                run(&Args {
+                    seed,
+                    ..args.clone()
+                })
+            })
+            .collect();
+        println!("| variant | midparent slope, mean (sd) over seeds | per seed |");
+        println!("|---|---|---|");
+        let line = |name: &str, slopes: Vec<f64>| {
+            let each: Vec<String> = slopes.iter().map(|s| format!("{s:.3}")).collect();
+            println!(
+                "| {name} | {:.3} ({:.3}) | {} |",
+                mean(&slopes),
+                sd(&slopes),
+                each.join(", ")
+            );
+        };
+        for (i, (name, _, _)) in runs[0].iter().enumerate() {
+            line(
+                name,
+                runs.iter().map(|r| ols(&r[i].2.mid, &r[i].2.y).0).collect(),
+            );
+        }
+        for k in CENSOR_AT {
+            let slopes = runs
+                .iter()
+                .filter_map(|r| r.iter().find(|(n, _, _)| *n == CENSORED))
+                .map(|(_, _, bred)| censored(bred, k).1)
+                .collect();
+            line(&format!("{CENSORED}, children above {k} left out"), slopes);
+        }
+        return;
+    }
+    let rows = run(&args);
     println!(
         "| variant | gen-0 mean (sd) | gen-0 at the limit | midparent | on A | on B | mean child - A |"
     );
     println!("|---|---|---|---|---|---|---|");
-    let rows = variants
-        .iter()
-        .map(|v| (v.name, v.max_modules, breed(&gen0, v, &args)));
-    let sensors = [
-        ("six-rule grammar without ST (must equal ours)", false),
-        ("touch sensors ST in the alphabet (original)", true),
-    ];
-    let emulated = sensors.map(|(name, st)| (name, 50, six_rules::breed(st, &args)));
-    let ours = breed(&gen0, &variants[3], &args);
-    assert_eq!(
-        emulated[0].2.y, ours.y,
-        "the six-rule emulation without ST breeds other children than the library"
-    );
-    for (name, max_modules, bred) in rows.chain(emulated) {
-        let limit = max_modules as f64;
-        let full =
-            bred.gen0.iter().filter(|s| **s >= limit).count() as f64 / bred.gen0.len() as f64;
-        let (mid, se) = ols(&bred.mid, &bred.y);
-        let (on_a, _) = ols(&bred.xa, &bred.y);
-        let (on_b, _) = ols(&bred.xb, &bred.y);
-        let change = mean(&bred.y) - mean(&bred.xa);
-        println!(
-            "| {} | {:.1} ({:.1}) | {:.0}% | {mid:.3} ± {se:.3} | {on_a:.3} | {on_b:.3} | {change:+.2} |",
-            name,
-            mean(&bred.gen0),
-            sd(&bred.gen0),
-            100.0 * full,
-        );
+    for (name, max_modules, bred) in &rows {
+        print_row(name, *max_modules, bred);
+    }
+    // What the encoding cannot give, something outside it might: children missing from the regression.
+    let Some((_, _, bred)) = rows.iter().find(|(n, _, _)| *n == CENSORED) else {
+        return;
+    };
+    println!("\n{CENSORED}, children larger than k left out of the regression:\n");
+    println!("| k | children kept | midparent |");
+    println!("|---|---|---|");
+    for k in CENSOR_AT {
+        let (kept, slope, se) = censored(bred, k);
+        println!("| {k} | {:.0}% | {slope:.3} ± {se:.3} |", 100.0 * kept);
     }
 }
 
-/// The original code's alphabet as far as the body goes: ours plus the touch sensor ST, which has a
-/// rule of its own (a sixth), is drawn wherever a module symbol is, takes a free slot of a core or
-/// brick and counts in no trait of size. Operators and streams mirror the library's draw for draw, so
-/// that without ST it breeds exactly the library's children (checked in `main`).
-mod six_rules {
+/// One line of the table: generation 0, the slopes of child size on midparent, A and B, and the mean
+/// change from A.
+fn print_row(name: &str, max_modules: usize, bred: &Bred) {
+    let limit = max_modules as f64;
+    let full = bred.gen0.iter().filter(|s| **s >= limit).count() as f64 / bred.gen0.len() as f64;
+    let (mid, se) = ols(&bred.mid, &bred.y);
+    let (on_a, _) = ols(&bred.xa, &bred.y);
+    let (on_b, _) = ols(&bred.xb, &bred.y);
+    let change = mean(&bred.y) - mean(&bred.xa);
+    println!(
+        "| {} | {:.1} ({:.1}) | {:.0}% | {mid:.3} ± {se:.3} | {on_a:.3} | {on_b:.3} | {change:+.2} |",
+        name,
+        mean(&bred.gen0),
+        sd(&bred.gen0),
+        100.0 * full,
+    );
+}
+
+/// The original code's grammar as far as the body goes, each of its differences from ours behind a
+/// switch: the touch sensor ST (a sixth rule, drawn wherever a module symbol is; it takes a free slot
+/// of a core or brick and counts in no trait of size), the brain commands (two per random segment, and
+/// two of the five categories `add` draws from; inert, since the CPPN gives the brain), and the
+/// original's mutation details. Operators and streams mirror the library's draw for draw, so that with
+/// every switch off it breeds exactly the library's children (checked in `main`).
+mod original {
     use super::*;
 
+    /// Which of the original's rules are switched in.
+    #[derive(Clone, Copy, Default)]
+    pub struct Original {
+        /// Touch sensors ST in the alphabet.
+        pub st: bool,
+        /// Brain commands in the rules and among the symbols `add` inserts.
+        pub brain: bool,
+        /// The original's mutation: delete and swap pick symbols with replacement (a pick of C
+        /// abandons the operator) and act on the first equal symbol of the rule; add never inserts at
+        /// the end of a rule.
+        pub mutation: bool,
+        /// How the sentence is read.
+        pub rules: ReadRules,
+    }
+
     #[derive(Clone, Copy, PartialEq)]
-    pub enum Sym {
+    enum Sym {
         Ours(Symbol),
         Sensor,
+        /// A brain command: no effect on the body; each carries its own random parameters in the
+        /// original, so no two are equal.
+        Brain,
     }
 
     /// Rules in the order C, B, BV, AJ1, AJ2 (, ST).
     type Rules = Vec<Vec<Sym>>;
-
-    fn letters(st: bool) -> usize {
-        if st { 6 } else { 5 }
-    }
 
     fn module(st: bool, rng: &mut StreamRng) -> Sym {
         let n = ModuleSymbol::ATTACHABLE.len() + usize::from(st);
@@ -209,17 +370,22 @@ mod six_rules {
         }
     }
 
-    fn random(st: bool, max_segments: usize, rng: &mut StreamRng) -> Rules {
+    fn random(o: Original, max_segments: usize, rng: &mut StreamRng) -> Rules {
         let s = rng.random_range(1..=max_segments);
-        (0..letters(st))
+        let letters = 5 + usize::from(o.st);
+        (0..letters)
             .map(|letter| {
                 let mut rule = Vec::new();
                 if letter == 0 {
                     rule.push(Sym::Ours(Symbol::CORE));
                 }
                 for _ in 0..s {
+                    if o.brain {
+                        // A controller-moving and a controller-changing command.
+                        rule.extend([Sym::Brain, Sym::Brain]);
+                    }
                     rule.push(Sym::Ours(Symbol::Mount(Mount::ALL[rng.random_range(0..3)])));
-                    rule.push(module(st, rng));
+                    rule.push(module(o.st, rng));
                     rule.push(Sym::Ours(Symbol::Move(Move::ALL[rng.random_range(0..4)])));
                 }
                 rule
@@ -234,7 +400,31 @@ mod six_rules {
             .collect()
     }
 
-    fn mutate(g: &Rules, st: bool, p: f64, rng: &mut StreamRng) -> Rules {
+    /// A symbol for `add`: a uniform category, then a uniform member.
+    fn symbol(o: Original, rng: &mut StreamRng) -> Sym {
+        let categories = if o.brain { 5 } else { 3 };
+        match rng.random_range(0..categories) {
+            0 => module(o.st, rng),
+            1 => Sym::Ours(Symbol::Mount(Mount::ALL[rng.random_range(0..3)])),
+            2 => Sym::Ours(Symbol::Move(Move::ALL[rng.random_range(0..4)])),
+            _ => Sym::Brain,
+        }
+    }
+
+    /// Where Python's `rule.index(rule[at])` points: the first equal symbol. Joints, sensors and brain
+    /// commands carry random parameters in the original and are equal to no other symbol.
+    fn first_equal(rule: &[Sym], at: usize) -> usize {
+        match rule[at] {
+            Sym::Ours(Symbol::Module(
+                ModuleSymbol::JointHorizontal | ModuleSymbol::JointVertical,
+            ))
+            | Sym::Sensor
+            | Sym::Brain => at,
+            s => rule.iter().position(|x| *x == s).unwrap_or(at),
+        }
+    }
+
+    fn mutate(g: &Rules, o: Original, p: f64, rng: &mut StreamRng) -> Rules {
         let mut g = g.clone();
         if rng.random::<f64>() >= p {
             return g;
@@ -243,6 +433,33 @@ mod six_rules {
         let letter = rng.random_range(0..g.len());
         let first = usize::from(letter == 0);
         let rule = &mut g[letter];
+        let core = Sym::Ours(Symbol::CORE);
+        if o.mutation {
+            match op {
+                0 if rule.len() > 1 => {
+                    let at = rng.random_range(0..rule.len());
+                    if rule[at] != core {
+                        rule.remove(first_equal(rule, at));
+                    }
+                }
+                1 if rule.len() > 1 => {
+                    let a = rng.random_range(0..rule.len());
+                    let b = rng.random_range(0..rule.len());
+                    if rule[a] != core && rule[b] != core {
+                        let (a, b) = (first_equal(rule, a), first_equal(rule, b));
+                        rule.swap(a, b);
+                    }
+                }
+                // randint(first, len - 1); the original crashed on a C rule that is C alone.
+                2 if rule.len() > first => {
+                    let at = rng.random_range(first..rule.len());
+                    let s = symbol(o, rng);
+                    rule.insert(at, s);
+                }
+                _ => {}
+            }
+            return g;
+        }
         match op {
             0 if rule.len() > 1 && rule.len() > first => {
                 let at = rng.random_range(first..rule.len());
@@ -258,12 +475,8 @@ mod six_rules {
             }
             2 if rule.len() < MAX_RULE_LENGTH => {
                 let at = rng.random_range(first..=rule.len());
-                let symbol = match rng.random_range(0..3) {
-                    0 => module(st, rng),
-                    1 => Sym::Ours(Symbol::Mount(Mount::ALL[rng.random_range(0..3)])),
-                    _ => Sym::Ours(Symbol::Move(Move::ALL[rng.random_range(0..4)])),
-                };
-                rule.insert(at, symbol);
+                let s = symbol(o, rng);
+                rule.insert(at, s);
             }
             _ => {}
         }
@@ -278,7 +491,7 @@ mod six_rules {
         }
     }
 
-    fn size(g: &Rules, max_modules: usize) -> f64 {
+    fn size(g: &Rules, o: Original, max_modules: usize) -> f64 {
         let mut sentence = vec![Sym::Ours(Symbol::CORE)];
         for _ in 0..REWRITE_PASSES {
             let mut next = Vec::with_capacity(sentence.len() * 4);
@@ -298,7 +511,7 @@ mod six_rules {
             }
             sentence = next;
         }
-        let mut reader = Reader::new(max_modules, ReadRules::default());
+        let mut reader = Reader::new(max_modules, o.rules);
         for s in sentence {
             if reader.is_full() {
                 break;
@@ -306,26 +519,27 @@ mod six_rules {
             match s {
                 Sym::Ours(s) => reader.step(s),
                 Sym::Sensor => reader.sensor(),
+                Sym::Brain => {}
             }
         }
         reader.finish().0.size() as f64
     }
 
-    /// [`super::breed`] of the full default with this alphabet, from the same streams.
-    pub fn breed(st: bool, args: &Args) -> Bred {
+    /// [`super::breed`] of the full default with the original's rules `o`, from the same streams.
+    pub fn breed(o: Original, args: &Args) -> Bred {
         let p = LSystemParams::default();
         let gen0: Vec<Rules> = (0..args.parents)
             .map(|i| {
                 let mut rng = stream(args.seed, Purpose::Genesis, 0, i);
-                random(st, p.max_segments, &mut rng)
+                random(o, p.max_segments, &mut rng)
             })
             .collect();
         let child = |a: &Rules, b: &Rules, cross: &mut StreamRng, mutation: &mut StreamRng| {
-            mutate(&crossover(a, b, cross), st, p.p_mutation, mutation)
+            mutate(&crossover(a, b, cross), o, p.p_mutation, mutation)
         };
         breed_random_pairs(
             &gen0,
-            |g| size(g, p.max_modules),
+            |g| size(g, o, p.max_modules),
             child,
             args.seed,
             args.children,
