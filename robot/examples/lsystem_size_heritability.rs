@@ -1,8 +1,12 @@
 //! Why the L-system encoding passes body size on so faithfully: the regression slope of child size
 //! (number of modules) on midparent size, for one generation bred from a random generation 0, under
-//! our operators and reading rules and with one of the original code's rules switched in at a time.
+//! our operators and reading rules, with one of the original code's rules switched in at a time, and
+//! with all of them together; then how far leaving the largest children out of the regression lowers it.
 //!
-//! `cargo run --release -p robot --example lsystem_size_heritability -- [--parents 2000] [--children 20000] [--seed 1]`
+//! `cargo run --release -p robot --example lsystem_size_heritability -- [--parents 2000] [--children 20000] [--seed 1] [--seeds 1]`
+//!
+//! With `--seeds N` (N > 1) it prints each midparent slope's mean and sd over seeds `seed`..`seed + N`,
+//! the honest spread: the analytic standard error ignores that the children share 2000 parents.
 //!
 //! Generation 0 is `LSystemGenome::random`'s grammar with the paper's `LSystemParams` (streams: genesis,
 //! generation 0). Parents are paired at random (two distinct genomes, uniformly): size is read off the
@@ -10,8 +14,9 @@
 //! encoding's `size_heritability` example shows that tournaments on a size-blind fitness leave the slope
 //! where it is). A child is bred as `LSystemEncoding::breed` breeds it: rule crossover of A and B, then
 //! grammar mutation, from their own streams. Every variant uses the same parents, streams and grammars;
-//! a reading rule changes how every grammar, the parents' too, develops. Slopes are ordinary least
-//! squares with the analytic standard error (children sharing a parent are treated as independent).
+//! a reading rule changes how every grammar, the parents' too, develops; the original's alphabet and
+//! mutation are emulated in [`original`], from the same streams. Slopes are ordinary least squares with
+//! the analytic standard error (children sharing a parent are treated as independent).
 
 mod common;
 
