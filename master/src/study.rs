@@ -320,6 +320,30 @@ mod tests {
     }
 
     #[test]
+    fn the_gxe_study_evaluates_every_encoding_on_three_grounds() {
+        for (file, runs) in [("gxe-study.toml", 10), ("gxe-study-one-run.toml", 1)] {
+            let path = experiments().join(file);
+            let study = StudyConfig::load(&path).unwrap();
+            let arms = study
+                .arms(&path, Scale::Small, &[], Path::new("out"))
+                .unwrap();
+            let kinds: Vec<_> = arms.iter().map(|a| a.config.encoding).collect();
+            assert_eq!(kinds, robot::EncodingKind::ALL, "{file}");
+            for a in &arms {
+                let names: Vec<&str> = a
+                    .config
+                    .environments
+                    .iter()
+                    .map(|e| e.name.as_str())
+                    .collect();
+                assert_eq!(names, ["flat", "slope", "rough"], "{file}");
+                assert_eq!((a.config.population_size, a.config.runs), (100, runs));
+                assert_eq!(a.config.environment_fitness, sim::EnvironmentFitness::Mean);
+            }
+        }
+    }
+
+    #[test]
     fn the_paper_study_has_every_encoding_and_scales_apply() {
         let path = experiments().join("paper-study.toml");
         let study = StudyConfig::load(&path).unwrap();
