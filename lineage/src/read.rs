@@ -258,6 +258,18 @@ fn share_columns(schema: i64) -> &'static str {
     }
 }
 
+/// The `failure` and `failure_code` columns of a row: the text and its code, if it failed (a code this
+/// build does not know, or none before schema 2, as `None`).
+type StoredFailure = Option<(Option<FailureCode>, String)>;
+
+fn stored_failure(r: &SqliteRow) -> std::result::Result<StoredFailure, sqlx::Error> {
+    let Some(text) = r.try_get::<Option<String>, _>("failure")? else {
+        return Ok(None);
+    };
+    let code: Option<String> = r.try_get("failure_code")?;
+    Ok(Some((code.as_deref().and_then(FailureCode::parse), text)))
+}
+
 /// `CAST(col AS REAL) AS col` for the fitness and every trait, in schema order.
 fn real_columns(prefix: &str) -> String {
     std::iter::once("fitness")
@@ -461,14 +473,7 @@ impl Snapshot<'_> {
                         ));
                     }
                 };
-                let failure = r
-                    .try_get::<Option<String>, _>("failure")
-                    .map_err(e)?
-                    .map(|text| -> Result<_> {
-                        let code: Option<String> = r.try_get("failure_code").map_err(e)?;
-                        Ok((code.as_deref().and_then(FailureCode::parse), text))
-                    })
-                    .transpose()?;
+                let failure = stored_failure(r).map_err(e)?;
                 let status: String = r.try_get("status").map_err(e)?;
                 let attempts: i64 = r.try_get("attempts").map_err(e)?;
                 let shares = self.shares(
@@ -526,14 +531,7 @@ impl Snapshot<'_> {
                         format!("individual {id} has a pending result in environment {index}"),
                     ));
                 }
-                let failure = r
-                    .try_get::<Option<String>, _>("failure")
-                    .map_err(e)?
-                    .map(|text| -> Result<_> {
-                        let code: Option<String> = r.try_get("failure_code").map_err(e)?;
-                        Ok((code.as_deref().and_then(FailureCode::parse), text))
-                    })
-                    .transpose()?;
+                let failure = stored_failure(r).map_err(e)?;
                 let attempts: i64 = r.try_get("attempts").map_err(e)?;
                 Ok(EnvironmentRow {
                     individual_id: id,
