@@ -2,8 +2,13 @@
 //!
 //! `cargo bench -p sim --bench fidelity [-- --threads 2 --hz 240 --iters 2 ... --reference-hz 2000
 //! --reference-solve forward|symmetric --reference-repeats 2 --candidate-repeats 2 --random 50 --dump FILE
-//! --export-models DIR]` (`--dump` writes every robot's speeds as TSV, `--export-models` every robot as an
-//! MJCF model and gait for `benches/mujoco/cross_engine.py`)
+//! --export-models DIR --environment flat|slope|rough|steps --evolved-every K]` (`--dump` writes every
+//! robot's speeds as TSV, `--export-models` every robot as an MJCF model and gait for
+//! `benches/mujoco/cross_engine.py`)
+//!
+//! `--environment` runs the whole gate on another ground (`common::environment`: the G×E study's 10° slope
+//! and rough ground, or steps), reference included; `--evolved-every K` keeps every K-th robot of each
+//! evolved fixture, since a reference on a new ground is computed afresh (about 25 CPU-s per robot).
 //!
 //! The reference is the engine without approximation ([`common::reference_physics`]: the mass matrix at every
 //! substep, 2 substeps x 4 sweeps) at `--reference-hz` (2000 steps per second); it is converged when
@@ -88,7 +93,9 @@ struct Robot {
     phenotype: Phenotype,
 }
 
-fn sample(random: usize) -> Vec<Robot> {
+/// The sample: every gait, every `evolved_every`-th robot of each encoding's evolved fixture, `random`
+/// generation-0 robots.
+fn sample(random: usize, evolved_every: usize) -> Vec<Robot> {
     let mut v = Vec::new();
     for body in REFERENCE_BODIES {
         for gait in &GAITS {
@@ -103,7 +110,7 @@ fn sample(random: usize) -> Vec<Robot> {
         ("tree", Group::EvolvedTree),
         ("lsystem", Group::EvolvedLSystem),
     ] {
-        for (name, phenotype) in evolved(encoding) {
+        for (name, phenotype) in evolved(encoding).into_iter().step_by(evolved_every.max(1)) {
             v.push(Robot {
                 name,
                 group,
@@ -127,14 +134,16 @@ fn run(p: &Phenotype, settings: &Settings, physics: &Physics) -> (f64, f64) {
     common::cpu_timed(|| evaluate_with(p, settings, physics).map_or(f64::NAN, |e| e.traits.speed))
 }
 
-/// Reference speeds computed earlier, keyed by robot (name and fingerprint), step and engine description.
+/// Reference speeds computed earlier, keyed by robot (name and fingerprint), step, engine description and
+/// ground (flat ground's keys have none, as before environments existed).
 struct Cache {
     path: std::path::PathBuf,
     speeds: HashMap<String, f64>,
+    ground: String,
 }
 
 impl Cache {
-    fn open(fresh: bool) -> Cache {
+    fn open(fresh: bool, environment: &sim::Environment) -> Cache {
         // Committed beside the other fixtures: the reference takes an hour and a half on two cores, and
         // its keys (robot fingerprint, step, engine) keep a stale entry from ever being used.
         let path = fixture_path("fidelity-reference.tsv");
@@ -150,15 +159,28 @@ impl Cache {
                 })
                 .collect()
         };
-        Cache { path, speeds }
+        let ground = if environment.is_default() {
+            String::new()
+        } else {
+            format!(", on {environment:?}")
+        };
+        Cache {
+            path,
+            speeds,
+            ground,
+        }
     }
 
-    fn key(robot: &Robot, hz: f64, physics: &Physics) -> String {
+    fn key(&self, robot: &Robot, hz: f64, physics: &Physics) -> String {
+        Cache::key_on(&self.ground, robot, hz, physics)
+    }
+
+    fn key_on(ground: &str, robot: &Robot, hz: f64, physics: &Physics) -> String {
         format!(
-            "{}#{:016x}\t{hz}\t{}",
+            "{}#{:016x}\t{hz}\t{}{ground}",
             robot.name,
             fingerprint(&robot.phenotype),
-            describe(physics)
+            describe(physics),
         )
     }
 
@@ -185,14 +207,16 @@ fn reference_speeds(
     robots: &[Robot],
     which: &[usize],
     (hz, physics): (f64, &Physics),
-    threads: usize,
+    (environment, threads): (&sim::Environment, usize),
     cache: &mut Cache,
 ) -> Vec<f64> {
     let settings = Settings {
         timestep: 1.0 / hz,
+        environment: *environment,
         ..Settings::default()
     };
-    let key = |i: usize| Cache::key(&robots[i], hz, physics);
+    let ground = cache.ground.clone();
+    let key = |i: usize| Cache::key_on(&ground, &robots[i], hz, physics);
     let missing: Vec<usize> = which
         .iter()
         .copied()
@@ -377,18 +401,25 @@ struct CandidateRuns {
 fn main() {
     let opts = Options::from_env();
     let setup = Setup::from_options(&opts);
-    let mut cache = Cache::open(opts.get("fresh").unwrap_or(false));
-    let robots = sample(opts.get("random").unwrap_or(50));
+    let mut cache = Cache::open(
+        opts.get("fresh").unwrap_or(false),
+        &setup.candidate.environment,
+    );
+    let robots = sample(
+        opts.get("random").unwrap_or(50),
+        opts.get("evolved-every").unwrap_or(1),
+    );
     println!(
         "fidelity: candidate {}, step 1/{:.0} s; reference: {} at 1/{} s, checked at 1/{} s; {} robots, {} s \
-         each",
+         each, on {:?}",
         describe(&setup.physics),
         1.0 / setup.candidate.timestep,
         describe(&setup.reference_engine),
         setup.reference_hz,
         2.0 * setup.reference_hz,
         robots.len(),
-        setup.candidate.duration
+        setup.candidate.duration,
+        setup.candidate.environment
     );
     let references = reference_runs(&setup, &robots, &opts, &mut cache);
     let candidates = candidate_runs(&setup, &robots, &opts);
@@ -433,9 +464,10 @@ fn reference_runs(
     opts: &Options,
     cache: &mut Cache,
 ) -> ReferenceRuns {
-    let (hz, engine, threads) = (setup.reference_hz, &setup.reference_engine, setup.threads);
+    let (hz, engine) = (setup.reference_hz, &setup.reference_engine);
+    let on = (&setup.candidate.environment, setup.threads);
     let all: Vec<usize> = (0..robots.len()).collect();
-    let reference = reference_speeds(robots, &all, (hz, engine), threads, cache);
+    let reference = reference_speeds(robots, &all, (hz, engine), on, cache);
     let moving: Vec<usize> = all
         .iter()
         .copied()
@@ -445,7 +477,7 @@ fn reference_runs(
     // reference's); the others' entries stay NaN.
     let every: usize = opts.get("halving-every").unwrap_or(7);
     let checked: Vec<usize> = moving.iter().copied().step_by(every.max(1)).collect();
-    let halved = reference_speeds(robots, &checked, (2.0 * hz, engine), threads, cache);
+    let halved = reference_speeds(robots, &checked, (2.0 * hz, engine), on, cache);
 
     // The reference's own noise: the moving sample again at steps 0.01 %, 0.02 %, ... longer (random
     // generation-0 robots repeat exactly, so they are left out); the candidate is judged against the mean.
@@ -453,7 +485,7 @@ fn reference_runs(
     let repeats: Vec<Vec<f64>> = (1..repeat_count.max(1))
         .map(|k| {
             let nudged_hz = hz / (1.0 + 1e-4 * k as f64);
-            reference_speeds(robots, &moving, (nudged_hz, engine), threads, cache)
+            reference_speeds(robots, &moving, (nudged_hz, engine), on, cache)
         })
         .collect();
     let reference_evaluations: Vec<&[f64]> = std::iter::once(&reference[..])
@@ -752,7 +784,7 @@ fn report_other_solve(
     let other_reference: Vec<f64> = robots
         .iter()
         .map(|r| {
-            let key = Cache::key(r, setup.reference_hz, &other);
+            let key = cache.key(r, setup.reference_hz, &other);
             cache.speeds.get(&key).copied().unwrap_or(f64::NAN)
         })
         .collect();
@@ -856,7 +888,15 @@ fn print_rows(
 ) {
     let ranks = rank_table(setup, robots, refs, cands);
     let gate = gate_figures(setup, robots, refs, cands, bodies);
-    bench_rows::print("docs/fidelity.md, \"Current figures\"", &[&ranks, &gate]);
+    let section = if setup.candidate.environment.is_default() {
+        "docs/fidelity.md, \"Current figures\"".to_string()
+    } else {
+        format!(
+            "docs/fidelity.md, \"Other grounds\" ({:?})",
+            setup.candidate.environment
+        )
+    };
+    bench_rows::print(&section, &[&ranks, &gate]);
 }
 
 /// The rank figures per group of the sample.
@@ -1120,7 +1160,7 @@ fn reference_bodies_stay_down(candidate: &Settings, physics: &Physics) -> Bodies
     for name in REFERENCE_BODIES {
         match evaluate_with(&reference(name), &recorded, physics) {
             Ok(e) => {
-                let (lo, hi) = core_height_range(&e);
+                let (lo, hi) = core_height_range(&e, &sim::Terrain::new(&candidate.environment));
                 let finite = e.traits.speed.is_finite()
                     && e.traits.balance.is_finite()
                     && e.trajectory
@@ -1146,10 +1186,13 @@ fn reference_bodies_stay_down(candidate: &Settings, physics: &Physics) -> Bodies
     bodies
 }
 
-fn core_height_range(e: &Evaluation) -> (f64, f64) {
+/// The lowest and highest height of the core's centre above the ground under it (on a slope the frame is
+/// the slope's, gravity tilted, so the ground's height is that of flat ground).
+fn core_height_range(e: &Evaluation, terrain: &sim::Terrain) -> (f64, f64) {
     e.trajectory
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-            (lo.min(p.position[2]), hi.max(p.position[2]))
+            let z = p.position[2] - terrain.height_at(p.position[0], p.position[1]);
+            (lo.min(z), hi.max(z))
         })
 }

@@ -26,7 +26,7 @@
 mod common;
 
 use bench_rows::Table;
-use common::{Options, cpu_timed, describe, fixture, median};
+use common::{ENVIRONMENTS, Options, cpu_timed, describe, fixture, median};
 use sim::evaluate_with;
 use std::hash::{DefaultHasher, Hash, Hasher};
 
@@ -161,40 +161,6 @@ fn main() {
     }
 }
 
-/// The environments the cost is compared on: flat, and one of each other kind at a moderate setting.
-fn environments() -> [(&'static str, sim::Environment); 4] {
-    use sim::{Environment, Ground};
-    let on = |ground| Environment {
-        ground,
-        ..Environment::default()
-    };
-    [
-        ("flat", Environment::default()),
-        (
-            "slope 10°",
-            on(Ground::Slope {
-                angle: 10.0,
-                direction: 0.0,
-            }),
-        ),
-        (
-            "rough, 3 cm bumps 0.5 m apart",
-            on(Ground::Rough {
-                amplitude: 0.03,
-                wavelength: 0.5,
-                seed: 1,
-            }),
-        ),
-        (
-            "steps 2 cm high, 0.3 m deep",
-            on(Ground::Steps {
-                height: 0.02,
-                depth: 0.3,
-            }),
-        ),
-    ]
-}
-
 /// `--environments N`: the median CPU seconds per evaluation of the bodies of N modules in each environment
 /// (the median of `runs` per body, then over the bodies), beside flat ground's.
 fn by_environment(
@@ -211,7 +177,7 @@ fn by_environment(
         "|---|---:|---:|",
     );
     let mut flat = None;
-    for (label, environment) in environments() {
+    for (label, environment) in ENVIRONMENTS.map(common::environment) {
         let settings = sim::Settings {
             environment,
             ..settings.clone()

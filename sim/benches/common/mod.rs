@@ -134,14 +134,60 @@ impl Options {
         }
     }
 
-    /// Settings: the defaults, with `--hz F` setting the step to 1/F s and `--duration S`.
+    /// Settings: the defaults, with `--hz F` setting the step to 1/F s, `--duration S` and `--environment
+    /// flat|slope|rough|steps` (one of [`ENVIRONMENTS`]).
     pub fn settings(&self) -> Settings {
         let d = Settings::default();
         Settings {
             timestep: self.get::<f64>("hz").map_or(d.timestep, |hz| 1.0 / hz),
             duration: self.get("duration").unwrap_or(d.duration),
+            environment: self
+                .get::<String>("environment")
+                .map_or(d.environment, |name| environment(&name).1),
             ..d
         }
+    }
+}
+
+/// The grounds the benches compare, by option name, with a label: flat, and one of each other kind at the
+/// setting of `experiments/gxe-study.toml` (steps, not in that study, at a moderate one).
+pub const ENVIRONMENTS: [&str; 4] = ["flat", "slope", "rough", "steps"];
+
+/// The environment of [`ENVIRONMENTS`] called `name`, with its label.
+pub fn environment(name: &str) -> (&'static str, sim::Environment) {
+    use sim::{Environment, Ground};
+    let on = |ground| Environment {
+        ground,
+        ..Environment::default()
+    };
+    match name {
+        "flat" => ("flat", Environment::default()),
+        "slope" => (
+            "slope 10°",
+            on(Ground::Slope {
+                angle: 10.0,
+                direction: 0.0,
+            }),
+        ),
+        "rough" => (
+            "rough, 3 cm bumps 0.5 m apart",
+            on(Ground::Rough {
+                amplitude: 0.03,
+                wavelength: 0.5,
+                seed: 1,
+            }),
+        ),
+        "steps" => (
+            "steps 2 cm high, 0.3 m deep",
+            on(Ground::Steps {
+                height: 0.02,
+                depth: 0.3,
+            }),
+        ),
+        other => panic!(
+            "--environment {other}: expected one of {}",
+            ENVIRONMENTS.join(", ")
+        ),
     }
 }
 
