@@ -139,6 +139,15 @@ impl Run {
         }
     }
 
+    /// The ground its robots are pictured on: the first environment it evaluated them in (its only one
+    /// without a list of environments), from its stored config; flat ground when that does not parse.
+    pub fn pictured_ground(&self) -> sim::Environment {
+        sim::EvaluationConfig::parse(&self.config)
+            .ok()
+            .and_then(|c| c.evaluation_settings().first().map(|s| s.environment))
+            .unwrap_or_default()
+    }
+
     /// The run as evaluated in its environment `name` alone: each individual's traits are those it had
     /// there (failed where it failed there); none when the run's list has no such environment.
     pub fn in_environment(&self, name: &str) -> Option<Run> {
@@ -330,5 +339,55 @@ impl Dataset {
             return None;
         }
         first.fitness.parse::<Trait>().ok()?.unit()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run_with_config(config: &str) -> Run {
+        let mut run = Run::new(
+            PathBuf::from("x.sqlite"),
+            1,
+            "x".into(),
+            "tree".into(),
+            "speed".into(),
+            0,
+            1,
+            2,
+            1,
+            true,
+            Vec::new(),
+        );
+        run.config = format!("encoding = \"tree\"\nseed = 1\n{config}");
+        run
+    }
+
+    #[test]
+    fn a_run_is_pictured_on_the_first_ground_it_was_evaluated_on() {
+        use sim::Ground;
+        assert!(run_with_config("").pictured_ground().is_default());
+        let steps =
+            run_with_config("[sim.environment]\nkind = \"steps\"\nheight = 0.03\ndepth = 0.2\n");
+        assert_eq!(
+            steps.pictured_ground().ground,
+            Ground::Steps {
+                height: 0.03,
+                depth: 0.2
+            }
+        );
+        let list = run_with_config(
+            "[[environments]]\nname = \"hill\"\nkind = \"slope\"\nangle = 10.0\n\
+             [[environments]]\nname = \"flat\"\n",
+        );
+        assert_eq!(
+            list.pictured_ground().ground,
+            Ground::Slope {
+                angle: 10.0,
+                direction: 0.0
+            }
+        );
+        assert!(run_with_config("[sim\n").pictured_ground().is_default());
     }
 }

@@ -57,7 +57,8 @@ fn gallery_section(c: &mut Contents, gallery: &Gallery) -> Result<Section> {
         intro: format!(
             "The fittest robot of every generation of every run, then the {} fittest of each run's last \
              complete generation, in their start pose (core yellow, bricks blue, joints red with their \
-             hinge axes in black; the ground grid is one cell wide); \"replay\" opens the robot's \
+             hinge axes in black) on the ground the run evaluated it on, the first of a list of environments \
+             (the grid is one cell wide); \"replay\" opens the robot's \
              evaluation simulated again, frame by frame.",
             crate::gallery::TOP_OF_LAST
         ),
@@ -75,7 +76,13 @@ fn gallery_item(c: &mut Contents, e: &Entry, dir: &Path) -> Result<Item> {
     };
     let run = &c.dataset.runs[e.run];
     let stem = format!("run{}_g{}_id{}", e.run, e.generation, e.id);
-    let scene = Scene::of_body(&e.body);
+    let ground = run.pictured_ground();
+    // Flat ground keeps the rest pose its pictures always had (the start lift would move them a hair).
+    let scene = if ground.is_default() {
+        Scene::of_body(&e.body)
+    } else {
+        Scene::of_body_in(&e.body, &ground)
+    };
     for ext in ["png", "svg"] {
         let path = dir.join(format!("{stem}.{ext}"));
         render::write_picture(&scene, &picture, &path)?;
