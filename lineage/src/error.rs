@@ -62,6 +62,17 @@ pub enum Error {
         /// The id asked for.
         id: i64,
     },
+    /// The database's file or folder cannot be written (SQLite also writes its journal beside the file).
+    #[error(
+        "{}: cannot be written: {reason}; make it writable and run again (nothing was changed)",
+        path.display()
+    )]
+    ReadOnly {
+        /// The database path given.
+        path: PathBuf,
+        /// Which of file and folder, and why.
+        reason: String,
+    },
     /// A directory for a new database could not be created.
     #[error("{}: cannot create the directory: {source}", path.display())]
     CreateDir {

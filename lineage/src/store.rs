@@ -114,6 +114,37 @@ async fn migrate_a_copy(path: &Path) -> Result<()> {
     })
 }
 
+/// Refuses a database whose file, or the folder its journal goes in, cannot be written, before anything is
+/// read or changed: SQLite would open it read-only and fail only at the first write, after a generation's
+/// evaluations had been spent on it. A folder still to be created is left to `create_dir_all`.
+fn check_writable(path: &Path) -> Result<()> {
+    use rustix::fs::{Access, access};
+    use rustix::io::Errno;
+    let folder = match path.parent() {
+        Some(d) if d.as_os_str().is_empty() => Path::new("."),
+        Some(d) => d,
+        None => return Ok(()),
+    };
+    let refused = |what: &str, p: &Path, e: Errno| {
+        let why = match e {
+            Errno::ROFS => "is on a read-only file system".to_string(),
+            Errno::ACCESS | Errno::PERM => "is not writable by this user".to_string(),
+            other => format!("cannot be checked ({other})"),
+        };
+        Error::ReadOnly {
+            path: path.to_path_buf(),
+            reason: format!("its {what} {} {why}", p.display()),
+        }
+    };
+    if path.exists() {
+        access(path, Access::WRITE_OK).map_err(|e| refused("file", path, e))?;
+    }
+    if folder.is_dir() {
+        access(folder, Access::WRITE_OK).map_err(|e| refused("folder", folder, e))?;
+    }
+    Ok(())
+}
+
 /// The statement that stores one evaluation in one environment, its trait columns from the trait schema.
 fn insert_environment_result_sql() -> String {
     let names: String = TRAITS.iter().map(|t| format!("{}, ", t.name)).collect();
@@ -136,6 +167,7 @@ impl Store {
                 path: path.to_path_buf(),
             });
         }
+        check_writable(path)?;
         if path.exists() {
             if let Identity::Heredity { schema } = identify_file(path).await?
                 && schema < crate::SCHEMA_VERSION
