@@ -613,6 +613,75 @@ fn check_answer(
     Ok(())
 }
 
+/// Sends the call `c` (a seed request mutated, edited or replaced) to the worker at `url` and checks the
+/// answer; its status code.
+fn send(
+    rt: &tokio::runtime::Runtime,
+    ch: &Channel,
+    url: &str,
+    seeds: &[v1::EvaluateRequest],
+    c: &Call,
+) -> Result<Code, TestCaseError> {
+    let (path, headers, body, id) = match c {
+        Call::Fields { seed, mutations } => {
+            let mut req = seeds[*seed].clone();
+            for m in mutations {
+                apply(&mut req, m);
+            }
+            (
+                EVALUATE,
+                vec![],
+                framed(&req.encode_to_vec()),
+                Some(req.individual_id),
+            )
+        }
+        Call::Bytes { seed, edits } => {
+            let mut body = framed(&seeds[*seed].encode_to_vec());
+            for e in edits {
+                apply_edit(&mut body, e, false);
+            }
+            let len = (body.len() - 5) as u32;
+            body[1..5].copy_from_slice(&len.to_be_bytes());
+            (EVALUATE, vec![], body, None)
+        }
+        Call::Frames {
+            seed,
+            edits,
+            headers,
+        } => {
+            let mut body = framed(&seeds[*seed].encode_to_vec());
+            for e in edits {
+                apply_edit(&mut body, e, true);
+            }
+            (EVALUATE, headers.clone(), body, None)
+        }
+        Call::Random { path, bytes } => (*path, vec![], framed(bytes), None),
+    };
+    let answer = rt
+        .block_on(async {
+            let mut ch = ch.clone();
+            tokio::time::timeout(CALL_TIMEOUT, raw_call(&mut ch, url, path, &headers, body)).await
+        })
+        .map_err(|_| TestCaseError::fail(format!("{path}: no answer within {CALL_TIMEOUT:?}")))?
+        .map_err(TestCaseError::fail)?;
+    let deadline = headers.iter().any(|(k, _)| k == "grpc-timeout");
+    check_answer(path, &answer, id, deadline).map_err(TestCaseError::fail)?;
+    Ok(answer.status.code())
+}
+
+/// A runner of `cases` calls from a fixed seed: CI sends the same calls every time, and a failure
+/// reproduces.
+fn runner(cases: u32) -> TestRunner {
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        // Each shrinking step is a round trip to the worker: keep a failure's report quick.
+        max_shrink_iters: 16,
+        ..Config::default()
+    };
+    TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &[12; 32]))
+}
+
 fn runtime() -> tokio::runtime::Runtime {
     tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
@@ -657,68 +726,13 @@ fn hostile_calls_get_ok_or_a_named_refusal_and_the_worker_keeps_serving() {
     let url = w.url();
     let ch = rt.block_on(channel(&w));
     let seeds = seeds();
-    let config = Config {
-        cases: CASES,
-        failure_persistence: None,
-        // Each shrinking step is a round trip to the worker: keep a failure's report quick.
-        max_shrink_iters: 16,
-        ..Config::default()
-    };
-    // A fixed seed: CI runs the same calls every time, and a failure reproduces.
-    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[12; 32]);
-    let mut runner = TestRunner::new_with_rng(config, rng);
+    let mut runner = runner(CASES);
     let started = Instant::now();
     let seen = std::sync::Mutex::new(std::collections::BTreeMap::<String, u32>::new());
     let result = runner.run(&call(), |c| {
-        let (path, headers, body, id) = match &c {
-            Call::Fields { seed, mutations } => {
-                let mut req = seeds[*seed].clone();
-                for m in mutations {
-                    apply(&mut req, m);
-                }
-                (
-                    EVALUATE,
-                    vec![],
-                    framed(&req.encode_to_vec()),
-                    Some(req.individual_id),
-                )
-            }
-            Call::Bytes { seed, edits } => {
-                let mut body = framed(&seeds[*seed].encode_to_vec());
-                for e in edits {
-                    apply_edit(&mut body, e, false);
-                }
-                let len = (body.len() - 5) as u32;
-                body[1..5].copy_from_slice(&len.to_be_bytes());
-                (EVALUATE, vec![], body, None)
-            }
-            Call::Frames {
-                seed,
-                edits,
-                headers,
-            } => {
-                let mut body = framed(&seeds[*seed].encode_to_vec());
-                for e in edits {
-                    apply_edit(&mut body, e, true);
-                }
-                (EVALUATE, headers.clone(), body, None)
-            }
-            Call::Random { path, bytes } => (*path, vec![], framed(bytes), None),
-        };
-        let answer = rt
-            .block_on(async {
-                let mut ch = ch.clone();
-                tokio::time::timeout(CALL_TIMEOUT, raw_call(&mut ch, &url, path, &headers, body))
-                    .await
-            })
-            .map_err(|_| TestCaseError::fail(format!("{path}: no answer within {CALL_TIMEOUT:?}")))?
-            .map_err(TestCaseError::fail)?;
-        let deadline = headers.iter().any(|(k, _)| k == "grpc-timeout");
-        check_answer(path, &answer, id, deadline).map_err(TestCaseError::fail)?;
+        let code = send(&rt, &ch, &url, &seeds, &c)?;
         let mut seen = seen.lock().unwrap();
-        *seen
-            .entry(format!("{:?}", answer.status.code()))
-            .or_default() += 1;
+        *seen.entry(format!("{code:?}")).or_default() += 1;
         Ok(())
     });
     if let Err(e) = result {
@@ -756,4 +770,66 @@ fn hostile_calls_get_ok_or_a_named_refusal_and_the_worker_keeps_serving() {
         );
     });
     assert!(!w.log().contains("panicked"), "{}", w.log());
+}
+
+/// Resident memory (KiB) and open file descriptors of process `pid`, from /proc.
+fn resources(pid: u32) -> (u64, usize) {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let rss = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .unwrap();
+    let fds = std::fs::read_dir(format!("/proc/{pid}/fd"))
+        .unwrap()
+        .count();
+    (rss, fds)
+}
+
+/// A soak: `HEREDITY_SOAK_CALLS` (20,000) valid and hostile calls to one worker, its resident memory and open
+/// descriptors sampled every tenth of the run and printed. Ignored in CI (a few minutes);
+/// `cargo test -p heredity-tests --test hostile_rpc_e2e -- --ignored --nocapture`. It fails if the
+/// descriptors grow or if memory grows over the second half of the run by more than a tenth of its
+/// mid-run size: a leak grows with the calls, an allocator keeping freed pages for reuse levels off.
+#[test]
+#[ignore = "a soak of a few minutes; run with --ignored"]
+fn a_long_stream_of_valid_and_hostile_calls_leaves_memory_and_descriptors_flat() {
+    let calls: u32 = std::env::var("HEREDITY_SOAK_CALLS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20_000);
+    let w = WorkerProcess::start(&["--concurrency", "2"]);
+    let rt = runtime();
+    let url = w.url();
+    let ch = rt.block_on(channel(&w));
+    let seeds = seeds();
+    let every = (calls / 10).max(1);
+    let started = Instant::now();
+    let samples = std::sync::Mutex::new(vec![(0, resources(w.pid()))]);
+    let sent = std::sync::atomic::AtomicU32::new(0);
+    let result = runner(calls).run(&call(), |c| {
+        send(&rt, &ch, &url, &seeds, &c)?;
+        let n = sent.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if n.is_multiple_of(every) {
+            samples.lock().unwrap().push((n, resources(w.pid())));
+        }
+        Ok(())
+    });
+    if let Err(e) = result {
+        panic!("{e}\nworker log:\n{}", w.log());
+    }
+    let samples = samples.into_inner().unwrap();
+    eprintln!(
+        "{calls} calls in {:.0} s; calls, resident MiB, open descriptors:",
+        started.elapsed().as_secs_f64()
+    );
+    for (n, (rss, fds)) in &samples {
+        eprintln!("{n:>8} {:>8.1} {fds:>4}", *rss as f64 / 1024.0);
+    }
+    let (half, last) = (samples[samples.len() / 2].1, samples[samples.len() - 1].1);
+    assert!(last.1 <= half.1 + 2, "descriptors grow: {samples:?}");
+    assert!(
+        last.0 <= half.0 + half.0 / 10,
+        "memory grows over the second half: {samples:?}"
+    );
 }
