@@ -192,7 +192,11 @@ impl Cache {
             .collect();
         lines.sort();
         let _ = std::fs::create_dir_all(self.path.parent().unwrap());
-        if let Err(e) = std::fs::write(&self.path, lines.join("\n") + "\n") {
+        // Through a temporary file and a rename: a kill mid-write leaves the previous cache whole.
+        let partial = self.path.with_extension("tsv.partial");
+        let written = std::fs::write(&partial, lines.join("\n") + "\n")
+            .and_then(|()| std::fs::rename(&partial, &self.path));
+        if let Err(e) = written {
             println!(
                 "  (could not save the reference cache {}: {e})",
                 self.path.display()
@@ -224,13 +228,17 @@ fn reference_speeds(
         .collect();
     if !missing.is_empty() {
         let started = Instant::now();
-        let speeds = par_map(missing.len(), threads, |k| {
-            run(&robots[missing[k]].phenotype, &settings, physics).0
-        });
-        for (&i, s) in missing.iter().zip(speeds) {
-            cache.speeds.insert(key(i), s);
+        // Saved after every few robots: a reference on another ground takes hours, and a run cut short
+        // (a machine's session ending) keeps what it computed.
+        for chunk in missing.chunks(2 * threads.max(1)) {
+            let speeds = par_map(chunk.len(), threads, |k| {
+                run(&robots[chunk[k]].phenotype, &settings, physics).0
+            });
+            for (&i, s) in chunk.iter().zip(speeds) {
+                cache.speeds.insert(key(i), s);
+            }
+            cache.save();
         }
-        cache.save();
         println!(
             "  reference at 1/{hz} s: {} robots simulated in {:.0} s wall",
             missing.len(),
