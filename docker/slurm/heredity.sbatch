@@ -8,7 +8,8 @@
 #
 # Arguments are the master's (default: run --config experiments/paper-tree.toml); relative paths are relative
 # to the submit directory. `run` without --db writes SUBMIT_DIR/<config name>.sqlite. Submitting the same
-# command again after a timeout or a failure continues the experiment where it stopped.
+# command again after a timeout, a scancel or a failure continues the experiment where it stopped. The submit
+# directory must be on a file system every node mounts, and the nodes' names must resolve on the first node.
 #
 # Environment: HEREDITY_BIN (folder of the worker and master binaries, and of analysis for a study's report;
 # default target/release),
@@ -61,9 +62,11 @@ fi
 
 # One worker per node, as many simulations at once as the task has cores. Each node's stdout goes to its
 # own file, where the worker prints "listening on ADDR" once it serves.
+# The step is named so that it can be signalled by name at the end.
 worker_log="$submit/.heredity-$job-worker-%N.out"
+worker_step=heredity-workers
 srun --nodes="${#nodes[@]}" --ntasks="${#nodes[@]}" --ntasks-per-node=1 --cpus-per-task="$cpus" \
-    --kill-on-bad-exit=0 --output="$worker_log" \
+    --kill-on-bad-exit=0 --job-name="$worker_step" --output="$worker_log" \
     "$bin/worker" serve --listen "0.0.0.0:$port" --concurrency "$cpus" --token-file "$token" \
     --grace-seconds 60 "${worker_metrics[@]}" &
 workers=$!
@@ -116,8 +119,22 @@ status=0
 srun --nodes=1 --ntasks=1 --nodelist="$first" --overlap \
     "$bin/master" "${args[@]}" "${urls[@]}" --token-file "$token" "${master_metrics[@]}" || status=$?
 
-# Workers finish what they run and exit on SIGTERM (srun forwards it to every task).
-kill -TERM "$workers" 2>/dev/null || true
-wait "$workers" || true
+# The workers finish what they run and exit 0 on SIGINT as on SIGTERM. The signal goes to the tasks through
+# Slurm, not to their srun: srun answers a SIGTERM of its own by killing its tasks with SIGKILL ("forcing job
+# termination"). SIGINT rather than SIGTERM because slurmstepd reports a step it sends SIGTERM to as
+# cancelled ("*** STEP ... CANCELLED ***" in the job's output).
+step=$(squeue --noheader --steps --jobs "$job" --format '%i %j' 2>/dev/null |
+    awk -v name="$worker_step" '$2 == name { print $1; exit }') || true
+if [[ -n "$step" ]] && scancel --signal=INT "$step"; then
+    # Nothing runs on them any more; still, they get their grace period (60 s), then srun kills them.
+    stop_deadline=$((SECONDS + 90))
+    while kill -0 "$workers" 2>/dev/null && (( SECONDS < stop_deadline )); do
+        sleep 0.5
+    done
+fi
+if kill -TERM "$workers" 2>/dev/null; then
+    echo "heredity: the workers are still running; srun kills them" >&2
+fi
+wait "$workers" || echo "heredity: the workers exited with status $?" >&2
 echo "heredity: master exited with status $status"
 exit "$status"

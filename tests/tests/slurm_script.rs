@@ -1,11 +1,13 @@
-//! docker/slurm/heredity.sbatch without Slurm: fake `srun` and `scontrol` on PATH record the commands the
-//! script runs on a three-node allocation, and the fake worker step prints "listening on" as a worker does.
+//! docker/slurm/heredity.sbatch without Slurm: fake `srun`, `scontrol`, `squeue` and `scancel` on PATH
+//! record the commands the script runs on a three-node allocation, and the fake worker step prints
+//! "listening on" as a worker does. `slurm_e2e.rs` runs the script under a real Slurm.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// Records each call (arguments separated by tabs) and, for the worker step, the token file's mode, then
-/// plays the worker step (writes each node's "listening on" line, runs until SIGTERM) or the master step.
+/// plays the worker step (writes each node's "listening on" line, runs until the fake scancel signals the
+/// step) or the master step. A real srun kills its tasks on a SIGTERM of its own, so the fake records one.
 const SRUN: &str = r#"#!/usr/bin/env bash
 set -u
 printf '%s\t' "$@" >> "$FAKE_LOG"; printf '\n' >> "$FAKE_LOG"
@@ -19,11 +21,12 @@ done
 printf 'token %s %s\n' "$(stat -c %a "$token")" "$(wc -c < "$token")" >> "$FAKE_LOG"
 if [[ " $* " == *" serve "* ]]; then
     [[ -n "${FAKE_WORKERS_EXIT:-}" ]] && exit 1
-    trap 'echo TERM >> "$FAKE_LOG"; exit 0' TERM
+    trap 'echo "srun got TERM" >> "$FAKE_LOG"; exit 137' TERM
     if [[ -z "${FAKE_NO_LISTEN:-}" ]]; then
         for n in $FAKE_NODES; do echo "listening on 0.0.0.0:50051" > "${output//%N/$n}"; done
     fi
-    while true; do sleep 0.05; done
+    until [[ -e "$FAKE_STOP" ]]; do sleep 0.05; done
+    exit 0
 fi
 exit "${FAKE_MASTER_STATUS:-0}"
 "#;
@@ -32,6 +35,19 @@ exit "${FAKE_MASTER_STATUS:-0}"
 const SCONTROL: &str = r#"#!/usr/bin/env bash
 [[ "$1 $2 $3" == "show hostnames node[1-3]" ]] || { echo "unexpected: scontrol $*" >&2; exit 2; }
 printf '%s\n' $FAKE_NODES
+"#;
+
+/// Lists the job's steps as `squeue --steps --format '%i %j'` does: the workers' step, named by the script,
+/// and the batch step; none with FAKE_NO_STEP (the workers' step is gone).
+const SQUEUE: &str = r#"#!/usr/bin/env bash
+printf '%s\t' squeue "$@" >> "$FAKE_LOG"; printf '\n' >> "$FAKE_LOG"
+[[ -n "${FAKE_NO_STEP:-}" ]] || printf '4242.0 heredity-workers\n4242.batch batch\n'
+"#;
+
+/// Records the call and, as slurmstepd signals the step's tasks, ends the fake worker step.
+const SCANCEL: &str = r#"#!/usr/bin/env bash
+printf '%s\t' scancel "$@" >> "$FAKE_LOG"; printf '\n' >> "$FAKE_LOG"
+touch "$FAKE_STOP"
 "#;
 
 struct Job {
@@ -51,6 +67,8 @@ impl Job {
         };
         exe(dir.path().join("shims/srun"), SRUN);
         exe(dir.path().join("shims/scontrol"), SCONTROL);
+        exe(dir.path().join("shims/squeue"), SQUEUE);
+        exe(dir.path().join("shims/scancel"), SCANCEL);
         // The script only checks that the binaries exist; srun is fake, so they never run.
         exe(dir.path().join("bin/worker"), "#!/bin/sh\nexit 9\n");
         exe(dir.path().join("bin/master"), "#!/bin/sh\nexit 9\n");
@@ -83,14 +101,16 @@ impl Job {
             .env("SLURM_CPUS_PER_TASK", "8")
             .env("HEREDITY_BIN", self.path("bin"))
             .env("FAKE_NODES", "node1 node2 node3")
-            .env("FAKE_LOG", self.path("calls.log"));
+            .env("FAKE_LOG", self.path("calls.log"))
+            .env("FAKE_STOP", self.path("stop"));
         for (k, v) in env {
             cmd.env(k, v);
         }
         cmd.output().unwrap()
     }
 
-    /// The recorded lines: each srun call as its arguments, a "token MODE BYTES" line after each.
+    /// The recorded lines: each srun call as its arguments, a "token MODE BYTES" line after each, and the
+    /// squeue and scancel calls after their names.
     fn calls(&self) -> Vec<String> {
         std::fs::read_to_string(self.path("calls.log"))
             .unwrap_or_default()
@@ -131,6 +151,7 @@ fn a_run_starts_one_worker_per_node_then_the_master_on_the_first_and_writes_to_t
         [
             format!(
                 "--nodes=3 --ntasks=3 --ntasks-per-node=1 --cpus-per-task=8 --kill-on-bad-exit=0 \
+                 --job-name=heredity-workers \
                  --output={s}/.heredity-4242-worker-%N.out {b}/worker serve --listen 0.0.0.0:50051 \
                  --concurrency 8 --token-file {token} --grace-seconds 60"
             ),
@@ -142,8 +163,9 @@ fn a_run_starts_one_worker_per_node_then_the_master_on_the_first_and_writes_to_t
                  --worker http://node2:50051 --worker http://node3:50051 --token-file {token}"
             ),
             "token 600 45".to_string(),
-            // The workers are stopped once the master is done.
-            "TERM".to_string(),
+            // The workers are stopped once the master is done: SIGINT to the step's tasks, through Slurm.
+            "squeue --noheader --steps --jobs 4242 --format %i %j".to_string(),
+            "scancel --signal=INT 4242.0".to_string(),
         ],
         "{}",
         text(&out)
@@ -176,7 +198,7 @@ fn master_arguments_pass_through_with_metrics_and_the_masters_status_is_the_jobs
     );
     assert_eq!(out.status.code(), Some(3), "{}", text(&out));
     let calls = job.calls();
-    assert_eq!(calls.len(), 5, "{calls:?}");
+    assert_eq!(calls.len(), 6, "{calls:?}");
     assert!(
         calls[0].contains("serve --listen 0.0.0.0:6000 ")
             && calls[0].ends_with("--metrics 0.0.0.0:9100"),
@@ -190,8 +212,19 @@ fn master_arguments_pass_through_with_metrics_and_the_masters_status_is_the_jobs
             && !calls[2].contains("--db"),
         "{calls:?}"
     );
-    assert_eq!(calls[4], "TERM");
+    assert_eq!(calls[5], "scancel --signal=INT 4242.0");
     assert_eq!(job.left_behind(), Vec::<String>::new());
+
+    // With the workers' step gone already there is nothing to signal; what is left of it is ended, and the
+    // status is still the master's.
+    let job = Job::new();
+    let out = job.run(&[], &[("FAKE_NO_STEP", "1"), ("FAKE_MASTER_STATUS", "4")]);
+    assert_eq!(out.status.code(), Some(4), "{}", text(&out));
+    let calls = job.calls();
+    assert!(
+        !calls.iter().any(|c| c.starts_with("scancel")) && calls.last().unwrap() == "srun got TERM",
+        "{calls:?}"
+    );
 
     // A run given its --db keeps it.
     let job = Job::new();
