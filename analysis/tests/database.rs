@@ -399,7 +399,9 @@ async fn several_databases_export_as_one_gzip_table_naming_each_file() {
         Database::open(&second).await.unwrap(),
     ];
     let out = path_in(&dir, "out/all.csv.gz");
-    let n = db::export_all(&dbs, &out).await.unwrap();
+    let n = db::export_all(&dbs, &out, db::Export::Individuals)
+        .await
+        .unwrap();
     assert_eq!(n, 2 * (2 * 5 * 12 + 4 * 10));
     let mut text = String::new();
     flate2::read::GzDecoder::new(std::fs::File::open(&out).unwrap())

@@ -120,12 +120,13 @@ pub enum Value {
     Text(String),
 }
 
-/// Every individual with its experiment, traits and parents, as named columns.
+/// A table for export: every individual with its experiment, traits and parents, or every result in an
+/// environment, as named columns.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportTable {
     /// Column names.
     pub header: Vec<String>,
-    /// One row per individual, in experiment, generation and position order.
+    /// The rows, in experiment, generation and position order (and environment, for environment results).
     pub rows: Vec<Vec<Value>>,
 }
 
@@ -676,13 +677,63 @@ impl Snapshot<'_> {
         ])
         .map(String::from)
         .collect();
-        let rows = rows
-            .iter()
-            .map(|r| (0..r.columns().len()).map(|k| value(r, k)).collect())
-            .collect::<Result<Vec<Vec<Value>>, sqlx::Error>>()
-            .map_err(self.err("cannot read the individuals"))?;
+        let rows = cells(&rows).map_err(self.err("cannot read the individuals"))?;
         Ok(ExportTable { header, rows })
     }
+
+    /// Every individual's evaluation in each environment of its experiment's list (none in a database
+    /// without lists), with the individual's experiment, generation and position, in experiment,
+    /// generation, position and environment order.
+    pub async fn export_environments(&mut self) -> Result<ExportTable> {
+        let header = [
+            "experiment",
+            "encoding",
+            "run",
+            "experiment_id",
+            "id",
+            "generation",
+            "position",
+            "environment",
+            "name",
+            "status",
+            "failure",
+            "failure_code",
+            "fitness",
+        ]
+        .into_iter()
+        .chain(TRAITS.iter().map(|t| t.name))
+        .chain(["attempts", "worker", "wall_seconds"])
+        .map(String::from)
+        .collect();
+        if self.reader.schema < 5 {
+            return Ok(ExportTable {
+                header,
+                rows: Vec::new(),
+            });
+        }
+        let sql = format!(
+            "SELECT e.name AS experiment, e.encoding, e.run, i.experiment_id, i.id, i.generation, i.position,
+                    r.environment, r.name, r.status, r.failure, r.failure_code, {}, r.attempts, r.worker,
+                    r.wall_seconds
+             FROM environment_results r
+             JOIN individuals i ON i.id = r.individual_id
+             JOIN experiments e ON e.id = i.experiment_id
+             ORDER BY i.experiment_id, i.generation, i.position, r.environment",
+            real_columns("r.")
+        );
+        let rows = self
+            .fetch(sql, "cannot read the environment results")
+            .await?;
+        let rows = cells(&rows).map_err(self.err("cannot read the environment results"))?;
+        Ok(ExportTable { header, rows })
+    }
+}
+
+/// Every cell of `rows`.
+fn cells(rows: &[SqliteRow]) -> Result<Vec<Vec<Value>>, sqlx::Error> {
+    rows.iter()
+        .map(|r| (0..r.columns().len()).map(|k| value(r, k)).collect())
+        .collect()
 }
 
 /// One cell: NULL, an integer (seeds as u64), a real or text.

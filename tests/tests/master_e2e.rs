@@ -350,6 +350,48 @@ fn a_run_in_two_environments_on_two_local_workers_killed_and_resumed_is_the_one_
         "no finite r_G with an interval:\n{csv}"
     );
     assert!(out.join("figures/reaction_norms_speed.png").exists());
+
+    // The export has the results in each environment, one row per individual and environment, as stored.
+    let (table, by_ground) = (dir.path().join("all.csv"), dir.path().join("grounds.csv"));
+    let exported = support::analysis(&[
+        "export",
+        "--db",
+        one.to_str().unwrap(),
+        "--out",
+        table.to_str().unwrap(),
+        "--environments",
+        by_ground.to_str().unwrap(),
+    ]);
+    assert!(exported.status.success(), "{exported:?}");
+    let text = std::fs::read_to_string(&by_ground).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), c.environment_results.len());
+    for r in &c.environment_results {
+        let row = rows
+            .iter()
+            .find(|row| {
+                row[column("id")] == r.individual_id.to_string()
+                    && row[column("environment")] == r.environment.to_string()
+            })
+            .unwrap_or_else(|| panic!("no row of individual {} in {}", r.individual_id, r.name));
+        assert_eq!(row[column("name")], r.name);
+        assert_eq!(row[column("speed")].parse::<f64>().ok(), r.traits[speed]);
+    }
+    // Without --environments the export says that there is more to write.
+    let plain = support::analysis(&[
+        "export",
+        "--db",
+        one.to_str().unwrap(),
+        "--out",
+        table.to_str().unwrap(),
+    ]);
+    assert!(
+        String::from_utf8_lossy(&plain.stderr).contains("--environments FILE writes them"),
+        "{plain:?}"
+    );
 }
 
 #[test]

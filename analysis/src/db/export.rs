@@ -1,4 +1,5 @@
-//! Every individual with its traits and parents as CSV, for pandas or R.
+//! Every individual with its traits and parents as CSV, for pandas or R; and every individual's result in
+//! each environment of a list, in a table of its own.
 
 use super::Database;
 use crate::error::{AnalysisError, Result};
@@ -7,17 +8,26 @@ use lineage::Value;
 use std::io::Write;
 use std::path::Path;
 
-/// Writes every individual of the database to `out`; returns the number of rows written.
-pub async fn export_csv(db: &Database, out: &Path) -> Result<usize> {
-    export_all(std::slice::from_ref(db), out).await
+/// Which stored table an export writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Export {
+    /// One row per individual: its traits (in a list of environments, the mean over them) and parents.
+    Individuals,
+    /// One row per individual and environment of its experiment's list: the traits measured there.
+    Environments,
 }
 
-/// Writes every individual of `dbs` to `out` as one table, gzip-compressed when the name ends in `.gz`
-/// (pandas and R read either in one line). With several databases a first column `database` names each
-/// row's file (its stem, e.g. `tree` for a study arm), since ids are only unique within a database. The
-/// table goes to a temporary file beside `out`, renamed over it at the end, so that a failure leaves no
-/// half-written table. Returns the number of rows written.
-pub async fn export_all(dbs: &[Database], out: &Path) -> Result<usize> {
+/// Writes every individual of the database to `out`; returns the number of rows written.
+pub async fn export_csv(db: &Database, out: &Path) -> Result<usize> {
+    export_all(std::slice::from_ref(db), out, Export::Individuals).await
+}
+
+/// Writes the `which` table of every database of `dbs` to `out` as one table, gzip-compressed when the name
+/// ends in `.gz` (pandas and R read either in one line). With several databases a first column `database`
+/// names each row's file (its stem, e.g. `tree` for a study arm), since ids are only unique within a
+/// database. The table goes to a temporary file beside `out`, renamed over it at the end, so that a failure
+/// leaves no half-written table. Returns the number of rows written.
+pub async fn export_all(dbs: &[Database], out: &Path, which: Export) -> Result<usize> {
     let write_error = |source| AnalysisError::Write {
         path: out.to_path_buf(),
         source,
@@ -28,7 +38,12 @@ pub async fn export_all(dbs: &[Database], out: &Path) -> Result<usize> {
             .path()
             .file_stem()
             .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
-        tables.push((stem, db.snapshot().await?.export().await?));
+        let mut snapshot = db.snapshot().await?;
+        let table = match which {
+            Export::Individuals => snapshot.export().await?,
+            Export::Environments => snapshot.export_environments().await?,
+        };
+        tables.push((stem, table));
     }
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(write_error)?;

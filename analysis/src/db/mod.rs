@@ -8,7 +8,7 @@ mod load;
 mod shares;
 
 pub use best::{best, best_table};
-pub use export::{export_all, export_csv};
+pub use export::{Export, export_all, export_csv};
 pub use individual::{
     StoredGenotype, StoredOutcome, stored_genotype, stored_genotypes, stored_genotypes_each,
 };

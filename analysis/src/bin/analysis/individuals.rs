@@ -4,7 +4,7 @@ use analysis::db::{self, Database};
 use analysis::render;
 use analysis::{Trait, table::Table};
 use anyhow::bail;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(clap::Args, Debug)]
@@ -137,20 +137,57 @@ pub(crate) struct ExportArgs {
     /// The CSV file to write (.csv, or .csv.gz compressed).
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
+    /// Also write each individual's result in each environment of a list (the config's `environments`):
+    /// one row per individual and environment, with the environment's index and name (.csv or .csv.gz).
+    #[arg(long, value_name = "FILE")]
+    environments: Option<PathBuf>,
 }
 
 impl ExportArgs {
     pub(crate) async fn run(self) -> anyhow::Result<()> {
-        let Self { dbs, out } = self;
+        let Self {
+            dbs,
+            out,
+            environments,
+        } = self;
         let mut databases = Vec::with_capacity(dbs.len());
         for d in &dbs {
             databases.push(Database::open(d).await?);
         }
-        let n = db::export_all(&databases, &out).await;
+        let written = export(&databases, &out, environments.as_deref()).await;
         for d in databases {
             d.close().await;
         }
-        println!("wrote {} individuals to {}", n?, out.display());
+        let (individuals, per_environment) = written?;
+        println!("wrote {individuals} individuals to {}", out.display());
+        match (environments, per_environment) {
+            (Some(path), n) => println!("wrote {n} results in environments to {}", path.display()),
+            (None, n) if n > 0 => eprintln!(
+                "note: these databases hold {n} results in environments; --environments FILE writes them"
+            ),
+            (None, _) => {}
+        }
         Ok(())
     }
+}
+
+/// Writes the individuals to `out` and, when `environments` names a file, the results in environments to
+/// it; returns how many individuals were written and how many results in environments the databases hold.
+async fn export(
+    databases: &[Database],
+    out: &Path,
+    environments: Option<&Path>,
+) -> anyhow::Result<(usize, usize)> {
+    let individuals = db::export_all(databases, out, db::Export::Individuals).await?;
+    let per_environment = match environments {
+        Some(path) => db::export_all(databases, path, db::Export::Environments).await?,
+        None => {
+            let mut n = 0;
+            for d in databases {
+                n += d.snapshot().await?.environment_results().await?.len();
+            }
+            n
+        }
+    };
+    Ok((individuals, per_environment))
 }

@@ -50,10 +50,13 @@ enum Command {
     /// Writes every individual with its traits and parents as CSV, for pandas or R.
     ///
     /// Several databases make one table whose first column, `database`, is each file's stem. A name ending
-    /// in .gz is gzip-compressed (pandas.read_csv and R's read.csv read it as it is).
+    /// in .gz is gzip-compressed (pandas.read_csv and R's read.csv read it as it is). An individual
+    /// evaluated in a list of environments has the mean of its traits there; --environments writes what
+    /// it measured in each.
     ///
     /// Example: analysis export --db runs/quick-tree.sqlite --out individuals.csv
     /// Example: analysis export --db study/tree.sqlite --db study/lsystem.sqlite --out study.csv.gz
+    /// Example: analysis export --db gxe/tree.sqlite --out gxe.csv.gz --environments gxe-by-ground.csv.gz
     Export(individuals::ExportArgs),
     /// Writes a robot as models other simulators load: MJCF (MuJoCo) and URDF, with its gait.
     ///
