@@ -10,7 +10,7 @@ resources:
   - data-pvc.yaml
   - master-job.yaml
 # The shared token, from a file that is never committed (docker/k8s/.gitignore):
-#   head -c 32 /dev/urandom | base64 > docker/k8s/token
+#   (umask 077 && head -c 32 /dev/urandom | base64 > docker/k8s/token)
 secretGenerator:
   - name: heredity-token
     files:

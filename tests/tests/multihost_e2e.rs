@@ -154,7 +154,7 @@ fn master_and_workers_on_separate_hosts_over_tls_survive_a_kill_and_a_join_bit_f
     let ca = Ca::new(d, "lab");
     let client = ca.client("master");
     let token = d.join("token");
-    std::fs::write(&token, TOKEN).unwrap();
+    heredity_tests::write_secret(&token, TOKEN);
     let cfg = config(d);
 
     let worker = |role: &str, octet: u8| -> Proc {

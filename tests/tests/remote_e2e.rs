@@ -33,7 +33,7 @@ fn config(dir: &Path) -> PathBuf {
 
 fn token_file(dir: &Path, name: &str, token: &str) -> PathBuf {
     let p = dir.join(name);
-    std::fs::write(&p, format!("{token}\n")).unwrap();
+    heredity_tests::write_secret(&p, format!("{token}\n"));
     p
 }
 
@@ -324,6 +324,143 @@ fn tls_mistakes_stop_the_master_at_start_up_naming_the_problem() {
         &[],
         &["junk.pem", "no PEM CERTIFICATE"],
     );
+}
+
+/// Sets the permission bits of `f`.
+#[cfg(unix)]
+fn chmod(f: &Path, mode: u32) {
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(f, std::fs::Permissions::from_mode(mode)).unwrap();
+}
+
+/// `worker serve ARGS` that must refuse to start, saying each of `says`; what it said.
+#[cfg(unix)]
+fn worker_refuses(args: &[&str], says: &[&str]) -> String {
+    let t = Instant::now();
+    let out = Command::new(binary("worker"))
+        .args(["serve", "--listen", "127.0.0.1:0"])
+        .args(args)
+        .env_remove("HEREDITY_TOKEN")
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "worker {args:?} started:\n{err}");
+    assert!(
+        t.elapsed() < BOUND,
+        "worker {args:?} took {:?}",
+        t.elapsed()
+    );
+    assert!(
+        String::from_utf8_lossy(&out.stdout).is_empty(),
+        "worker {args:?} listened"
+    );
+    for s in says {
+        assert!(err.contains(s), "worker {args:?} should say {s:?}:\n{err}");
+    }
+    assert!(!err.contains(TOKEN), "the token was logged:\n{err}");
+    println!("{:.2} s: {}", t.elapsed().as_secs_f64(), err.trim());
+    err
+}
+
+#[cfg(unix)]
+#[test]
+fn secrets_readable_by_group_or_others_are_refused_and_private_ones_used() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cfg = config(d);
+    let db = d.join("run.sqlite");
+    let ca = Ca::new(d, "lab");
+    let server = ca.server("worker", &["localhost", "127.0.0.1"], Validity::Now);
+    let client = ca.client("master");
+    let tf = token_file(d, "token", TOKEN);
+    let (token, key, client_key) = (
+        tf.to_str().unwrap(),
+        server.key.to_str().unwrap(),
+        client.key.to_str().unwrap(),
+    );
+    let tls = [
+        "--tls-cert",
+        server.cert.to_str().unwrap(),
+        "--tls-key",
+        key,
+    ];
+    let fix = |path: &str| format!("run chmod 600 {path}");
+    for f in [&tf, &server.key, &client.key] {
+        chmod(f, 0o644);
+    }
+    // The worker: its token file, then its private key.
+    worker_refuses(
+        &["--token-file", token],
+        &[
+            &format!("the token file {token} is readable by group or others (mode 0644)"),
+            &fix(token),
+        ],
+    );
+    worker_refuses(
+        &tls,
+        &[
+            &format!("--tls-key {key} is readable by group or others (mode 0644)"),
+            &fix(key),
+        ],
+    );
+    // The master: its token file, then its client key; both before any worker is called.
+    let nowhere = "https://127.0.0.1:9";
+    let ca_arg = ca.cert.to_str().unwrap();
+    refused(
+        &cfg,
+        &db,
+        &["--worker", nowhere, "--ca", ca_arg, "--token-file", token],
+        &[],
+        &[
+            &format!("the token file {token} is readable by group or others (mode 0644)"),
+            &fix(token),
+        ],
+    );
+    chmod(&tf, 0o600);
+    let client_cert = client.cert.to_str().unwrap();
+    let master_tls = [
+        "--ca",
+        ca_arg,
+        "--client-cert",
+        client_cert,
+        "--client-key",
+        client_key,
+        "--token-file",
+        token,
+    ];
+    let mut args = vec!["--worker", nowhere];
+    args.extend(master_tls);
+    refused(
+        &cfg,
+        &db,
+        &args,
+        &[],
+        &[
+            &format!(
+                "dispatch.client_key (--client-key) {client_key} is readable by group or others (mode 0644)"
+            ),
+            &fix(client_key),
+        ],
+    );
+    // Group bits alone, or write or execute bits, are refused too.
+    for mode in [0o640, 0o620, 0o601] {
+        chmod(&tf, mode);
+        worker_refuses(&["--token-file", token], &[&format!("(mode {mode:04o})")]);
+    }
+    // Readable by their owner only: the same files serve and run an experiment.
+    for f in [&tf, &server.key, &client.key] {
+        chmod(f, 0o600);
+    }
+    let mut serve: Vec<&str> = tls.to_vec();
+    serve.extend(["--token-file", token]);
+    let w = worker(&serve, &d.join("w.log"));
+    let url = format!("https://127.0.0.1:{}", port(&w));
+    let mut args = vec!["--worker", url.as_str()];
+    args.extend(master_tls);
+    let o = master(&cfg, &db, &args, &[]);
+    assert!(o.ok, "{}", o.stderr);
+    assert_eq!(contents(&db).len(), 12);
 }
 
 #[test]

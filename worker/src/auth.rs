@@ -1,9 +1,11 @@
 //! The shared token: read from a file or the `HEREDITY_TOKEN` environment variable (never from the command
 //! line, where `ps` shows it), sent by the master as `authorization: Bearer TOKEN` on every call, and checked
-//! here in constant time. The master reads its token with the same function.
+//! here in constant time. The master reads its token with the same function; a token file that users
+//! other than its owner may read is refused (`crate::secret`).
 
 use crate::env::TOKEN as TOKEN_ENV;
-use std::path::{Path, PathBuf};
+use crate::secret::{SecretError, read_secret};
+use std::path::Path;
 use std::sync::Arc;
 use subtle::ConstantTimeEq;
 use tonic::{Request, Status};
@@ -16,14 +18,9 @@ pub const MAX_TOKEN_CHARS: usize = 4096;
 /// A token that cannot be used, and why; never shows the token itself.
 #[derive(Debug, thiserror::Error)]
 pub enum TokenError {
-    /// The token file cannot be read.
-    #[error("cannot read the token file {}: {source}", path.display())]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: std::io::Error,
-    },
+    /// The token file cannot be read, or users other than its owner may read it.
+    #[error(transparent)]
+    File(#[from] SecretError),
     /// Both a file and the environment variable give a token.
     #[error("both --token-file and {TOKEN_ENV} give a token: use one")]
     Both,
@@ -86,10 +83,9 @@ pub fn load_token(file: Option<&Path>) -> Result<Option<Token>, TokenError> {
     match (file, env) {
         (Some(_), Some(_)) => Err(TokenError::Both),
         (Some(path), None) => {
-            let text = std::fs::read_to_string(path).map_err(|source| TokenError::Read {
-                path: path.to_path_buf(),
-                source,
-            })?;
+            let bytes = read_secret(path, "the token file")?;
+            // Not UTF-8 is not visible ASCII either: `Token::new` names the problem.
+            let text = String::from_utf8_lossy(&bytes);
             Token::new(&text, &path.display().to_string()).map(Some)
         }
         (None, Some(v)) => Token::new(&v, TOKEN_ENV).map(Some),
@@ -177,11 +173,23 @@ mod tests {
         );
     }
 
+    /// Sets the mode of `f` (a no-op where files have no Unix modes).
+    fn private(f: &Path, mode: u32) {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(f, std::fs::Permissions::from_mode(mode)).unwrap();
+        }
+        #[cfg(not(unix))]
+        let _ = (f, mode);
+    }
+
     #[test]
     fn a_token_file_is_read_and_trimmed() {
         let dir = tempfile::tempdir().unwrap();
         let f = dir.path().join("token");
         std::fs::write(&f, "  abcdefghijklmnopqrstuvwxyz\n").unwrap();
+        private(&f, 0o600);
         // The environment is shared by the tests of this binary: only the file path is used here.
         if std::env::var_os(TOKEN_ENV).is_none() {
             let t = load_token(Some(&f)).unwrap().unwrap();
@@ -190,6 +198,18 @@ mod tests {
                 .unwrap_err()
                 .to_string();
             assert!(missing.contains("nope"), "{missing}");
+            // Readable by others: refused, saying so and how to fix it.
+            if !cfg!(unix) {
+                return;
+            }
+            private(&f, 0o644);
+            let loose = load_token(Some(&f)).unwrap_err().to_string();
+            assert!(
+                loose.contains("is readable by group or others (mode 0644)"),
+                "{loose}"
+            );
+            assert!(loose.contains("chmod 600"), "{loose}");
+            assert!(!loose.contains("abcdefghijklmnopqrstuvwxyz"), "{loose}");
         }
     }
 }

@@ -10,6 +10,7 @@ mod evaluate;
 mod limits;
 pub mod local;
 mod metrics;
+pub mod secret;
 mod serve;
 mod service;
 

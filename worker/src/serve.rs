@@ -114,7 +114,7 @@ fn tls_config(s: &SecurityArgs) -> Result<Option<ServerTlsConfig>> {
         return Ok(None);
     };
     let cert = read_pem(cert, "--tls-cert", "CERTIFICATE")?;
-    let key = read_pem(key, "--tls-key", "PRIVATE KEY")?;
+    let key = read_private_pem(key, "--tls-key", "PRIVATE KEY")?;
     let mut tls = ServerTlsConfig::new()
         .identity(Identity::from_pem(cert, key))
         .timeout(TLS_HANDSHAKE_TIMEOUT);
@@ -132,6 +132,18 @@ fn tls_config(s: &SecurityArgs) -> Result<Option<ServerTlsConfig>> {
 pub(crate) fn read_pem(path: &std::path::Path, flag: &str, label: &str) -> Result<Vec<u8>> {
     let bytes = std::fs::read(path)
         .with_context(|| format!("{flag} {}: cannot read it", path.display()))?;
+    holds_pem(path, flag, label, bytes)
+}
+
+/// [`read_pem`] for a private key: refused if users other than its owner may read it
+/// ([`crate::secret::read_secret`]).
+pub(crate) fn read_private_pem(path: &std::path::Path, flag: &str, label: &str) -> Result<Vec<u8>> {
+    let bytes = crate::secret::read_secret(path, flag)?;
+    holds_pem(path, flag, label, bytes)
+}
+
+/// `bytes` of the file `path` if they hold at least one PEM block whose label ends in `label`.
+fn holds_pem(path: &std::path::Path, flag: &str, label: &str, bytes: Vec<u8>) -> Result<Vec<u8>> {
     let text = String::from_utf8_lossy(&bytes);
     let found = text
         .lines()

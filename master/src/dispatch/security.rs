@@ -33,6 +33,18 @@ impl std::fmt::Debug for Security {
 fn read_pem(path: &Path, what: &str, label: &str) -> anyhow::Result<Vec<u8>> {
     let bytes = std::fs::read(path)
         .with_context(|| format!("{what} {}: cannot read it", path.display()))?;
+    holds_pem(path, what, label, bytes)
+}
+
+/// [`read_pem`] for a private key: refused if users other than its owner may read it, as the worker
+/// refuses its own key and both refuse a loose token file (`worker::secret`).
+fn read_private_pem(path: &Path, what: &str, label: &str) -> anyhow::Result<Vec<u8>> {
+    let bytes = worker::secret::read_secret(path, what)?;
+    holds_pem(path, what, label, bytes)
+}
+
+/// `bytes` of the file `path` if they hold at least one PEM block whose label ends in `label`.
+fn holds_pem(path: &Path, what: &str, label: &str, bytes: Vec<u8>) -> anyhow::Result<Vec<u8>> {
     let text = String::from_utf8_lossy(&bytes);
     let found = text
         .lines()
@@ -70,7 +82,7 @@ impl Security {
                 let identity = match (&dispatch.client_cert, &dispatch.client_key) {
                     (Some(c), Some(k)) => Some(Identity::from_pem(
                         read_pem(c, "dispatch.client_cert (--client-cert)", "CERTIFICATE")?,
-                        read_pem(k, "dispatch.client_key (--client-key)", "PRIVATE KEY")?,
+                        read_private_pem(k, "dispatch.client_key (--client-key)", "PRIVATE KEY")?,
                     )),
                     _ => None,
                 };

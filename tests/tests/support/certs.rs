@@ -98,7 +98,8 @@ impl Ca {
             key: self.dir.join(format!("{file}.key")),
         };
         std::fs::write(&pair.cert, cert.pem()).unwrap();
-        std::fs::write(&pair.key, key.serialize_pem()).unwrap();
+        // Readable by its owner only, as worker and master require of a private key.
+        heredity_tests::write_secret(&pair.key, key.serialize_pem());
         pair
     }
 }
