@@ -51,7 +51,7 @@ pub struct Evaluation {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SimFailure {
     /// A position or velocity became NaN or infinite.
-    #[error("non-finite state at t = {t:.3} s")]
+    #[error("physics went non-finite at t = {t:.3} s")]
     NonFinite {
         /// Simulated time of detection.
         t: f64,

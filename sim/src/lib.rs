@@ -153,8 +153,10 @@ fn evaluate_inner(
 
 /// [`episode::run`], with a panic inside rapier turned into [`SimFailure::Engine`].
 ///
-/// rapier panics on some broken states (e.g. a non-finite multibody) instead of reporting them; such a
-/// run is a failed evaluation, never a crashed caller. The world is not used again after a panic.
+/// A state that goes non-finite is found by the checks after every step ([`measure::check`]) and reported
+/// as [`SimFailure::NonFinite`]; vendor/rapier3d patch 11 lets a multibody whose coordinates went NaN inside
+/// a step finish it instead of panicking on them. Should rapier still panic on some broken state, the run is
+/// a failed evaluation, never a crashed caller. The world is not used again after a panic.
 fn guarded_run(
     world: &mut world::World,
     controller: &mut Controller,

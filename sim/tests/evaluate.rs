@@ -339,3 +339,42 @@ fn symmetric_soft_sweeps_keep_a_symmetric_gait_from_drifting() {
         "{symmetric:.3} against one-way {one_way:.3}"
     );
 }
+
+/// A straight chain of `modules` modules from the core's front, each a joint or a brick at one of the four
+/// rotations, drawn from `seed` (xorshift): bodies far past the default limit, which a request may allow.
+fn long_chain(modules: usize, seed: u64) -> Body {
+    use robot::{ModuleKind, Node, Rotation, Slot};
+    let mut x = seed * 2_654_435_761 + 1;
+    let mut draw = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        match x % 4 {
+            0 => (ModuleKind::Joint, Rotation::R0),
+            1 => (ModuleKind::Joint, Rotation::R90),
+            2 => (ModuleKind::Brick, Rotation::R0),
+            _ => (ModuleKind::Brick, Rotation::R90),
+        }
+    };
+    let kinds: Vec<_> = (0..modules).map(|_| draw()).collect();
+    let mut node = Node::new(kinds[modules - 2].0, kinds[modules - 2].1, ());
+    for &(kind, rotation) in kinds[..modules - 2].iter().rev() {
+        let mut parent = Node::new(kind, rotation, ());
+        parent.set_child(Slot::Front, node);
+        node = parent;
+    }
+    let mut core = Node::new(ModuleKind::Core, Rotation::R0, ());
+    core.set_child(Slot::Front, node);
+    Body::build_with_limit(&core, modules).unwrap()
+}
+
+#[test]
+fn a_chain_of_a_thousand_modules_that_goes_non_finite_is_a_failure_not_a_panic() {
+    // Its state goes non-finite inside the second step; rapier used to panic there (a clamp on the NaN
+    // joint coordinate, vendor/rapier3d patch 11), which became an engine failure with a backtrace.
+    let chain = with_gait(long_chain(1000, 2));
+    assert_eq!(chain.body.size(), 1000);
+    let err = evaluate(&chain, &settings(2.0)).unwrap_err();
+    assert_eq!(err, SimFailure::NonFinite { t: 2.0 / 120.0 });
+    assert_eq!(err.to_string(), "physics went non-finite at t = 0.017 s");
+}

@@ -539,3 +539,84 @@ async fn sigterm_lets_an_in_flight_evaluation_finish() {
         (None, log) => panic!("worker still running 30 s after SIGTERM; log:\n{log}"),
     }
 }
+
+/// The tree genome of a straight chain of `modules` modules from the core's front, each a joint or a brick
+/// at one of the four rotations, drawn from `seed` (xorshift), driven by the reference gait: far past the
+/// default limit, which a request may raise.
+fn long_chain(modules: usize, seed: u64) -> TreeGenome {
+    use robot::{BodyTree, ModuleKind, Node, Rotation, Slot};
+    let mut x = seed * 2_654_435_761 + 1;
+    let mut draw = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        match x % 4 {
+            0 => (ModuleKind::Joint, Rotation::R0),
+            1 => (ModuleKind::Joint, Rotation::R90),
+            2 => (ModuleKind::Brick, Rotation::R0),
+            _ => (ModuleKind::Brick, Rotation::R90),
+        }
+    };
+    let kinds: Vec<_> = (0..modules).map(|_| draw()).collect();
+    let mut node: BodyTree = Node::new(kinds[modules - 2].0, kinds[modules - 2].1, ());
+    for &(kind, rotation) in kinds[..modules - 2].iter().rev() {
+        let mut parent = Node::new(kind, rotation, ());
+        parent.set_child(Slot::Front, node);
+        node = parent;
+    }
+    let mut core = Node::new(ModuleKind::Core, Rotation::R0, ());
+    core.set_child(Slot::Front, node);
+    let joints = Body::build_with_limit(&core, modules)
+        .unwrap()
+        .joint_count();
+    TreeGenome::from_body(&core, &reference_gait(joints)).unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_robot_whose_physics_goes_non_finite_is_a_failed_evaluation_saying_so_without_a_panic() {
+    let w = WorkerProcess::start(&["--concurrency", "1"]);
+    let mut c = client(&w).await;
+    // Two chains of 1,000 modules that go non-finite inside the engine's second step: rapier used to
+    // panic there, and each evaluation left a panic message (a backtrace with RUST_BACKTRACE) in the log.
+    for (id, seed) in [(1, 2), (2, 6)] {
+        let job = EvaluateJob {
+            individual_id: id,
+            seed: 1,
+            genotype: Genotype::Tree(long_chain(1000, seed)),
+            decode: robot::DecodeSettings {
+                allow_joint_on_joint: true,
+                ..robot::DecodeSettings::default().with_max_modules(1000)
+            },
+            settings: settings(30.0),
+        };
+        let resp = c
+            .evaluate(convert::evaluate_request(&job))
+            .await
+            .unwrap()
+            .into_inner();
+        assert_eq!(resp.status, v1::EvaluationStatus::Failed as i32, "{resp:?}");
+        assert_eq!(resp.failure, "physics went non-finite at t = 0.017 s");
+    }
+    // The worker said so once each, and nothing panicked.
+    let log = w.log();
+    assert_eq!(
+        log.matches("simulation failed: physics went non-finite at t = 0.017 s")
+            .count(),
+        2,
+        "{log}"
+    );
+    for sign in ["panicked", "backtrace", "RUST_BACKTRACE"] {
+        assert!(!log.contains(sign), "{sign:?} in the worker's log:\n{log}");
+    }
+    // And it still serves.
+    let resp = c
+        .evaluate(convert::evaluate_request(&job(
+            3,
+            &random_genome(1),
+            settings(1.0),
+        )))
+        .await
+        .unwrap()
+        .into_inner();
+    assert_eq!(resp.status, v1::EvaluationStatus::Ok as i32);
+}
