@@ -69,7 +69,8 @@ pub struct Dispatch {
     pub workers: Vec<String>,
     /// Local worker processes to start when no remote worker is given; 0 means one per core.
     pub local_workers: u32,
-    /// Seconds one evaluation attempt may take before it is given to another worker.
+    /// Seconds one evaluation attempt may take before it is given to another worker, whatever else: the
+    /// hard bound. A hung worker is found sooner, by `unresponsive_after`.
     pub deadline: f64,
     /// Attempts per evaluation before it is stored as failed.
     pub max_attempts: u32,
@@ -78,6 +79,10 @@ pub struct Dispatch {
     // they were.
     #[serde(skip_serializing_if = "is_default_resolve_every")]
     pub resolve_every: f64,
+    /// Seconds a worker with evaluations in flight may leave its Info probe (sent every second)
+    /// unanswered before it is set aside and its evaluations go to other workers too.
+    #[serde(skip_serializing_if = "is_default_unresponsive_after")]
+    pub unresponsive_after: f64,
     /// The CA (PEM) that signed the workers' certificates: https:// workers, and dns:/// workers over TLS.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ca: Option<PathBuf>,
@@ -106,6 +111,18 @@ fn is_default_resolve_every(v: &f64) -> bool {
     *v == DEFAULT_RESOLVE_EVERY
 }
 
+/// The default of `dispatch.unresponsive_after`, in seconds: over twenty times the longest Info round trip
+/// measured from busy workers on a loaded machine (docs/remote.md, "A worker that stops answering").
+pub const DEFAULT_UNRESPONSIVE_AFTER: f64 = 2.0;
+/// The shortest `dispatch.unresponsive_after` (s).
+pub const MIN_UNRESPONSIVE_AFTER: f64 = 0.1;
+/// The longest `dispatch.unresponsive_after` (s): an hour.
+pub const MAX_UNRESPONSIVE_AFTER: f64 = 3600.0;
+
+fn is_default_unresponsive_after(v: &f64) -> bool {
+    *v == DEFAULT_UNRESPONSIVE_AFTER
+}
+
 impl Default for Dispatch {
     fn default() -> Self {
         Dispatch {
@@ -114,6 +131,7 @@ impl Default for Dispatch {
             deadline: 300.0,
             max_attempts: 3,
             resolve_every: DEFAULT_RESOLVE_EVERY,
+            unresponsive_after: DEFAULT_UNRESPONSIVE_AFTER,
             ca: None,
             client_cert: None,
             client_key: None,
@@ -245,6 +263,12 @@ impl Config {
             bail!(
                 "dispatch.resolve_every = {}: must be a number of seconds in [{MIN_RESOLVE_EVERY}, {MAX_RESOLVE_EVERY}]",
                 d.resolve_every
+            );
+        }
+        if !(MIN_UNRESPONSIVE_AFTER..=MAX_UNRESPONSIVE_AFTER).contains(&d.unresponsive_after) {
+            bail!(
+                "dispatch.unresponsive_after = {}: must be a number of seconds in [{MIN_UNRESPONSIVE_AFTER}, {MAX_UNRESPONSIVE_AFTER}]",
+                d.unresponsive_after
             );
         }
         for w in &d.workers {
@@ -441,10 +465,11 @@ mod tests {
         let c = Config::parse(&format!(
             "{MINIMAL}[dispatch]\nworkers = [\"dns:///workers.lab:50051\", \"https://h:1\"]\nresolve_every = 0.5\n\
              ca = \"ca.pem\"\nclient_cert = \"c.pem\"\nclient_key = \"k.pem\"\ntls_domain = \"w.lab\"\n\
-             token_file = \"token\"\n"
+             token_file = \"token\"\nunresponsive_after = 5.0\n"
         ))
         .unwrap();
         assert_eq!(c.dispatch.resolve_every, 0.5);
+        assert_eq!(c.dispatch.unresponsive_after, 5.0);
         assert_eq!(c.dispatch.ca, Some(PathBuf::from("ca.pem")));
         assert_eq!(c.dispatch.tls_domain.as_deref(), Some("w.lab"));
         let plain = toml::to_string(&Config::parse(MINIMAL).unwrap().dispatch).unwrap();
@@ -492,6 +517,12 @@ mod tests {
         );
         assert!(error("[dispatch]\nresolve_every = 0.0\n").contains("dispatch.resolve_every"));
         assert!(error("[dispatch]\nresolve_every = 1e9\n").contains("dispatch.resolve_every"));
+        assert!(
+            error("[dispatch]\nunresponsive_after = 0.0\n").contains("dispatch.unresponsive_after")
+        );
+        assert!(
+            error("[dispatch]\nunresponsive_after = nan\n").contains("dispatch.unresponsive_after")
+        );
         assert!(error("[dispatch]\nclient_cert = \"c.pem\"\n").contains("client_key"));
         assert!(
             error("[dispatch]\nclient_cert = \"c.pem\"\nclient_key = \"k.pem\"\n")

@@ -65,6 +65,8 @@ fn policy() -> Policy {
     Policy {
         engine: sim::ENGINE.to_string(),
         deadline: Duration::from_secs(60),
+        unresponsive_after: Duration::from_secs(2),
+        heartbeat: Duration::from_secs(1),
         max_attempts: 3,
         connect_timeout: Duration::from_secs(5),
         resolve_every: Duration::from_millis(50),

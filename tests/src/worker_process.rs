@@ -106,6 +106,22 @@ impl WorkerProcess {
         Ok(())
     }
 
+    /// Sends SIGSTOP: the process stops answering while its connections stay open, as a hung node's do.
+    pub fn pause(&self) -> std::io::Result<()> {
+        self.signal(rustix::process::Signal::STOP)
+    }
+
+    /// Sends SIGCONT: a paused process runs again.
+    pub fn resume(&self) -> std::io::Result<()> {
+        self.signal(rustix::process::Signal::CONT)
+    }
+
+    fn signal(&self, signal: rustix::process::Signal) -> std::io::Result<()> {
+        let pid = rustix::process::Pid::from_child(&self.child);
+        rustix::process::kill_process(pid, signal)?;
+        Ok(())
+    }
+
     /// Waits up to `timeout` for the process to exit.
     pub fn wait_for_exit(&mut self, timeout: Duration) -> Option<ExitStatus> {
         let end = Instant::now() + timeout;

@@ -702,3 +702,158 @@ fn a_database_written_before_the_lineage_crate_is_continued_by_its_config() {
             .all(|e| e.finished && e.fitness == "speed")
     );
 }
+
+/// The `wall_seconds` of each generation of `db`, in order.
+fn generation_walls(db: &Path) -> Vec<f64> {
+    read(db)
+        .unwrap()
+        .generations
+        .iter()
+        .map(|g| g.wall_seconds.unwrap_or(f64::NAN))
+        .collect()
+}
+
+/// How many times `what` occurs in `text`.
+fn count(text: &str, what: &str) -> usize {
+    text.matches(what).count()
+}
+
+#[test]
+fn a_stopped_worker_costs_seconds_not_the_deadline_and_rejoins_when_continued() {
+    use heredity_tests::WorkerProcess;
+    use std::time::Instant;
+    const POP: i64 = 12;
+    const GENS: i64 = 6;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // The shipped deadline, spelled out: five minutes for any one attempt.
+    let cfg = d.join("hung.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "name = \"e2e-hung\"\nencoding = \"tree\"\nseed = 13\npopulation_size = {POP}\n\
+             generations = {GENS}\ndatabase = \"{}\"\n[sim]\nduration = 10.0\n[dispatch]\ndeadline = 300.0\n",
+            d.join("default.sqlite").display()
+        ),
+    )
+    .unwrap();
+    let cfg = cfg.to_str().unwrap();
+    let a = WorkerProcess::start(&["--concurrency", "1"]);
+    let b = WorkerProcess::start(&["--concurrency", "1"]);
+    let args = |db: &Path| -> Vec<String> {
+        [
+            "run",
+            "--config",
+            cfg,
+            "--db",
+            db.to_str().unwrap(),
+            "--worker",
+            &a.url(),
+            "--worker",
+            &b.url(),
+        ]
+        .map(String::from)
+        .into()
+    };
+
+    // Undisturbed, on the same two workers: the reference database and time. On this loaded machine no
+    // worker may be taken for a hung one.
+    let calm = d.join("calm.sqlite");
+    let calm_log = d.join("calm.log");
+    let t = Instant::now();
+    let calm_args = args(&calm);
+    let mut m = spawn_master(
+        &calm_args.iter().map(String::as_str).collect::<Vec<_>>(),
+        &calm_log,
+    );
+    assert!(m.child.wait().unwrap().success());
+    let calm_s = t.elapsed().as_secs_f64();
+    let calm_text = std::fs::read_to_string(&calm_log).unwrap();
+    assert!(
+        !calm_text.contains("set aside"),
+        "a healthy worker was set aside:\n{calm_text}"
+    );
+    assert_integrity_of(&calm, POP, GENS);
+
+    // The same run, with B stopped (SIGSTOP: its connection stays open) in the middle of an evaluation
+    // of generation 1, and continued once the run has gone a generation further without it.
+    let hung = d.join("hung.sqlite");
+    let log = d.join("hung.log");
+    let t = Instant::now();
+    let hung_args = args(&hung);
+    let mut m = spawn_master(
+        &hung_args.iter().map(String::as_str).collect::<Vec<_>>(),
+        &log,
+    );
+    assert!(wait_until(Duration::from_secs(120), || {
+        hung.exists() && evaluated(&hung) > POP
+    }));
+    let simulating = count(&b.log(), "simulating");
+    assert!(
+        wait_until(Duration::from_secs(60), || count(&b.log(), "simulating")
+            > simulating),
+        "B got no work in generation 1"
+    );
+    b.pause().unwrap();
+    let stopped = Instant::now();
+    let at_stop = evaluated(&hung);
+    let master_log = || std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(
+        wait_until(Duration::from_secs(60), || master_log()
+            .contains("set aside")),
+        "the master never noticed the stopped worker:\n{}",
+        master_log()
+    );
+    let noticed = stopped.elapsed().as_secs_f64();
+    // The generation B's evaluation belongs to ends, and the next one goes on, without B: with the
+    // deadline as the only bound they would wait five minutes for it.
+    assert!(
+        wait_until(Duration::from_secs(120), || evaluated(&hung)
+            >= at_stop + POP),
+        "no progress without the stopped worker:\n{}",
+        master_log()
+    );
+    assert!(
+        evaluated(&hung) < POP * GENS,
+        "the run ended before B was continued"
+    );
+    let b_log_at_resume = b.log().len();
+    b.resume().unwrap();
+    let stopped_s = stopped.elapsed().as_secs_f64();
+    let status = m.child.wait().unwrap();
+    let hung_s = t.elapsed().as_secs_f64();
+    let text = master_log();
+    assert!(status.success(), "master failed:\n{text}");
+    assert!(
+        text.contains("answers again: back in the pool"),
+        "B never rejoined:\n{text}"
+    );
+    assert!(
+        b.log()[b_log_at_resume..].contains("evaluated"),
+        "B did no work after SIGCONT:\n{text}"
+    );
+    assert_integrity_of(&hung, POP, GENS);
+    assert_eq!(
+        contents(&hung),
+        contents(&calm),
+        "a stopped worker changed the results"
+    );
+    for line in text
+        .lines()
+        .filter(|l| l.contains("set aside") || l.contains("answers again"))
+    {
+        println!("{line}");
+    }
+    let (calm_walls, hung_walls) = (generation_walls(&calm), generation_walls(&hung));
+    println!(
+        "undisturbed {calm_s:.1} s; B stopped for {stopped_s:.1} s: {hung_s:.1} s; set aside {noticed:.1} s \
+         after SIGSTOP\ngeneration wall times undisturbed {calm_walls:.2?}\n                          with B stopped {hung_walls:.2?}"
+    );
+    // While B is stopped A works alone, so the run may take up to the stop's length longer, and a few
+    // seconds for noticing and redoing what B held; generous for a loaded machine.
+    assert!(
+        hung_s < calm_s + stopped_s + 60.0,
+        "{hung_s:.1} s against {calm_s:.1} s undisturbed and {stopped_s:.1} s stopped"
+    );
+    assert!(noticed < 30.0, "set aside {noticed:.1} s after SIGSTOP");
+}

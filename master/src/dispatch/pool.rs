@@ -3,6 +3,16 @@
 //! Workers behind a `dns:///` name come and go with the name's addresses, re-resolved in the background:
 //! a new address is probed and joins, a vanished one gets no new work (what runs on it finishes, or fails
 //! and is retried elsewhere). Which worker ran what never changes a result.
+//!
+//! A worker that stops answering with its connection open (a stopped process, a frozen host, a link that
+//! drops everything) would hold each of its evaluations until the deadline. So a worker with evaluations in
+//! flight is asked for its Info every [`Policy::heartbeat`]; one that leaves a probe unanswered for
+//! [`Policy::unresponsive_after`] is set aside (no new work) and each of its evaluations is sent to another
+//! worker too. The first answer settles an evaluation and cancels its other attempt: results are a pure
+//! function of the request, so which attempt answers never changes one. The set-aside worker is probed every
+//! heartbeat and rejoins as soon as it answers. A probe is answered by the worker's async runtime, not by the
+//! simulation threads, so a worker busy with a large body on a loaded machine still answers it in
+//! milliseconds; how long evaluations take plays no part in telling a hung worker from a slow one.
 
 use super::resolve::Resolve;
 use super::security::Security;
@@ -14,7 +24,7 @@ use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
-use tokio::sync::{mpsc, watch};
+use tokio::sync::{mpsc, oneshot, watch};
 use tokio::task::JoinSet;
 use tonic::transport::Channel;
 use tonic::{Code, Status};
@@ -61,8 +71,13 @@ pub struct Policy {
     /// The engine identity a worker must report to take jobs: the master's own ([`sim::ENGINE`]), so that
     /// every result of an experiment comes from the same simulating code.
     pub engine: String,
-    /// Deadline of one attempt.
+    /// Deadline of one attempt: the longest any attempt may take, whatever the probes say.
     pub deadline: Duration,
+    /// How long a worker with evaluations in flight may leave an Info probe unanswered before it is set
+    /// aside and its evaluations go to other workers too.
+    pub unresponsive_after: Duration,
+    /// How often a worker with evaluations in flight is probed, and a set-aside one probed back in.
+    pub heartbeat: Duration,
     /// Attempts before an evaluation is stored as failed.
     pub max_attempts: u32,
     /// How long to wait for a worker's Info when connecting.
@@ -102,6 +117,12 @@ struct Worker {
     name: Option<usize>,
     /// Why it did not answer or was refused when the master started, with its hint: the start-up error.
     first_failure: Option<String>,
+    /// A liveness probe (Info, while evaluations are in flight) is out.
+    watching: bool,
+    /// When the next liveness probe is due.
+    next_watch: Instant,
+    /// When it was set aside for leaving a liveness probe unanswered; it is probed back in every heartbeat.
+    silent_since: Option<Instant>,
 }
 
 /// A `dns:///` name of the worker list.
@@ -130,11 +151,54 @@ impl Drop for AbortOnDrop {
     }
 }
 
-struct Pending {
+/// A job of one [`Pool::run`] and its attempts.
+struct Entry {
     job: Job,
+    /// Attempts started, those running included.
     attempts: u32,
+    /// The attempts running now: (attempt id, worker, the switch that cancels it).
+    running: Vec<(u64, usize, oneshot::Sender<()>)>,
+    /// Waiting in the queue for a worker.
+    queued: bool,
+    /// Its result has been sent; what other attempts answer is dropped.
+    done: bool,
+    /// A worker the next attempt should avoid: the one the last attempt failed on.
     avoid: Option<usize>,
 }
+
+/// The state of one [`Pool::run`] that settling an attempt changes.
+struct Run<'a> {
+    entries: &'a mut Vec<Entry>,
+    queue: &'a mut VecDeque<usize>,
+    /// Jobs without a result yet.
+    undone: &'a mut usize,
+    results: &'a mpsc::UnboundedSender<JobResult>,
+}
+
+impl Run<'_> {
+    /// Sends job `j`'s result (given by worker `url`) and cancels its other attempts.
+    fn finish(&mut self, j: usize, outcome: Result<EvaluateResponse, NoAnswer>, url: &str) {
+        let e = &mut self.entries[j];
+        e.done = true;
+        *self.undone -= 1;
+        for (_, _, cancel) in e.running.drain(..) {
+            // A task that has already ended has dropped its receiver: nothing to cancel.
+            let _ = cancel.send(());
+        }
+        // The receiver lives as long as the run; if it is gone, the run is being torn down.
+        let _ = self.results.send(JobResult {
+            individual_id: e.job.individual_id,
+            environment: e.job.environment,
+            outcome,
+            attempts: e.attempts,
+            worker: Some(url.to_string()),
+        });
+    }
+}
+
+/// What an attempt's task hands back: worker, job index, attempt id, and the answer (`None`: cancelled,
+/// another attempt settled the job).
+type Attempt = (usize, usize, u64, Option<Result<EvaluateResponse, Status>>);
 
 const MIN_BACKOFF: Duration = Duration::from_millis(250);
 const MAX_BACKOFF: Duration = Duration::from_secs(10);
@@ -157,13 +221,31 @@ async fn info(
     security: &Security,
     timeout: Duration,
 ) -> Result<InfoResponse, String> {
-    let mut request = tonic::Request::new(InfoRequest {});
-    security.authorize(&mut request);
-    match tokio::time::timeout(timeout, client.info(request)).await {
-        Ok(Ok(r)) => Ok(r.into_inner()),
+    match tokio::time::timeout(timeout, ask_info(client, security)).await {
+        Ok(Ok(r)) => Ok(r),
         Ok(Err(s)) => Err(describe(&s)),
         Err(_) => Err(format!("no answer within {timeout:?}")),
     }
+}
+
+/// The worker's Info, however long it takes.
+async fn ask_info(
+    client: &mut WorkerClient<Channel>,
+    security: &Security,
+) -> Result<InfoResponse, Status> {
+    let mut request = tonic::Request::new(InfoRequest {});
+    security.authorize(&mut request);
+    client.info(request).await.map(tonic::Response::into_inner)
+}
+
+/// What a liveness probe found.
+enum Liveness {
+    /// The worker answered.
+    Answered,
+    /// No answer within the time allowed: the worker is hung, or cut off with its connection open.
+    Silent,
+    /// The call failed (the connection broke, the worker refused): its calls fail too, and are retried.
+    Failed(Status),
 }
 
 /// Why a worker that answered Info may not take jobs: it simulates with another engine than `ours`.
@@ -443,18 +525,24 @@ impl Pool {
     /// Runs every job to an outcome, sending each as it arrives. Never stalls while a worker lives;
     /// waits, saying so, while none does.
     pub async fn run(&mut self, jobs: Vec<Job>, results: mpsc::UnboundedSender<JobResult>) {
-        let mut queue: VecDeque<Pending> = jobs
+        let mut entries: Vec<Entry> = jobs
             .into_iter()
-            .map(|job| Pending {
+            .map(|job| Entry {
                 job,
                 attempts: 0,
+                running: Vec::new(),
+                queued: true,
+                done: false,
                 avoid: None,
             })
             .collect();
-        type Attempt = (usize, Pending, Result<EvaluateResponse, Status>);
+        let mut queue: VecDeque<usize> = (0..entries.len()).collect();
+        let mut undone = entries.len();
+        let mut next_attempt: u64 = 0;
         let mut attempts: JoinSet<Attempt> = JoinSet::new();
         type Probe = (usize, Result<InfoResponse, String>);
         let mut probes: JoinSet<Probe> = JoinSet::new();
+        let mut watches: JoinSet<(usize, Instant, Liveness)> = JoinSet::new();
         let mut last_wait_notice: Option<Instant> = None;
         // A clone that remembers which addresses this pool has seen; put back at the end.
         let mut addresses = self.addresses.clone();
@@ -464,28 +552,46 @@ impl Pool {
         }
         let discovering = !self.names.is_empty();
 
-        while !queue.is_empty() || !attempts.is_empty() {
+        while undone > 0 || !attempts.is_empty() {
             let now = Instant::now();
-            while let Some(w) = queue.front().and_then(|p| self.pick(p.avoid, now)) {
-                let Some(mut p) = queue.pop_front() else {
+            while let Some(&j) = queue.front() {
+                if entries[j].done {
+                    queue.pop_front();
+                    entries[j].queued = false;
+                    continue;
+                }
+                let Some(w) = self.pick(entries[j].avoid, now) else {
                     break;
                 };
+                queue.pop_front();
+                let entry = &mut entries[j];
+                entry.queued = false;
+                entry.attempts += 1;
+                let (cancel, cancelled) = oneshot::channel();
+                let id = next_attempt;
+                next_attempt += 1;
+                entry.running.push((id, w, cancel));
                 let worker = &mut self.workers[w];
                 worker.in_flight += 1;
                 let mut client = worker.client.clone();
                 let deadline = self.policy.deadline;
-                let mut request = tonic::Request::new(p.job.request.clone());
+                let mut request = tonic::Request::new(entry.job.request.clone());
                 request.set_timeout(deadline);
                 self.security.authorize(&mut request);
-                p.attempts += 1;
                 attempts.spawn(async move {
-                    let r = match tokio::time::timeout(deadline, client.evaluate(request)).await {
-                        Ok(r) => r.map(tonic::Response::into_inner),
-                        Err(_) => Err(Status::deadline_exceeded(format!(
-                            "no answer within the {deadline:?} deadline"
-                        ))),
+                    let call = tokio::time::timeout(deadline, client.evaluate(request));
+                    // Dropping the call on a cancel resets its stream: the worker stops simulating at its
+                    // next step once it hears of it.
+                    let r = tokio::select! {
+                        r = call => Some(match r {
+                            Ok(r) => r.map(tonic::Response::into_inner),
+                            Err(_) => Err(Status::deadline_exceeded(format!(
+                                "no answer within the {deadline:?} deadline"
+                            ))),
+                        }),
+                        _ = cancelled => None,
                     };
-                    (w, p, r)
+                    (w, j, id, r)
                 });
             }
             for (i, w) in self.workers.iter_mut().enumerate() {
@@ -495,6 +601,26 @@ impl Pool {
                     let timeout = self.policy.connect_timeout;
                     let security = self.security.clone();
                     probes.spawn(async move { (i, info(&mut client, &security, timeout).await) });
+                }
+                // Retired workers too: what still runs there must not wait for the deadline if it hangs.
+                let watched = (w.alive || w.retired) && w.in_flight > 0;
+                if watched && !w.watching && w.next_watch <= now {
+                    w.watching = true;
+                    let mut client = w.client.clone();
+                    let timeout = self.policy.unresponsive_after;
+                    let security = self.security.clone();
+                    watches.spawn(async move {
+                        let sent = Instant::now();
+                        let r =
+                            match tokio::time::timeout(timeout, ask_info(&mut client, &security))
+                                .await
+                            {
+                                Ok(Ok(_)) => Liveness::Answered,
+                                Ok(Err(status)) => Liveness::Failed(status),
+                                Err(_) => Liveness::Silent,
+                            };
+                        (i, sent, r)
+                    });
                 }
             }
             if self.alive() == 0
@@ -511,13 +637,34 @@ impl Pool {
             tokio::select! {
                 Some(done) = attempts.join_next() => {
                     // A panicking attempt task is a bug in this file, not input; surface it loudly.
-                    let (w, p, r) = done.expect("evaluation task panicked");
+                    let (w, j, id, r) = done.expect("evaluation task panicked");
                     self.workers[w].in_flight -= 1;
-                    self.settle(w, p, r, &mut queue, &results);
+                    entries[j].running.retain(|(a, _, _)| *a != id);
+                    if let Some(r) = r {
+                        let mut run = Run { entries: &mut entries, queue: &mut queue, undone: &mut undone, results: &results };
+                        self.settle(w, j, r, &mut run);
+                    }
                 }
                 Some(done) = probes.join_next() => {
                     let (w, r) = done.expect("probe task panicked");
                     self.probed(w, r);
+                }
+                Some(done) = watches.join_next() => {
+                    let (w, sent, r) = done.expect("liveness probe task panicked");
+                    let worker = &mut self.workers[w];
+                    worker.watching = false;
+                    worker.next_watch = Instant::now() + self.policy.heartbeat;
+                    match r {
+                        Liveness::Answered => tracing::trace!(worker = %worker.url, seconds = sent.elapsed().as_secs_f64(), "answered its liveness probe"),
+                        Liveness::Silent => {
+                            let mut run = Run { entries: &mut entries, queue: &mut queue, undone: &mut undone, results: &results };
+                            self.set_aside(w, &mut run);
+                        }
+                        Liveness::Failed(status) => {
+                            let reason = format!("{}: {}", worker.url, describe(&status));
+                            self.take_out(w, &reason);
+                        }
+                    }
                 }
                 Ok(()) = addresses.changed(), if discovering => {
                     let latest = addresses.borrow_and_update().clone();
@@ -527,10 +674,12 @@ impl Pool {
             }
         }
         self.addresses = addresses;
-        // Probes still running are aborted with their set: let the next run probe those workers again.
+        // Probes still running are aborted with their sets: let the next run probe those workers again.
         drop(probes);
+        drop(watches);
         for w in &mut self.workers {
             w.probing = false;
+            w.watching = false;
         }
     }
 
@@ -614,31 +763,29 @@ impl Pool {
             if w.alive && w.cooldown_until > now {
                 t = t.min(w.cooldown_until);
             }
+            if (w.alive || w.retired) && w.in_flight > 0 && !w.watching {
+                t = t.min(w.next_watch);
+            }
         }
         t.max(now + Duration::from_millis(1))
     }
 
+    /// What became of attempt `r` of job `j` on worker `w`: its job's result, a retry, or nothing (another
+    /// attempt still runs).
     fn settle(
         &mut self,
         w: usize,
-        mut p: Pending,
+        j: usize,
         r: Result<EvaluateResponse, Status>,
-        queue: &mut VecDeque<Pending>,
-        results: &mpsc::UnboundedSender<JobResult>,
+        run: &mut Run<'_>,
     ) {
+        if run.entries[j].done {
+            // Answered by another attempt first; this one lost the race to its cancel.
+            return;
+        }
         let url = self.workers[w].url.clone();
-        let send = |outcome, attempts| {
-            // The receiver lives as long as the run; if it is gone, the run is being torn down.
-            let _ = results.send(JobResult {
-                individual_id: p.job.individual_id,
-                environment: p.job.environment,
-                outcome,
-                attempts,
-                worker: Some(url.clone()),
-            });
-        };
         let status = match r {
-            Ok(resp) => return send(Ok(resp), p.attempts),
+            Ok(resp) => return run.finish(j, Ok(resp), &url),
             Err(s) => s,
         };
         match status.code() {
@@ -647,45 +794,96 @@ impl Pool {
             | Code::FailedPrecondition
             | Code::OutOfRange
             | Code::Unimplemented => {
-                send(
-                    Err(NoAnswer::Rejected(format!(
-                        "rejected by {url}: {}",
-                        describe(&status)
-                    ))),
-                    p.attempts,
-                );
+                let why = NoAnswer::Rejected(format!("rejected by {url}: {}", describe(&status)));
+                run.finish(j, Err(why), &url);
             }
             Code::ResourceExhausted => {
                 // Full, not broken: try again soon, without spending an attempt.
-                p.attempts -= 1;
+                run.entries[j].attempts -= 1;
                 self.workers[w].cooldown_until = Instant::now() + FULL_COOLDOWN;
-                queue.push_front(p);
+                if !self.covered(&run.entries[j]) {
+                    run.entries[j].queued = true;
+                    run.queue.push_front(j);
+                }
             }
             Code::Unauthenticated | Code::PermissionDenied => {
                 // This worker does not take our token (it was restarted with another one): not the
                 // evaluation's fault, so no attempt is spent; the worker is out until a probe gets in.
-                p.attempts -= 1;
+                run.entries[j].attempts -= 1;
                 self.take_out(w, &format!("{url}: {}", describe(&status)));
-                p.avoid = Some(w);
-                queue.push_back(p);
+                run.entries[j].avoid = Some(w);
+                if !self.covered(&run.entries[j]) {
+                    run.entries[j].queued = true;
+                    run.queue.push_back(j);
+                }
             }
             _ => {
                 let reason = format!("{url}: {}", describe(&status));
                 self.take_out(w, &reason);
-                if p.attempts >= self.policy.max_attempts {
-                    send(
-                        Err(NoAnswer::GaveUp(format!(
-                            "gave up after {} attempts; last: {reason}",
-                            p.attempts
-                        ))),
-                        p.attempts,
-                    );
+                let entry = &mut run.entries[j];
+                entry.avoid = Some(w);
+                if self.covered(&run.entries[j]) {
+                    // Another attempt runs on a live worker (or waits for one): it will answer.
+                } else if run.entries[j].attempts < self.policy.max_attempts {
+                    tracing::debug!(individual = run.entries[j].job.individual_id, %reason, "retrying elsewhere");
+                    run.entries[j].queued = true;
+                    run.queue.push_back(j);
+                } else if !run.entries[j].running.is_empty() {
+                    // Out of attempts, but one still runs on a set-aside worker: it may yet answer.
                 } else {
-                    tracing::debug!(individual = p.job.individual_id, %reason, "retrying elsewhere");
-                    p.avoid = Some(w);
-                    queue.push_back(p);
+                    let attempts = run.entries[j].attempts;
+                    let why = NoAnswer::GaveUp(format!(
+                        "gave up after {attempts} attempts; last: {reason}"
+                    ));
+                    run.finish(j, Err(why), &url);
                 }
             }
+        }
+    }
+
+    /// Whether job `e` has an attempt that can still answer: one running on a worker in the pool, or one
+    /// waiting in the queue.
+    fn covered(&self, e: &Entry) -> bool {
+        e.queued || e.running.iter().any(|(_, w, _)| self.workers[*w].alive)
+    }
+
+    /// Worker `w` left its liveness probe unanswered: out of the pool until it answers again, and each
+    /// evaluation it holds is sent to another worker too, unless it has spent its attempts.
+    fn set_aside(&mut self, w: usize, run: &mut Run<'_>) {
+        let now = Instant::now();
+        let holds: Vec<usize> = (0..run.entries.len())
+            .filter(|&j| {
+                let e = &run.entries[j];
+                !e.done && e.running.iter().any(|(_, on, _)| *on == w)
+            })
+            .collect();
+        let worker = &mut self.workers[w];
+        if worker.silent_since.is_none() {
+            tracing::warn!(
+                worker = %worker.url,
+                evaluations = holds.len(),
+                silent_s = self.policy.unresponsive_after.as_secs_f64(),
+                "worker set aside: no answer to its Info probe; its evaluations go to other workers too"
+            );
+            worker.silent_since = Some(now);
+        }
+        if worker.alive {
+            worker.alive = false;
+            self.alive.fetch_sub(1, Ordering::Relaxed);
+        }
+        // Probed back in at once and every heartbeat, not on the backoff of a worker that refuses
+        // connections: a stopped worker answers the probe it holds as soon as it runs again.
+        worker.next_probe = now;
+        for j in holds {
+            if self.covered(&run.entries[j]) || run.entries[j].attempts >= self.policy.max_attempts
+            {
+                continue;
+            }
+            let e = &mut run.entries[j];
+            e.avoid = Some(w);
+            e.queued = true;
+            // First in line: these have waited longest.
+            run.queue.push_front(j);
         }
     }
 
@@ -719,6 +917,13 @@ impl Pool {
         }
         match r {
             Ok(info) => {
+                if let Some(since) = worker.silent_since.take() {
+                    tracing::info!(
+                        worker = %worker.url,
+                        set_aside_s = format!("{:.1}", since.elapsed().as_secs_f64()),
+                        "worker answers again: back in the pool"
+                    );
+                }
                 if worker.joined {
                     tracing::info!(worker = %worker.url, concurrency = info.concurrency, "worker is back in the pool");
                     worker.capacity = info.concurrency.max(1) as usize;
@@ -731,7 +936,12 @@ impl Pool {
             }
             Err(e) => {
                 worker.backoff = (worker.backoff * 2).min(MAX_BACKOFF);
-                worker.next_probe = Instant::now() + worker.backoff;
+                let wait = if worker.silent_since.is_some() {
+                    self.policy.heartbeat
+                } else {
+                    worker.backoff
+                };
+                worker.next_probe = Instant::now() + wait;
                 tracing::debug!(worker = %worker.url, error = %e, "probe failed");
             }
         }
@@ -755,6 +965,9 @@ impl Worker {
             joined: false,
             name,
             first_failure: None,
+            watching: false,
+            next_watch: Instant::now(),
+            silent_since: None,
         }
     }
 

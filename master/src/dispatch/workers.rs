@@ -6,6 +6,10 @@ use anyhow::Context;
 use std::sync::Arc;
 use std::time::Duration;
 
+/// How often a worker with evaluations in flight is asked for its Info (and a set-aside one probed back
+/// in): a hung worker is found within this plus `dispatch.unresponsive_after`.
+const HEARTBEAT: Duration = Duration::from_secs(1);
+
 /// A connected pool, with the local worker processes behind it when the master started them.
 pub struct Workers {
     /// The pool jobs are dispatched to.
@@ -20,6 +24,8 @@ impl Workers {
         let policy = Policy {
             engine: sim::ENGINE.to_string(),
             deadline: Duration::from_secs_f64(dispatch.deadline),
+            unresponsive_after: Duration::from_secs_f64(dispatch.unresponsive_after),
+            heartbeat: HEARTBEAT,
             max_attempts: dispatch.max_attempts,
             connect_timeout: Duration::from_secs(5),
             resolve_every: Duration::from_secs_f64(dispatch.resolve_every),
