@@ -95,11 +95,46 @@ impl Terrain {
 
     /// Gravity in the world's frame (m/s²).
     pub fn gravity(&self) -> Vec3 {
-        let g = match &self.shape {
+        let g = self.gravity_components();
+        Vec3::new(g[0] as Real, g[1] as Real, g[2] as Real)
+    }
+
+    /// Gravity in the world's frame (m/s²), in full precision: what an exported model writes.
+    pub fn gravity_components(&self) -> [f64; 3] {
+        match &self.shape {
             Shape::Plane { gravity } => *gravity,
             _ => [0.0, 0.0, geometry::GRAVITY],
-        };
-        Vec3::new(g[0] as Real, g[1] as Real, g[2] as Real)
+        }
+    }
+
+    /// The ground's friction coefficient.
+    pub fn friction(&self) -> f64 {
+        self.friction
+    }
+
+    /// The ground's solid shapes, for a model another simulator loads.
+    pub fn surface(&self) -> Surface {
+        match &self.shape {
+            Shape::Plane { .. } => Surface::Plane { boxes: Vec::new() },
+            Shape::Rough { cell, .. } => {
+                let (side, n) = self.grid(*cell);
+                let heights = (0..n)
+                    .flat_map(|i| (0..n).map(move |j| (i, j)))
+                    .map(|(i, j)| {
+                        let (x, y) = grid_point(side, *cell, i, j);
+                        self.height_at(x, y)
+                    })
+                    .collect();
+                Surface::Heightfield {
+                    side,
+                    samples: n,
+                    heights,
+                }
+            }
+            Shape::Steps { height, depth } => Surface::Plane {
+                boxes: terrace_boxes(*height, *depth),
+            },
+        }
     }
 
     /// The height of the ground at (x, y) (m).
@@ -234,18 +269,41 @@ impl Terrain {
 
     /// The heightfield's heights (rows along its z, the world's -y; columns along x) and its side (m).
     fn heights(&self, cell: f64) -> (Array2<Real>, f64) {
-        let n = (2.0 * HALF_EXTENT / cell).ceil() as usize + 1;
-        let side = (n - 1) as f64 * cell;
+        let (side, n) = self.grid(cell);
         let mut heights = Array2::zeros(n, n);
         for j in 0..n {
-            let x = -side / 2.0 + j as f64 * cell;
             for i in 0..n {
-                let y = side / 2.0 - i as f64 * cell;
+                let (x, y) = grid_point(side, cell, i, j);
                 heights[(i, j)] = self.height_at(x, y) as Real;
             }
         }
         (heights, side)
     }
+
+    /// The side (m) and the samples along each side of the heightfield of rough ground sampled every `cell`.
+    fn grid(&self, cell: f64) -> (f64, usize) {
+        let n = (2.0 * HALF_EXTENT / cell).ceil() as usize + 1;
+        ((n - 1) as f64 * cell, n)
+    }
+}
+
+/// The point (x, y) of sample (`i`, `j`) of a heightfield `side` m wide: rows from +y down, columns from -x.
+fn grid_point(side: f64, cell: f64, i: usize, j: usize) -> (f64, f64) {
+    (-side / 2.0 + j as f64 * cell, side / 2.0 - i as f64 * cell)
+}
+
+/// The solid shapes of a ground, for a model another simulator loads.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Surface {
+    /// The plane z = 0, and boxes on it (steps): (half extents, centre) each.
+    Plane { boxes: Vec<([f64; 3], [f64; 3])> },
+    /// A square heightfield centred on the start, `side` m wide, linear between `samples` x `samples`
+    /// heights (m), row-major, rows from +y down to -y, each from -x to +x.
+    Heightfield {
+        side: f64,
+        samples: usize,
+        heights: Vec<f64>,
+    },
 }
 
 /// The terrace a point is on: 0 within `depth` / 2 of the start in x and y, then one more every `depth`.

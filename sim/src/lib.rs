@@ -18,7 +18,7 @@ pub mod servo;
 mod world;
 
 pub use config::{ConfigError, EvaluationConfig};
-pub use ground::{HALF_EXTENT, Terrace, Terrain};
+pub use ground::{HALF_EXTENT, Surface, Terrace, Terrain};
 pub use layout::{Layout, PartPose, PlacedBox, PlacedHinge, Side};
 pub use physics::{JointModel, Physics};
 pub use record::{Recorded, RecordedFrame, Recording, record};

@@ -5,8 +5,10 @@
 For every DIR/NAME.expected.json (written by tests/tests/model_export_e2e.rs from heredity's own layout of
 the body) it loads DIR/NAME.xml in MuJoCo and DIR/NAME.urdf with yourdfpy and checks: the total mass within
 0.1 %; the hinges, their axes and their limits; every box's centre at the start pose within 1 mm; the
-URDF's links and joints (names, parents, children, limits) and its boxes at the zero pose. Prints one line
-per robot and exits 1 naming every mismatch.
+URDF's links and joints (names, parents, children, limits) and its boxes at the zero pose. With a "ground"
+in the expected file, the model's ground too: gravity, the friction of every ground geom, the ground's height
+at sample points (a ray cast down in MuJoCo, within 0.1 mm) and no robot box in it at the start. Prints one
+line per robot and exits 1 naming every mismatch.
 """
 
 import json
@@ -19,6 +21,7 @@ import yourdfpy
 
 MASS_TOLERANCE = 1e-3
 POSITION_TOLERANCE = 1e-3
+HEIGHT_TOLERANCE = 1e-4
 
 
 def check_mjcf(path, expected, problems):
@@ -52,7 +55,32 @@ def check_mjcf(path, expected, problems):
             problems.append(f"{b['name']}: MuJoCo puts it {gap * 1000:.3f} mm from heredity's start pose")
         if not np.allclose(model.geom_size[g], b["half"], atol=1e-12):
             problems.append(f"{b['name']}: MuJoCo size {model.geom_size[g]}, heredity {b['half']}")
+    if "ground" in expected:
+        check_ground(model, data, expected["ground"], problems)
     return mass, len(hinges)
+
+
+def check_ground(model, data, ground, problems):
+    if not np.allclose(model.opt.gravity, ground["gravity"], atol=1e-12):
+        problems.append(f"MuJoCo gravity {model.opt.gravity}, heredity {ground['gravity']}")
+    statics = [g for g in range(model.ngeom) if model.geom_bodyid[g] == 0]
+    for g in statics:
+        friction = float(model.geom_friction[g][0])
+        if abs(friction - ground["friction"]) > 1e-12:
+            problems.append(f"ground geom {g}: MuJoCo friction {friction}, heredity {ground['friction']}")
+        if ground["friction"] != 1.0 and model.geom_priority[g] <= 0:
+            problems.append(f"ground geom {g}: its friction is not the contact's (no priority over the robot's)")
+    hit = np.zeros(1, dtype=np.int32)
+    for x, y, height in ground["samples"]:
+        top = height + 1.0
+        dist = mujoco.mj_ray(model, data, np.array([x, y, top]), np.array([0.0, 0.0, -1.0]), None, 1, -1, hit)
+        if dist < 0 or model.geom_bodyid[hit[0]] != 0:
+            problems.append(f"no ground under ({x}, {y}) in MuJoCo")
+        elif abs(top - dist - height) > HEIGHT_TOLERANCE:
+            problems.append(f"ground at ({x}, {y}): MuJoCo {top - dist:.6f} m, heredity {height:.6f} m")
+    for c in data.contact[: data.ncon]:
+        if 0 in (model.geom_bodyid[c.geom1], model.geom_bodyid[c.geom2]) and c.dist < -POSITION_TOLERANCE:
+            problems.append(f"a box starts {-c.dist * 1000:.3f} mm inside the ground")
 
 
 def check_urdf(path, expected, problems):

@@ -1,12 +1,13 @@
 //! `analysis export-model`: the reference bodies and an evolved robot of each encoding, written as MJCF and
 //! URDF, load in MuJoCo and in a URDF parser as the robot heredity simulates (mass, hinges and limits, every
-//! box at the start pose); bad input is one clear error and leaves no file.
+//! box at the start pose, the ground: its gravity, friction and height, on a slope, rough ground and steps
+//! too); bad input is one clear error and leaves no file.
 
 mod support;
 
 use analysis::render::source::{RobotSource, body_of};
 use sim::export::{box_name, joint_name, part_name};
-use sim::{Layout, geometry};
+use sim::{Environment, Ground, Layout, Surface, Terrain, geometry};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use support::{analysis, file_names};
@@ -15,8 +16,12 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// What heredity simulates, from its own layout: the file the MuJoCo check reads.
-fn expected(layout: &Layout) -> serde_json::Value {
+/// What heredity simulates, from its own layout on the ground of `environment`: the file the MuJoCo check
+/// reads.
+fn expected(layout: &Layout, environment: &Environment) -> serde_json::Value {
+    let terrain = Terrain::new(environment);
+    let lift = terrain.start_lift(layout);
+    let up = |p: [f64; 3]| [p[0], p[1], p[2] + lift];
     let range = geometry::JOINT_RANGE;
     let hinges: Vec<_> = layout
         .hinges
@@ -28,7 +33,7 @@ fn expected(layout: &Layout) -> serde_json::Value {
                 "parent": part_name(layout, h.parent),
                 "child": part_name(layout, h.child),
                 "axis": h.axis,
-                "anchor": layout.parts[h.child],
+                "anchor": up(layout.parts[h.child]),
                 "lower": -range,
                 "upper": range,
             })
@@ -38,22 +43,59 @@ fn expected(layout: &Layout) -> serde_json::Value {
         .boxes
         .iter()
         .map(|b| {
-            let origin = layout.parts[b.part];
+            let origin = up(layout.parts[b.part]);
             let centre: Vec<f64> = (0..3).map(|k| origin[k] + b.offset[k]).collect();
             serde_json::json!({"name": box_name(b), "centre": centre, "half": b.half})
         })
         .collect();
     serde_json::json!({
         "mass": layout.boxes.iter().map(|b| b.mass).sum::<f64>(),
-        "core": layout.parts[0],
+        "core": up(layout.parts[0]),
         "links": (0..layout.parts.len()).map(|p| part_name(layout, p)).collect::<Vec<_>>(),
         "hinges": hinges,
         "boxes": boxes,
+        "ground": ground(&terrain),
     })
 }
 
-/// Exports `source` as `name` into `dir` with the CLI and writes beside it what the check expects.
-fn export(dir: &Path, name: &str, source: RobotSource, args: &[&str]) {
+/// The ground's gravity, friction and height at points 1.2-2.4 m out, clear of the robot: for rough ground
+/// the heightfield's own vertices (between them each engine may split a cell along another diagonal), for
+/// steps the middle of each tread.
+fn ground(terrain: &Terrain) -> serde_json::Value {
+    let out = |r: &f64| (1.2..=2.4).contains(r);
+    let radii: Vec<f64> = match terrain.surface() {
+        Surface::Heightfield { side, samples, .. } => {
+            let cell = side / (samples - 1) as f64;
+            // Vertex (i, i) is at (x, -x): rows count from +y down, columns from -x.
+            (0..samples)
+                .map(|j| -side / 2.0 + j as f64 * cell)
+                .filter(out)
+                .step_by(4)
+                .collect()
+        }
+        Surface::Plane { boxes } if !boxes.is_empty() => terrain
+            .terraces()
+            .iter()
+            .map(|t| (t.inner + t.outer) / 2.0)
+            .filter(out)
+            .collect(),
+        Surface::Plane { .. } => vec![1.5, 2.0],
+    };
+    let samples: Vec<[f64; 3]> = radii
+        .iter()
+        .map(|&r| [r, -r, terrain.height_at(r, -r)])
+        .collect();
+    assert!(samples.len() >= 2, "{samples:?}");
+    serde_json::json!({
+        "gravity": terrain.gravity_components(),
+        "friction": terrain.friction(),
+        "samples": samples,
+    })
+}
+
+/// Exports `source` (simulated on `environment`) as `name` into `dir` with the CLI and writes beside it what
+/// the check expects.
+fn export(dir: &Path, name: &str, source: RobotSource, environment: &Environment, args: &[&str]) {
     let mut all = vec![
         "export-model",
         "--out",
@@ -72,7 +114,7 @@ fn export(dir: &Path, name: &str, source: RobotSource, args: &[&str]) {
     let layout = Layout::of(&body);
     std::fs::write(
         dir.join(format!("{name}.expected.json")),
-        serde_json::to_string_pretty(&expected(&layout)).unwrap(),
+        serde_json::to_string_pretty(&expected(&layout, environment)).unwrap(),
     )
     .unwrap();
     let gait = std::fs::read_to_string(dir.join(format!("{name}.gait.csv"))).unwrap();
@@ -125,6 +167,7 @@ fn exported_robots_load_in_mujoco_and_a_urdf_parser_as_the_robots_heredity_simul
             &models,
             name,
             RobotSource::Body(body.clone()),
+            &Environment::default(),
             &["--body", b],
         );
     }
@@ -145,7 +188,64 @@ fn exported_robots_load_in_mujoco_and_a_urdf_parser_as_the_robots_heredity_simul
             "--config",
             config.to_str().unwrap(),
         ];
-        export(&models, name, source, &args);
+        export(&models, name, source, &Environment::default(), &args);
+    }
+    // The same evolved tree robot on every other ground, from a config that names it.
+    let grounds = [
+        (
+            "slope",
+            "kind = \"slope\"\nangle = 10.0\ndirection = 30.0\nfriction = 0.5",
+            Ground::Slope {
+                angle: 10.0,
+                direction: 30.0,
+            },
+            0.5,
+        ),
+        (
+            "rough",
+            "kind = \"rough\"\namplitude = 0.03\nwavelength = 0.5\nseed = 1",
+            Ground::Rough {
+                amplitude: 0.03,
+                wavelength: 0.5,
+                seed: 1,
+            },
+            1.0,
+        ),
+        (
+            "steps",
+            "kind = \"steps\"\nheight = 0.02\ndepth = 0.3\nfriction = 0.8",
+            Ground::Steps {
+                height: 0.02,
+                depth: 0.3,
+            },
+            0.8,
+        ),
+    ];
+    let paper_tree = root().join("experiments/paper-tree.toml");
+    let genome = evolved_genome(dir.path(), "late-generation-tree.jsonl", &paper_tree);
+    for (name, table, ground, friction) in grounds {
+        let text = std::fs::read_to_string(&paper_tree).unwrap()
+            + &format!("\n[sim.environment]\n{table}\n");
+        let config = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&config, text).unwrap();
+        let source = RobotSource::Genome {
+            genome: genome.clone(),
+            config: Some(config.clone()),
+        };
+        let args = [
+            "--genome",
+            genome.to_str().unwrap(),
+            "--config",
+            config.to_str().unwrap(),
+        ];
+        let environment = Environment { ground, friction };
+        export(
+            &models,
+            &format!("tree-on-{name}"),
+            source,
+            &environment,
+            &args,
+        );
     }
     // The hybrid encoding, bred for two generations: a child of variation, from a database.
     let db = support::run_two_workers(
@@ -177,7 +277,7 @@ fn exported_robots_load_in_mujoco_and_a_urdf_parser_as_the_robots_heredity_simul
     let layout = Layout::of(&support::db::block_on(body_of(&source)).unwrap());
     std::fs::write(
         models.join(format!("{stored_name}.expected.json")),
-        expected(&layout).to_string(),
+        expected(&layout, &Environment::default()).to_string(),
     )
     .unwrap();
     // A stored individual's gait follows its experiment's settings: 1 s at 8 Hz.
@@ -209,7 +309,7 @@ fn exported_robots_load_in_mujoco_and_a_urdf_parser_as_the_robots_heredity_simul
     assert!(check.status.success(), "{report}");
     assert_eq!(
         report.lines().filter(|l| l.contains(": ok (")).count(),
-        7,
+        10,
         "{report}"
     );
 }

@@ -4,14 +4,15 @@ use super::{
     ModelOptions, box_name, hinges_by_parent, joint_name, num, nums, part_name, settings_line,
     xml_text,
 };
-use crate::{Layout, geometry, servo};
+use crate::{Layout, Surface, Terrain, geometry, servo};
 use robot::Body;
 use std::fmt::Write;
 
 /// The MJCF model of `body`: one MuJoCo body per rigid part (the core's with a free joint), one box geom
 /// per module half with its mass (MuJoCo derives the inertia of a uniform box, as rapier does), a hinge
 /// per joint with its range and the servo's rotor inertia as armature, a position actuator per hinge, the
-/// ground plane, friction, gravity and the start pose.
+/// ground of the settings' environment (a plane, a heightfield or steps, with its friction; a slope is the
+/// plane under tilted gravity, as heredity simulates it), gravity and the start pose.
 ///
 /// The servo becomes MuJoCo's position actuator with heredity's gain and damping (`kp` = damping x gain,
 /// `kv` = damping) and its stall torque as the force range. Inside the servo's proportional band that is
@@ -22,6 +23,7 @@ use std::fmt::Write;
 pub fn mjcf(body: &Body, options: &ModelOptions) -> String {
     let layout = Layout::of(body);
     let children = hinges_by_parent(&layout);
+    let terrain = Terrain::new(&options.settings.environment);
     let kp = options.physics.motor_damping * servo::GAIN;
     let kv = options.physics.motor_damping;
     let mut s = String::new();
@@ -51,9 +53,9 @@ pub fn mjcf(body: &Body, options: &ModelOptions) -> String {
     let _ = writeln!(s, "  <compiler angle=\"radian\" autolimits=\"true\"/>");
     let _ = writeln!(
         s,
-        "  <option timestep=\"{}\" gravity=\"0 0 {}\" integrator=\"implicitfast\" cone=\"elliptic\"/>",
+        "  <option timestep=\"{}\" gravity=\"{}\" integrator=\"implicitfast\" cone=\"elliptic\"/>",
         num(options.settings.timestep),
-        num(geometry::GRAVITY)
+        nums(&terrain.gravity_components())
     );
     let _ = writeln!(s, "  <custom>");
     for (name, value) in [
@@ -102,12 +104,10 @@ pub fn mjcf(body: &Body, options: &ModelOptions) -> String {
         num(geometry::JOINT_RANGE)
     );
     let _ = writeln!(s, "  </default>");
-    let _ = writeln!(s, "  <worldbody>");
-    let _ = writeln!(
-        s,
-        "    <geom name=\"ground\" type=\"plane\" size=\"0 0 0.05\" contype=\"1\" conaffinity=\"2\"/>"
-    );
-    write_part(&mut s, &layout, &children, 0, layout.parts[0], 2);
+    write_ground(&mut s, &terrain);
+    let [x, y, z] = layout.parts[0];
+    let start = [x, y, z + terrain.start_lift(&layout)];
+    write_part(&mut s, &layout, &children, 0, start, 2);
     let _ = writeln!(s, "  </worldbody>");
     let _ = writeln!(s, "  <actuator>");
     for k in 0..layout.hinges.len() {
@@ -117,6 +117,65 @@ pub fn mjcf(body: &Body, options: &ModelOptions) -> String {
     let _ = writeln!(s, "  </actuator>");
     let _ = writeln!(s, "</mujoco>");
     s
+}
+
+/// Writes the ground's asset (a heightfield), opens the world body and writes the ground's geoms. They
+/// collide with the robot only; a friction other than the modules' is the contact's (rapier's minimum rule),
+/// which MuJoCo takes from the geom of higher priority.
+fn write_ground(s: &mut String, terrain: &Terrain) {
+    let friction = if terrain.friction() == geometry::FRICTION {
+        String::new()
+    } else {
+        format!(
+            " friction=\"{} 0.005 0.0001\" priority=\"1\"",
+            num(terrain.friction())
+        )
+    };
+    let surface = terrain.surface();
+    if let Surface::Heightfield {
+        side,
+        samples,
+        heights,
+    } = &surface
+    {
+        // MuJoCo scales elevations in [0, 1] by the size's third value, from the geom's z.
+        let low = heights.iter().copied().fold(f64::INFINITY, f64::min);
+        let high = heights.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let range = (high - low).max(f64::MIN_POSITIVE);
+        let elevation: Vec<String> = heights.iter().map(|h| num((h - low) / range)).collect();
+        let _ = writeln!(s, "  <asset>");
+        let _ = writeln!(
+            s,
+            "    <hfield name=\"ground\" nrow=\"{samples}\" ncol=\"{samples}\" size=\"{} {} {} 1\" elevation=\"{}\"/>",
+            num(side / 2.0),
+            num(side / 2.0),
+            num(range),
+            elevation.join(" ")
+        );
+        let _ = writeln!(s, "  </asset>");
+        let _ = writeln!(s, "  <worldbody>");
+        let _ = writeln!(
+            s,
+            "    <geom name=\"ground\" type=\"hfield\" hfield=\"ground\" pos=\"0 0 {}\" contype=\"1\" conaffinity=\"2\"{friction}/>",
+            num(low)
+        );
+        return;
+    }
+    let _ = writeln!(s, "  <worldbody>");
+    let _ = writeln!(
+        s,
+        "    <geom name=\"ground\" type=\"plane\" size=\"0 0 0.05\" contype=\"1\" conaffinity=\"2\"{friction}/>"
+    );
+    if let Surface::Plane { boxes } = surface {
+        for (k, (half, centre)) in boxes.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "    <geom name=\"step{k}\" type=\"box\" size=\"{}\" pos=\"{}\" contype=\"1\" conaffinity=\"2\"{friction}/>",
+                nums(half),
+                nums(centre)
+            );
+        }
+    }
 }
 
 /// Writes part `p` (whose frame is at `pos` in its parent's frame) with its boxes and the parts it carries.

@@ -105,5 +105,14 @@ fn settings_line(o: &ModelOptions) -> String {
         } else {
             "off"
         }
-    )
+    ) + &ground_text(&o.settings.environment)
+}
+
+/// The ground, after the settings line, unless flat at the default friction (as every file before
+/// environments said nothing of it).
+fn ground_text(e: &evaluation::Environment) -> String {
+    if e.is_default() {
+        return String::new();
+    }
+    format!(", ground {:?}, friction {}", e.ground, num(e.friction))
 }
