@@ -20,7 +20,7 @@ pub use rows::{
     GenerationRow, IndividualRow, NewExperiment, NewIndividual, ParentShares, Status,
     StoredIndividual,
 };
-pub use store::Store;
+pub use store::{Placement, Store};
 
 /// The schema version this build writes; a database with a newer one is refused.
 pub const SCHEMA_VERSION: i64 = 5;

@@ -25,6 +25,17 @@ static MIGRATOR: sqlx::migrate::Migrator = sqlx::migrate!("./migrations");
 /// Rows per multi-row INSERT (well under SQLite's bound-parameter limit).
 const INSERT_CHUNK: usize = 100;
 
+/// Where a generation goes in a database written one run after another ([`Store::placement`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Placement {
+    /// The id of the individual at position 0; position `p` has `first_id + p`.
+    pub first_id: i64,
+    /// The run's population: its generations' sizes.
+    pub population: u64,
+    /// The rowid of the generation's row in `generations`.
+    pub generation_rowid: i64,
+}
+
 /// A writing handle on one run database.
 #[derive(Clone)]
 pub struct Store {
@@ -268,6 +279,16 @@ impl Store {
         Ok(())
     }
 
+    /// Generations of every run marked evaluated.
+    pub async fn completed_generations(&self) -> Result<u64> {
+        let n: i64 =
+            sqlx::query_scalar("SELECT COUNT(*) FROM generations WHERE completed_at IS NOT NULL")
+                .fetch_one(&self.pool)
+                .await
+                .map_err(self.err("cannot count the generations evaluated"))?;
+        Ok(n.max(0) as u64)
+    }
+
     /// The highest generation written for a run, if any.
     pub async fn last_generation(&self, experiment_id: i64) -> Result<Option<u32>> {
         let g: Option<i64> =
@@ -284,6 +305,7 @@ impl Store {
     }
 
     /// Writes a whole new generation (its row and every individual) in one transaction; returns the ids in order.
+    /// Ids come in insertion order: after the highest id the database holds.
     pub async fn insert_generation(
         &self,
         experiment_id: i64,
@@ -293,10 +315,167 @@ impl Store {
     ) -> Result<Vec<i64>> {
         let doing = || format!("cannot write generation {generation}");
         let mut tx = self.pool.begin().await.map_err(self.err(doing()))?;
-        sqlx::query(
-            "INSERT INTO generations (experiment_id, generation, encoding_state, created_at)
-             VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
+        let ids = self
+            .insert_rows(
+                &mut tx,
+                experiment_id,
+                generation,
+                None,
+                encoding_state,
+                individuals,
+            )
+            .await?;
+        tx.commit().await.map_err(self.err(doing()))?;
+        Ok(ids)
+    }
+
+    /// Where generation `generation` of an experiment goes in a database written one run after another:
+    /// every experiment created before it holds `population_size x generations` individuals and
+    /// `generations` generation rows, and its own generations come in order, `population_size` each.
+    pub async fn placement(&self, experiment_id: i64, generation: u32) -> Result<Placement> {
+        let mut conn = self.pool.acquire().await.map_err(self.err("connect"))?;
+        self.place(&mut conn, experiment_id, generation).await
+    }
+
+    async fn place(
+        &self,
+        conn: &mut sqlx::SqliteConnection,
+        experiment_id: i64,
+        generation: u32,
+    ) -> Result<Placement> {
+        let doing = || format!("cannot place generation {generation}");
+        let own =
+            sqlx::query("SELECT run, population_size, generations FROM experiments WHERE id = ?")
+                .bind(experiment_id)
+                .fetch_optional(&mut *conn)
+                .await
+                .map_err(self.err(doing()))?
+                .ok_or_else(|| {
+                    Error::bad(
+                        &self.path,
+                        format!("there is no experiment {experiment_id}"),
+                    )
+                })?;
+        let read = |name: &str| own.try_get::<i64, _>(name).map_err(self.err(doing()));
+        let (run, population, generations) =
+            (read("run")?, read("population_size")?, read("generations")?);
+        let before = sqlx::query(
+            "SELECT COALESCE(SUM(population_size * generations), 0), COALESCE(SUM(generations), 0)
+             FROM experiments WHERE id < ?",
         )
+        .bind(experiment_id)
+        .fetch_one(&mut *conn)
+        .await
+        .map_err(self.err(doing()))?;
+        let individuals_before: i64 = before.try_get(0).map_err(self.err(doing()))?;
+        let generations_before: i64 = before.try_get(1).map_err(self.err(doing()))?;
+        let bad = |what: String| Error::bad(&self.path, format!("run {run}: {what}"));
+        if population < 1 || generations < 1 || individuals_before < 0 || generations_before < 0 {
+            return Err(bad(format!(
+                "cannot place generation {generation}: population_size {population}, generations {generations}, \
+                 {individuals_before} individuals in {generations_before} generations before it"
+            )));
+        }
+        let g = i64::from(generation);
+        if g >= generations {
+            return Err(bad(format!(
+                "generation {generation} is beyond the run's {generations} generations"
+            )));
+        }
+        // 1 + before + g x population, with room for the whole generation, or refused.
+        let first_id = g
+            .checked_mul(population)
+            .and_then(|x| x.checked_add(individuals_before))
+            .and_then(|x| x.checked_add(1))
+            .filter(|x| x.checked_add(population).is_some());
+        let generation_rowid = generations_before.checked_add(g + 1);
+        match (first_id, generation_rowid) {
+            (Some(first_id), Some(generation_rowid)) => Ok(Placement {
+                first_id,
+                population: population as u64,
+                generation_rowid,
+            }),
+            _ => Err(bad(format!(
+                "generation {generation} has no place: the ids overflow ({individuals_before} individuals before it)"
+            ))),
+        }
+    }
+
+    /// Writes a whole new generation as [`Store::insert_generation`] does, but at its [`Store::placement`]:
+    /// the ids (and the generation's row) a database written one run after another gives it, whatever the
+    /// order runs write their generations in. Refused, with nothing written, when more individuals are given
+    /// than the run's population or any of the ids is taken.
+    pub async fn insert_placed_generation(
+        &self,
+        experiment_id: i64,
+        generation: u32,
+        encoding_state: Option<&str>,
+        individuals: &[NewIndividual],
+    ) -> Result<Vec<i64>> {
+        let doing = || format!("cannot write generation {generation}");
+        let mut tx = self.pool.begin().await.map_err(self.err(doing()))?;
+        let place = self.place(&mut tx, experiment_id, generation).await?;
+        if individuals.len() as u64 > place.population {
+            return Err(Error::bad(
+                &self.path,
+                format!(
+                    "generation {generation} of experiment {experiment_id}: {} individuals for a population of {}",
+                    individuals.len(),
+                    place.population
+                ),
+            ));
+        }
+        let last = place.first_id + individuals.len().max(1) as i64 - 1;
+        let taken: i64 = sqlx::query_scalar(
+            "SELECT (SELECT COUNT(*) FROM individuals WHERE id BETWEEN ? AND ?)
+                  + (SELECT COUNT(*) FROM generations WHERE rowid = ?)",
+        )
+        .bind(place.first_id)
+        .bind(last)
+        .bind(place.generation_rowid)
+        .fetch_one(&mut *tx)
+        .await
+        .map_err(self.err(doing()))?;
+        if taken > 0 {
+            return Err(Error::bad(
+                &self.path,
+                format!(
+                    "generation {generation} of experiment {experiment_id} belongs at ids {}..={last}, but they are \
+                     taken: the database was not written run after run",
+                    place.first_id
+                ),
+            ));
+        }
+        let ids = self
+            .insert_rows(
+                &mut tx,
+                experiment_id,
+                generation,
+                Some(place),
+                encoding_state,
+                individuals,
+            )
+            .await?;
+        tx.commit().await.map_err(self.err(doing()))?;
+        Ok(ids)
+    }
+
+    /// The generation's row and its individuals, at `place` or after the highest ids.
+    async fn insert_rows(
+        &self,
+        tx: &mut sqlx::SqliteConnection,
+        experiment_id: i64,
+        generation: u32,
+        place: Option<Placement>,
+        encoding_state: Option<&str>,
+        individuals: &[NewIndividual],
+    ) -> Result<Vec<i64>> {
+        let doing = || format!("cannot write generation {generation}");
+        sqlx::query(
+            "INSERT INTO generations (rowid, experiment_id, generation, encoding_state, created_at)
+             VALUES (?, ?, ?, ?, strftime('%Y-%m-%dT%H:%M:%fZ', 'now'))",
+        )
+        .bind(place.map(|p| p.generation_rowid))
         .bind(experiment_id)
         .bind(generation)
         .bind(encoding_state)
@@ -304,14 +483,16 @@ impl Store {
         .await
         .map_err(self.err(doing()))?;
         let mut ids = Vec::with_capacity(individuals.len());
-        for chunk in individuals.chunks(INSERT_CHUNK) {
+        for (c, chunk) in individuals.chunks(INSERT_CHUNK).enumerate() {
             let mut q = QueryBuilder::new(
-                "INSERT INTO individuals (experiment_id, generation, position, parent1_id, parent2_id,
+                "INSERT INTO individuals (id, experiment_id, generation, position, parent1_id, parent2_id,
                                           genotype, genotype_json, eval_seed, parent1_body_share,
                                           parent1_brain_share) ",
             );
-            q.push_values(chunk, |mut b, ind| {
-                b.push_bind(experiment_id)
+            q.push_values(chunk.iter().enumerate(), |mut b, (k, ind)| {
+                let id = place.map(|p| p.first_id + (c * INSERT_CHUNK + k) as i64);
+                b.push_bind(id)
+                    .push_bind(experiment_id)
                     .push_bind(generation)
                     .push_bind(ind.position)
                     .push_bind(ind.parents.map(|p| p.0))
@@ -330,7 +511,6 @@ impl Store {
                 .map_err(self.err(doing()))?;
             ids.extend(rows.iter().map(|r| r.get::<i64, _>(0)));
         }
-        tx.commit().await.map_err(self.err(doing()))?;
         Ok(ids)
     }
 
