@@ -312,10 +312,17 @@ fn expected_cost(genotype: &Genotype, decode: &robot::DecodeSettings) -> usize {
 
 /// Orders a generation's jobs largest body first, ties by database id, so that the last evaluations to
 /// start are small ones and the workers finish the generation together instead of one waiting on a
-/// large body that started last. Results do not depend on the order (each individual's random stream
-/// comes from its own seed), only the generation's wall time does.
-fn longest_first(jobs: &mut [(usize, Job)]) {
-    jobs.sort_by_key(|(cost, job)| (std::cmp::Reverse(*cost), job.individual_id, job.environment));
+/// large body that started last (the pool keeps this order within a lap, `dispatch::queue`). Results do
+/// not depend on the order (each individual's random stream comes from its own seed), only the
+/// generation's wall time does.
+fn longest_first(jobs: &mut [Job]) {
+    jobs.sort_by_key(|job| {
+        (
+            std::cmp::Reverse(job.cost),
+            job.individual_id,
+            job.environment,
+        )
+    });
 }
 
 /// A new individual before it is stored: parents and their shares are none in generation 0.
@@ -454,6 +461,7 @@ fn jobs_of(
             let job = Job {
                 individual_id: i.id,
                 environment,
+                cost,
                 request: convert::evaluate_request(&EvaluateJob {
                     individual_id: i.id as u64,
                     seed: evaluation_seed(i.eval_seed, listed.then_some(environment)),
@@ -462,11 +470,11 @@ fn jobs_of(
                     settings: settings.clone(),
                 }),
             };
-            jobs.push((cost, job));
+            jobs.push(job);
         }
     }
     longest_first(&mut jobs);
-    Ok(jobs.into_iter().map(|(_, job)| job).collect())
+    Ok(jobs)
 }
 
 /// The seed of an individual's evaluation: its own, or in an environment of a list a stream of its own for
@@ -691,25 +699,20 @@ fn outcome_of(
 mod tests {
     use super::*;
 
-    fn job(id: i64) -> Job {
+    fn job(cost: usize, id: i64) -> Job {
         Job {
             individual_id: id,
             environment: 0,
+            cost,
             request: Default::default(),
         }
     }
 
     #[test]
     fn a_generation_starts_with_its_largest_bodies_and_breaks_ties_by_id() {
-        let mut jobs = vec![
-            (3, job(1)),
-            (10, job(2)),
-            (3, job(0)),
-            (0, job(5)),
-            (10, job(4)),
-        ];
+        let mut jobs = vec![job(3, 1), job(10, 2), job(3, 0), job(0, 5), job(10, 4)];
         longest_first(&mut jobs);
-        let order: Vec<i64> = jobs.iter().map(|(_, j)| j.individual_id).collect();
+        let order: Vec<i64> = jobs.iter().map(|j| j.individual_id).collect();
         assert_eq!(order, [2, 4, 0, 1, 5]);
     }
 }

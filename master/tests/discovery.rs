@@ -105,6 +105,7 @@ async fn workers_follow_the_names_addresses_and_no_job_is_lost_or_done_twice() {
         .map(|p| Job {
             individual_id: i64::from(p),
             environment: 0,
+            cost: 0,
             request: convert::evaluate_request(&EvaluateJob {
                 individual_id: u64::from(p),
                 seed: breeder.eval_seed(0, p),

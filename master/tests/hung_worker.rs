@@ -123,6 +123,7 @@ fn jobs(n: u32, duration: f64) -> Vec<Job> {
         .map(|p| Job {
             individual_id: i64::from(p),
             environment: 0,
+            cost: 0,
             request: convert::evaluate_request(&EvaluateJob {
                 individual_id: u64::from(p),
                 seed: breeder.eval_seed(0, p),
@@ -249,6 +250,7 @@ async fn a_worker_busy_with_large_bodies_on_a_loaded_machine_is_not_set_aside() 
         .map(|p| Job {
             individual_id: p,
             environment: 0,
+            cost: 0,
             request: convert::evaluate_request(&EvaluateJob {
                 individual_id: p as u64,
                 seed: 1,

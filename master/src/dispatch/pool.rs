@@ -14,12 +14,13 @@
 //! simulation threads, so a worker busy with a large body on a loaded machine still answers it in
 //! milliseconds; how long evaluations take plays no part in telling a hung worker from a slow one.
 
+use super::queue::{Place, Queue};
 use super::resolve::Resolve;
 use super::security::Security;
 use super::target::Target;
 use proto::v1::worker_client::WorkerClient;
 use proto::v1::{EvaluateRequest, EvaluateResponse, InfoRequest, InfoResponse};
-use std::collections::VecDeque;
+use std::collections::BTreeMap;
 use std::net::SocketAddr;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -37,8 +38,75 @@ pub struct Job {
     /// Which of the individual's evaluations: its environment's index in the experiment's list (0 without
     /// a list).
     pub environment: usize,
+    /// What it is expected to cost (the decoded body's modules): within a lap the largest goes first.
+    pub cost: usize,
     /// The request sent to a worker.
     pub request: EvaluateRequest,
+}
+
+/// One generation's jobs of one run, handed to a pool that serves several runs at once ([`Pool::serve`]).
+#[derive(Debug)]
+pub struct Batch {
+    /// The run's lap: the generation the jobs belong to. A job waits while a job of an earlier lap (of any
+    /// run) does, so a run a generation ahead of another never takes a slot the other could use: counted
+    /// from the slowest run or from 0, the order is the same.
+    pub lap: u32,
+    /// The run's order among the runs: ties between runs (same lap, same cost) go to the earlier.
+    pub run: u64,
+    /// The jobs.
+    pub jobs: Vec<Job>,
+    /// Where each job's result goes as it arrives; the pool drops it with the batch's last result, so the
+    /// receiver ends once every job has one.
+    pub results: mpsc::UnboundedSender<JobResult>,
+}
+
+/// Where runs hand their batches to a pool serving them; [`Pool::serve`] returns once every clone is
+/// dropped and every batch handed in is answered.
+#[derive(Debug, Clone)]
+pub struct Dispatcher {
+    intake: mpsc::UnboundedSender<Batch>,
+}
+
+/// The pool's end of a [`Dispatcher`].
+#[derive(Debug)]
+pub struct Intake {
+    batches: mpsc::UnboundedReceiver<Batch>,
+}
+
+/// The pool serving a [`Dispatcher`] has stopped: nothing will answer a batch.
+#[derive(Debug, Clone, Copy, thiserror::Error)]
+#[error("the worker pool has stopped serving")]
+pub struct PoolStopped;
+
+impl Dispatcher {
+    /// A dispatcher and the intake a pool serves it from.
+    pub fn new() -> (Dispatcher, Intake) {
+        let (intake, batches) = mpsc::unbounded_channel();
+        (Dispatcher { intake }, Intake { batches })
+    }
+
+    /// Hands `jobs` of run `run` in lap `lap` to the pool; their results come on the receiver, which ends
+    /// once each job has one.
+    pub fn evaluate(
+        &self,
+        lap: u32,
+        run: u64,
+        jobs: Vec<Job>,
+    ) -> Result<mpsc::UnboundedReceiver<JobResult>, PoolStopped> {
+        let (results, rx) = mpsc::unbounded_channel();
+        self.submit(Batch {
+            lap,
+            run,
+            jobs,
+            results,
+        })?;
+        Ok(rx)
+    }
+
+    /// Hands a batch to the pool.
+    pub fn submit(&self, batch: Batch) -> Result<(), PoolStopped> {
+        self.intake.send(batch).map_err(|_| PoolStopped)
+    }
 }
 
 /// What became of a job.
@@ -151,54 +219,143 @@ impl Drop for AbortOnDrop {
     }
 }
 
-/// A job of one [`Pool::run`] and its attempts.
+/// A job the pool holds, and its attempts.
 struct Entry {
     job: Job,
+    /// The batch it came in.
+    batch: u64,
+    /// Where it stands in line when it waits.
+    place: Place,
     /// Attempts started, those running included.
     attempts: u32,
     /// The attempts running now: (attempt id, worker, the switch that cancels it).
     running: Vec<(u64, usize, oneshot::Sender<()>)>,
     /// Waiting in the queue for a worker.
     queued: bool,
-    /// Its result has been sent; what other attempts answer is dropped.
-    done: bool,
     /// A worker the next attempt should avoid: the one the last attempt failed on.
     avoid: Option<usize>,
 }
 
-/// The state of one [`Pool::run`] that settling an attempt changes.
-struct Run<'a> {
-    entries: &'a mut Vec<Entry>,
-    queue: &'a mut VecDeque<usize>,
-    /// Jobs without a result yet.
-    undone: &'a mut usize,
-    results: &'a mpsc::UnboundedSender<JobResult>,
+/// A batch with jobs still to answer.
+struct Open {
+    /// Where its results go; dropped (closing the batch's channel) with its last result.
+    results: mpsc::UnboundedSender<JobResult>,
+    /// Its jobs without a result yet.
+    undone: usize,
 }
 
-impl Run<'_> {
-    /// Sends job `j`'s result (given by worker `url`) and cancels its other attempts.
-    fn finish(&mut self, j: usize, outcome: Result<EvaluateResponse, NoAnswer>, url: &str) {
-        let e = &mut self.entries[j];
-        e.done = true;
-        *self.undone -= 1;
+/// The work of one [`Pool::serve`]: every job without a result, in its batch, and the line they wait in.
+/// A job leaves with its result; what its other attempts answer afterwards is dropped.
+#[derive(Default)]
+struct Work {
+    entries: BTreeMap<u64, Entry>,
+    queue: Queue,
+    batches: BTreeMap<u64, Open>,
+    next_job: u64,
+    next_batch: u64,
+}
+
+impl Work {
+    /// Takes a batch in: each job in line at its place.
+    fn add(&mut self, batch: Batch) {
+        if batch.jobs.is_empty() {
+            // Nothing to answer: dropping its sender closes the channel at once.
+            return;
+        }
+        let id = self.next_batch;
+        self.next_batch += 1;
+        self.batches.insert(
+            id,
+            Open {
+                results: batch.results,
+                undone: batch.jobs.len(),
+            },
+        );
+        for job in batch.jobs {
+            let j = self.next_job;
+            self.next_job += 1;
+            let place = Place::new(batch.lap, job.cost, batch.run, j);
+            self.queue.push(place);
+            self.entries.insert(
+                j,
+                Entry {
+                    job,
+                    batch: id,
+                    place,
+                    attempts: 0,
+                    running: Vec::new(),
+                    queued: true,
+                    avoid: None,
+                },
+            );
+        }
+    }
+
+    /// Puts job `j` back in line: at its place, or before every other job.
+    fn requeue(&mut self, j: u64, front: bool) {
+        if let Some(e) = self.entries.get_mut(&j) {
+            e.queued = true;
+            self.queue
+                .push(if front { e.place.to_front() } else { e.place });
+        }
+    }
+
+    /// Drops the jobs of every batch nobody waits for any more (its run has gone), cancelling what of
+    /// them runs, so that the pool neither evaluates them nor waits for them.
+    fn drop_abandoned(&mut self) {
+        if !self.batches.values().any(|b| b.results.is_closed()) {
+            return;
+        }
+        let gone: Vec<u64> = self
+            .entries
+            .iter()
+            .filter(|(_, e)| {
+                self.batches
+                    .get(&e.batch)
+                    .is_none_or(|b| b.results.is_closed())
+            })
+            .map(|(j, _)| *j)
+            .collect();
+        for j in gone {
+            self.finish(j, None);
+        }
+        // A batch whose jobs were all answered before its receiver went is gone with its last job.
+        self.batches.retain(|_, b| !b.results.is_closed());
+    }
+
+    /// Sends job `j`'s result (given by worker `url`, none when nobody waits for it), cancels its other
+    /// attempts, and closes its batch's channel with its last result.
+    fn finish(&mut self, j: u64, outcome: Option<(Result<EvaluateResponse, NoAnswer>, &str)>) {
+        let Some(mut e) = self.entries.remove(&j) else {
+            return;
+        };
         for (_, _, cancel) in e.running.drain(..) {
             // A task that has already ended has dropped its receiver: nothing to cancel.
             let _ = cancel.send(());
         }
-        // The receiver lives as long as the run; if it is gone, the run is being torn down.
-        let _ = self.results.send(JobResult {
-            individual_id: e.job.individual_id,
-            environment: e.job.environment,
-            outcome,
-            attempts: e.attempts,
-            worker: Some(url.to_string()),
-        });
+        let Some(open) = self.batches.get_mut(&e.batch) else {
+            return;
+        };
+        if let Some((outcome, url)) = outcome {
+            // If the receiver is gone, its run is being torn down.
+            let _ = open.results.send(JobResult {
+                individual_id: e.job.individual_id,
+                environment: e.job.environment,
+                outcome,
+                attempts: e.attempts,
+                worker: Some(url.to_string()),
+            });
+        }
+        open.undone -= 1;
+        if open.undone == 0 {
+            self.batches.remove(&e.batch);
+        }
     }
 }
 
 /// What an attempt's task hands back: worker, job index, attempt id, and the answer (`None`: cancelled,
 /// another attempt settled the job).
-type Attempt = (usize, usize, u64, Option<Result<EvaluateResponse, Status>>);
+type Attempt = (usize, u64, u64, Option<Result<EvaluateResponse, Status>>);
 
 const MIN_BACKOFF: Duration = Duration::from_millis(250);
 const MAX_BACKOFF: Duration = Duration::from_secs(10);
@@ -522,22 +679,28 @@ impl Pool {
             .sum()
     }
 
-    /// Runs every job to an outcome, sending each as it arrives. Never stalls while a worker lives;
-    /// waits, saying so, while none does.
+    /// Runs every job to an outcome, sending each as it arrives: [`Pool::serve`] of one batch. Never
+    /// stalls while a worker lives; waits, saying so, while none does.
     pub async fn run(&mut self, jobs: Vec<Job>, results: mpsc::UnboundedSender<JobResult>) {
-        let mut entries: Vec<Entry> = jobs
-            .into_iter()
-            .map(|job| Entry {
-                job,
-                attempts: 0,
-                running: Vec::new(),
-                queued: true,
-                done: false,
-                avoid: None,
-            })
-            .collect();
-        let mut queue: VecDeque<usize> = (0..entries.len()).collect();
-        let mut undone = entries.len();
+        let (dispatcher, intake) = Dispatcher::new();
+        // The intake is held below: a send cannot fail.
+        let _ = dispatcher.submit(Batch {
+            lap: 0,
+            run: 0,
+            jobs,
+            results,
+        });
+        drop(dispatcher);
+        self.serve(intake).await;
+    }
+
+    /// Serves the batches handed to the intake's dispatchers, from as many runs as hand them in, each job
+    /// to an outcome sent as it arrives, in the order of [`super::queue`]: by lap, then the largest body.
+    /// Returns once every dispatcher is dropped and every batch is answered. Jobs of a batch whose receiver
+    /// has gone are dropped unanswered. Never stalls while a worker lives; waits, saying so, while none does.
+    pub async fn serve(&mut self, mut intake: Intake) {
+        let mut work = Work::default();
+        let mut open = true;
         let mut next_attempt: u64 = 0;
         let mut attempts: JoinSet<Attempt> = JoinSet::new();
         type Probe = (usize, Result<InfoResponse, String>);
@@ -552,19 +715,34 @@ impl Pool {
         }
         let discovering = !self.names.is_empty();
 
-        while undone > 0 || !attempts.is_empty() {
+        while open || !work.batches.is_empty() || !attempts.is_empty() {
+            // Every batch handed in so far takes its place before any slot is given.
+            while open {
+                match intake.batches.try_recv() {
+                    Ok(batch) => work.add(batch),
+                    Err(mpsc::error::TryRecvError::Empty) => break,
+                    Err(mpsc::error::TryRecvError::Disconnected) => open = false,
+                }
+            }
+            work.drop_abandoned();
+            if !open && work.batches.is_empty() && attempts.is_empty() {
+                break;
+            }
             let now = Instant::now();
-            while let Some(&j) = queue.front() {
-                if entries[j].done {
-                    queue.pop_front();
-                    entries[j].queued = false;
+            while let Some(place) = work.queue.front() {
+                let j = place.job;
+                if !work.entries.get(&j).is_some_and(|e| e.queued) {
+                    // Answered by another attempt since it was put in line.
+                    work.queue.pop_front();
                     continue;
                 }
-                let Some(w) = self.pick(entries[j].avoid, now) else {
+                let Some(entry) = work.entries.get_mut(&j) else {
                     break;
                 };
-                queue.pop_front();
-                let entry = &mut entries[j];
+                let Some(w) = self.pick(entry.avoid, now) else {
+                    break;
+                };
+                work.queue.pop_front();
                 entry.queued = false;
                 entry.attempts += 1;
                 let (cancel, cancelled) = oneshot::channel();
@@ -624,25 +802,30 @@ impl Pool {
                 }
             }
             if self.alive() == 0
-                && !queue.is_empty()
+                && !work.queue.is_empty()
                 && last_wait_notice.is_none_or(|t| t.elapsed() > Duration::from_secs(10))
             {
                 tracing::warn!(
-                    pending = queue.len(),
+                    pending = work.queue.len(),
                     "no worker is alive; waiting for one to come back"
                 );
                 last_wait_notice = Some(Instant::now());
             }
             let tick = self.next_wakeup(now);
             tokio::select! {
+                batch = intake.batches.recv(), if open => match batch {
+                    Some(batch) => work.add(batch),
+                    None => open = false,
+                },
                 Some(done) = attempts.join_next() => {
                     // A panicking attempt task is a bug in this file, not input; surface it loudly.
                     let (w, j, id, r) = done.expect("evaluation task panicked");
                     self.workers[w].in_flight -= 1;
-                    entries[j].running.retain(|(a, _, _)| *a != id);
-                    if let Some(r) = r {
-                        let mut run = Run { entries: &mut entries, queue: &mut queue, undone: &mut undone, results: &results };
-                        self.settle(w, j, r, &mut run);
+                    if let Some(e) = work.entries.get_mut(&j) {
+                        e.running.retain(|(a, _, _)| *a != id);
+                        if let Some(r) = r {
+                            self.settle(w, j, r, &mut work);
+                        }
                     }
                 }
                 Some(done) = probes.join_next() => {
@@ -656,10 +839,7 @@ impl Pool {
                     worker.next_watch = Instant::now() + self.policy.heartbeat;
                     match r {
                         Liveness::Answered => tracing::trace!(worker = %worker.url, seconds = sent.elapsed().as_secs_f64(), "answered its liveness probe"),
-                        Liveness::Silent => {
-                            let mut run = Run { entries: &mut entries, queue: &mut queue, undone: &mut undone, results: &results };
-                            self.set_aside(w, &mut run);
-                        }
+                        Liveness::Silent => self.set_aside(w, &mut work),
                         Liveness::Failed(status) => {
                             let reason = format!("{}: {}", worker.url, describe(&status));
                             self.take_out(w, &reason);
@@ -771,21 +951,15 @@ impl Pool {
     }
 
     /// What became of attempt `r` of job `j` on worker `w`: its job's result, a retry, or nothing (another
-    /// attempt still runs).
-    fn settle(
-        &mut self,
-        w: usize,
-        j: usize,
-        r: Result<EvaluateResponse, Status>,
-        run: &mut Run<'_>,
-    ) {
-        if run.entries[j].done {
+    /// attempt still runs, or another answered first).
+    fn settle(&mut self, w: usize, j: u64, r: Result<EvaluateResponse, Status>, work: &mut Work) {
+        if !work.entries.contains_key(&j) {
             // Answered by another attempt first; this one lost the race to its cancel.
             return;
         }
         let url = self.workers[w].url.clone();
         let status = match r {
-            Ok(resp) => return run.finish(j, Ok(resp), &url),
+            Ok(resp) => return work.finish(j, Some((Ok(resp), &url))),
             Err(s) => s,
         };
         match status.code() {
@@ -795,47 +969,52 @@ impl Pool {
             | Code::OutOfRange
             | Code::Unimplemented => {
                 let why = NoAnswer::Rejected(format!("rejected by {url}: {}", describe(&status)));
-                run.finish(j, Err(why), &url);
+                work.finish(j, Some((Err(why), &url)));
             }
             Code::ResourceExhausted => {
-                // Full, not broken: try again soon, without spending an attempt.
-                run.entries[j].attempts -= 1;
+                // Full, not broken: try again soon, first in line, without spending an attempt.
                 self.workers[w].cooldown_until = Instant::now() + FULL_COOLDOWN;
-                if !self.covered(&run.entries[j]) {
-                    run.entries[j].queued = true;
-                    run.queue.push_front(j);
+                let Some(e) = work.entries.get_mut(&j) else {
+                    return;
+                };
+                e.attempts -= 1;
+                if !self.covered(e) {
+                    work.requeue(j, true);
                 }
             }
             Code::Unauthenticated | Code::PermissionDenied => {
                 // This worker does not take our token (it was restarted with another one): not the
                 // evaluation's fault, so no attempt is spent; the worker is out until a probe gets in.
-                run.entries[j].attempts -= 1;
                 self.take_out(w, &format!("{url}: {}", describe(&status)));
-                run.entries[j].avoid = Some(w);
-                if !self.covered(&run.entries[j]) {
-                    run.entries[j].queued = true;
-                    run.queue.push_back(j);
+                let Some(e) = work.entries.get_mut(&j) else {
+                    return;
+                };
+                e.attempts -= 1;
+                e.avoid = Some(w);
+                if !self.covered(e) {
+                    work.requeue(j, false);
                 }
             }
             _ => {
                 let reason = format!("{url}: {}", describe(&status));
                 self.take_out(w, &reason);
-                let entry = &mut run.entries[j];
-                entry.avoid = Some(w);
-                if self.covered(&run.entries[j]) {
+                let Some(e) = work.entries.get_mut(&j) else {
+                    return;
+                };
+                e.avoid = Some(w);
+                if self.covered(e) {
                     // Another attempt runs on a live worker (or waits for one): it will answer.
-                } else if run.entries[j].attempts < self.policy.max_attempts {
-                    tracing::debug!(individual = run.entries[j].job.individual_id, %reason, "retrying elsewhere");
-                    run.entries[j].queued = true;
-                    run.queue.push_back(j);
-                } else if !run.entries[j].running.is_empty() {
+                } else if e.attempts < self.policy.max_attempts {
+                    tracing::debug!(individual = e.job.individual_id, %reason, "retrying elsewhere");
+                    work.requeue(j, false);
+                } else if !e.running.is_empty() {
                     // Out of attempts, but one still runs on a set-aside worker: it may yet answer.
                 } else {
-                    let attempts = run.entries[j].attempts;
+                    let attempts = e.attempts;
                     let why = NoAnswer::GaveUp(format!(
                         "gave up after {attempts} attempts; last: {reason}"
                     ));
-                    run.finish(j, Err(why), &url);
+                    work.finish(j, Some((Err(why), &url)));
                 }
             }
         }
@@ -848,14 +1027,14 @@ impl Pool {
     }
 
     /// Worker `w` left its liveness probe unanswered: out of the pool until it answers again, and each
-    /// evaluation it holds is sent to another worker too, unless it has spent its attempts.
-    fn set_aside(&mut self, w: usize, run: &mut Run<'_>) {
+    /// evaluation it holds is sent to another worker too, first in line, unless it has spent its attempts.
+    fn set_aside(&mut self, w: usize, work: &mut Work) {
         let now = Instant::now();
-        let holds: Vec<usize> = (0..run.entries.len())
-            .filter(|&j| {
-                let e = &run.entries[j];
-                !e.done && e.running.iter().any(|(_, on, _)| *on == w)
-            })
+        let holds: Vec<u64> = work
+            .entries
+            .iter()
+            .filter(|(_, e)| e.running.iter().any(|(_, on, _)| *on == w))
+            .map(|(j, _)| *j)
             .collect();
         let worker = &mut self.workers[w];
         if worker.silent_since.is_none() {
@@ -875,15 +1054,15 @@ impl Pool {
         // connections: a stopped worker answers the probe it holds as soon as it runs again.
         worker.next_probe = now;
         for j in holds {
-            if self.covered(&run.entries[j]) || run.entries[j].attempts >= self.policy.max_attempts
-            {
+            let Some(e) = work.entries.get_mut(&j) else {
+                continue;
+            };
+            if self.covered(e) || e.attempts >= self.policy.max_attempts {
                 continue;
             }
-            let e = &mut run.entries[j];
             e.avoid = Some(w);
-            e.queued = true;
             // First in line: these have waited longest.
-            run.queue.push_front(j);
+            work.requeue(j, true);
         }
     }
 
