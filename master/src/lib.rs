@@ -4,6 +4,7 @@
 pub mod config;
 pub mod dispatch;
 pub mod evolution;
+pub mod flight;
 pub mod metrics;
 pub mod progress;
 pub mod run;

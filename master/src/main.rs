@@ -5,10 +5,13 @@ use clap::{Args, Parser, Subcommand};
 use lineage::Store;
 use master::config::Config;
 use master::dispatch::Workers;
+use master::flight::{Flight, fly};
 use master::progress::StudyProgress;
 use master::run;
 use master::study::{self, Scale, StudyConfig};
+use std::num::NonZeroU32;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// The version line: the crate's version and the engine identity its workers must report.
 static VERSION: std::sync::LazyLock<String> =
@@ -51,9 +54,13 @@ enum Command {
         /// Database file; overrides the config's `database`.
         #[arg(long)]
         db: Option<PathBuf>,
-        /// Independent runs to store in the database; overrides the config's `runs`.
+        /// Independent runs to store in the database; overrides the config's `runs`. They are all in
+        /// flight at once over the workers unless --concurrent-runs says otherwise; the database is the
+        /// same either way.
         #[arg(long)]
         runs: Option<u32>,
+        #[command(flatten)]
+        flight: FlightArgs,
         #[command(flatten)]
         workers: WorkerArgs,
     },
@@ -63,10 +70,14 @@ enum Command {
         #[arg(long)]
         db: PathBuf,
         #[command(flatten)]
+        flight: FlightArgs,
+        #[command(flatten)]
         workers: WorkerArgs,
     },
     /// Run a study: every arm (experiment config) of a study file, R runs each, one database per arm in
-    /// the output folder, then the analysis report in OUT/report. Re-run it to finish a stopped study.
+    /// the output folder, then the analysis report in OUT/report. Every run of every arm is in flight at
+    /// once over one worker pool (--concurrent-runs N caps it); the databases are those of the runs run one
+    /// after another. Re-run it to finish a stopped study.
     ///
     /// Example: master study --config experiments/paper-study.toml --out study/ --scale small
     Study {
@@ -83,6 +94,8 @@ enum Command {
         #[arg(long, value_delimiter = ',', value_name = "NAMES")]
         encodings: Vec<String>,
         #[command(flatten)]
+        flight: FlightArgs,
+        #[command(flatten)]
         workers: WorkerArgs,
     },
     /// Internal: serve as a local worker process started by a master.
@@ -92,6 +105,27 @@ enum Command {
         #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
         args: Vec<String>,
     },
+}
+
+/// How many runs are in flight at once.
+#[derive(Args, Clone, Copy)]
+struct FlightArgs {
+    /// Runs in flight at once over the worker pool (default: every run not finished yet). The next run
+    /// starts, in run order, when one ends; 1 runs them one after another. Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = parse_concurrent_runs)]
+    concurrent_runs: Option<NonZeroU32>,
+}
+
+/// `--concurrent-runs N`: a count of at least 1.
+fn parse_concurrent_runs(s: &str) -> Result<NonZeroU32, String> {
+    let n: u32 = s
+        .parse()
+        .map_err(|e| format!("{e}: give the number of runs to keep in flight"))?;
+    NonZeroU32::new(n).ok_or_else(|| {
+        "with no run in flight nothing would run: give at least 1 (1 runs them one after another), or leave the \
+         flag out to fly every run at once"
+            .to_string()
+    })
 }
 
 #[derive(Args, Clone)]
@@ -207,6 +241,7 @@ fn main() -> anyhow::Result<()> {
                 config,
                 db,
                 runs,
+                flight,
                 workers,
             } => {
                 let (mut cfg, text) = Config::load(&config)?;
@@ -217,9 +252,13 @@ fn main() -> anyhow::Result<()> {
                     anyhow::ensure!(runs >= 1, "--runs 0: need at least one run");
                     cfg.runs = runs;
                 }
-                execute(cfg, text, workers).await
+                execute(cfg, text, flight, workers).await
             }
-            Command::Resume { db, workers } => {
+            Command::Resume {
+                db,
+                flight,
+                workers,
+            } => {
                 anyhow::ensure!(db.exists(), "no database at {}", db.display());
                 // Read-only: a file that holds no experiment is left exactly as it was.
                 let experiments = Store::existing_experiments(&db).await?;
@@ -231,15 +270,16 @@ fn main() -> anyhow::Result<()> {
                 let mut cfg = Config::parse(&text).context("the config stored in the database")?;
                 cfg.database = db;
                 cfg.runs = cfg.runs.max(runs);
-                execute(cfg, text, workers).await
+                execute(cfg, text, flight, workers).await
             }
             Command::Study {
                 config,
                 out,
                 scale,
                 encodings,
+                flight,
                 workers,
-            } => study(&config, &out, scale, &encodings, workers).await,
+            } => study(&config, &out, scale, &encodings, flight, workers).await,
             Command::LocalWorker { .. } => unreachable!("handled before the runtime starts"),
         };
         if metrics.is_some() && cli.metrics_hold > 0 {
@@ -278,6 +318,7 @@ async fn study(
     out: &std::path::Path,
     scale: Scale,
     encodings: &[String],
+    flight: FlightArgs,
     args: WorkerArgs,
 ) -> anyhow::Result<()> {
     let plan = StudyConfig::load(path)?;
@@ -293,6 +334,8 @@ async fn study(
         study = %plan.name,
         scale = scale.name(),
         arms = arms.len(),
+        runs = arms.iter().map(|a| a.config.runs).sum::<u32>(),
+        concurrent_runs = %flight.shown(),
         generations = total,
         already_done = done,
         out = %out.display(),
@@ -300,8 +343,14 @@ async fn study(
     );
     if done < total {
         let mut workers = Workers::start(&arms[0].config.dispatch).await?;
-        let progress = StudyProgress::new(total, done);
-        study::run_arms(&arms, &mut workers.pool, &progress).await?;
+        let progress = Arc::new(StudyProgress::new("study", total, done));
+        study::run_arms(
+            &arms,
+            &mut workers.pool,
+            flight.concurrent_runs,
+            progress.clone(),
+        )
+        .await?;
         progress.finish();
         workers.stop().await;
     }
@@ -310,8 +359,21 @@ async fn study(
     Ok(())
 }
 
-/// Checks the database, connects workers, then runs every run of the experiment.
-async fn execute(mut cfg: Config, text: String, args: WorkerArgs) -> anyhow::Result<()> {
+impl FlightArgs {
+    /// The cap for the logs: a number, or "all".
+    fn shown(self) -> String {
+        self.concurrent_runs
+            .map_or_else(|| "all".to_string(), |n| n.to_string())
+    }
+}
+
+/// Checks the database, connects workers, then runs every run of the experiment not finished yet.
+async fn execute(
+    mut cfg: Config,
+    text: String,
+    flight: FlightArgs,
+    args: WorkerArgs,
+) -> anyhow::Result<()> {
     let engine = args.engine_change();
     args.apply(&mut cfg.dispatch);
     cfg.validate()?;
@@ -329,13 +391,31 @@ async fn execute(mut cfg: Config, text: String, args: WorkerArgs) -> anyhow::Res
         experiment = %cfg.name,
         database = %cfg.database.display(),
         runs = cfg.runs,
+        concurrent_runs = %flight.shown(),
         workers = pool.alive(),
         slots = pool.capacity(),
         "starting"
     );
-    for r in 0..cfg.runs {
-        run::run_one(&store, pool, &cfg, &text, r, None).await?;
-    }
+    let prepared = run::prepare_runs(&store, &cfg, &text).await?;
+    let config = Arc::new(cfg.clone());
+    let flights = prepared
+        .into_iter()
+        .map(|prepared| Flight {
+            name: String::new(),
+            store: store.clone(),
+            config: config.clone(),
+            prepared,
+        })
+        .collect();
+    let total = u64::from(cfg.runs) * u64::from(cfg.generations);
+    // Only for the display: a database that cannot say is counted from 0.
+    let done = store.completed_generations().await.unwrap_or_else(|e| {
+        tracing::debug!(error = %e, "cannot count the generations done");
+        0
+    });
+    let progress = Arc::new(StudyProgress::new("runs", total, done));
+    fly(pool, flights, flight.concurrent_runs, progress.clone()).await?;
+    progress.finish();
     store.close().await?;
     workers.stop().await;
     tracing::info!(database = %cfg.database.display(), "experiment complete");

@@ -14,15 +14,17 @@ use std::sync::{Arc, Mutex};
 pub struct MasterMetrics {
     /// Evaluation results written to the database (with traits or a failure).
     pub done: Counter,
-    /// Evaluations of the current generation handed to the pool and not answered yet.
+    /// Evaluations handed to the pool and not answered yet, over every run in flight.
     pub in_flight: Gauge,
+    /// Runs in flight: started and not finished.
+    pub runs_in_flight: Gauge,
     /// Results written as failures, by failure code.
     pub failed: LabelledCounter<5>,
     /// Attempts beyond the first of the results written.
     pub retried: Counter,
     /// The worker-reported wall seconds of the results written that have one.
     pub seconds: Histogram<14>,
-    /// The generation being evaluated (or last evaluated).
+    /// The generation handed to the pool last (or the one being evaluated, with one run in flight).
     pub generation: Gauge,
     /// The run of that generation.
     pub run: Gauge,
@@ -61,6 +63,7 @@ impl MasterMetrics {
         MasterMetrics {
             done: Counter::new(),
             in_flight: Gauge::new(),
+            runs_in_flight: Gauge::new(),
             failed: LabelledCounter::new(
                 "cause",
                 // FailureCode::name is not const; the test below keeps these equal to FailureCode::ALL's names.
@@ -122,8 +125,13 @@ impl MasterMetrics {
         );
         e.gauge(
             "heredity_master_evaluations_in_flight",
-            "Evaluations of the current generation handed to the worker pool and not answered yet.",
+            "Evaluations handed to the worker pool and not answered yet, over every run in flight.",
             self.in_flight.get() as f64,
+        );
+        e.gauge(
+            "heredity_master_runs_in_flight",
+            "Runs started and not finished, each with a generation being evaluated or bred.",
+            self.runs_in_flight.get() as f64,
         );
         e.labelled_counter(
             "heredity_master_evaluations_failed_total",
@@ -147,7 +155,7 @@ impl MasterMetrics {
         );
         e.gauge(
             "heredity_master_generation",
-            "The generation being evaluated, or the last one evaluated.",
+            "The generation handed to the worker pool last (with one run in flight, the one being evaluated).",
             self.generation.get() as f64,
         );
         e.gauge(
@@ -225,6 +233,12 @@ mod tests {
         assert!(
             page.contains("# TYPE heredity_master_evaluation_seconds histogram"),
             "{page}"
+        );
+        m.runs_in_flight.set(3);
+        assert!(
+            m.render().contains("heredity_master_runs_in_flight 3"),
+            "{}",
+            m.render()
         );
     }
 }

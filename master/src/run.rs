@@ -4,9 +4,9 @@
 //! from stored results, so a stopped run continues into exactly the database an uninterrupted one produces.
 
 use crate::config::Config;
-use crate::dispatch::{Job, JobResult, NoAnswer, Pool};
+use crate::dispatch::{Dispatcher, Job, JobResult, NoAnswer, Pool};
 use crate::evolution::{Breeder, Fitness};
-use crate::progress::{GenerationProgress, StudyProgress};
+use crate::progress::{RunProgress, StudyProgress};
 use anyhow::{Context, bail};
 use lineage::{
     EnvironmentRecord, EvalRecord, ExperimentRow, Failure, FailureCode, NewExperiment,
@@ -18,6 +18,8 @@ use robot::Genotype;
 use robot::rng::{Purpose, stream};
 use sim::Traits;
 use std::collections::HashMap;
+use std::sync::Arc;
+use std::sync::atomic::AtomicUsize;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 
@@ -117,33 +119,93 @@ pub fn check_compatible(
     Ok(())
 }
 
-/// Runs (or resumes) one run of the experiment to its last generation.
+/// A run of an experiment to run (or resume), its experiment row in the database created.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PreparedRun {
+    /// The run's number in the experiment.
+    pub run: u32,
+    /// Its row in `experiments`.
+    pub experiment_id: i64,
+}
+
+/// The experiment rows of every run of `config` in the database, those missing created in run order (so
+/// that their ids are those of runs run one after another); gives the runs not finished yet, in run order.
+pub async fn prepare_runs(
+    store: &Store,
+    config: &Config,
+    config_text: &str,
+) -> anyhow::Result<Vec<PreparedRun>> {
+    let mut runs = Vec::new();
+    for run in 0..config.runs {
+        let seed = run_seed(config.seed, run);
+        if let Some(experiment_id) = open_experiment(store, config, config_text, run, seed).await? {
+            runs.push(PreparedRun { run, experiment_id });
+        }
+    }
+    Ok(runs)
+}
+
+/// Runs (or resumes) run `run` of the experiment on its own over `pool`, to its last generation.
 pub async fn run_one(
     store: &Store,
     pool: &mut Pool,
     config: &Config,
     config_text: &str,
     run: u32,
-    study: Option<&StudyProgress>,
 ) -> anyhow::Result<()> {
     let seed = run_seed(config.seed, run);
     let Some(experiment_id) = open_experiment(store, config, config_text, run, seed).await? else {
         return Ok(());
     };
+    let flight = crate::flight::Flight {
+        name: String::new(),
+        store: store.clone(),
+        config: Arc::new(config.clone()),
+        prepared: PreparedRun { run, experiment_id },
+    };
+    let progress = Arc::new(StudyProgress::new("run", config.generations.into(), 0));
+    crate::flight::fly(pool, vec![flight], None, progress.clone()).await?;
+    progress.finish();
+    Ok(())
+}
+
+/// What a run in flight reports to: the progress display, and the pool's count of workers alive.
+#[derive(Clone)]
+pub struct Watch {
+    /// The study's (or the experiment's) progress.
+    pub progress: Arc<StudyProgress>,
+    /// Workers alive in the pool.
+    pub alive: Arc<AtomicUsize>,
+}
+
+/// Runs (or resumes) one prepared run of the experiment to its last generation, from its last stored one,
+/// handing each generation's evaluations to `dispatcher` as run `order` of those it serves.
+pub async fn run_prepared(
+    store: &Store,
+    dispatcher: &Dispatcher,
+    config: &Config,
+    prepared: PreparedRun,
+    order: u64,
+    name: &str,
+    watch: &Watch,
+) -> anyhow::Result<()> {
+    let PreparedRun { run, experiment_id } = prepared;
+    let seed = run_seed(config.seed, run);
     let mut breeder = Breeder::new(config, seed);
     let mut generation =
         first_generation_to_evaluate(store, &mut breeder, config, experiment_id, run).await?;
+    let bar = watch.progress.run(name, run, config.generations);
     loop {
         let individuals =
             load_whole_generation(store, config, (experiment_id, run, generation)).await?;
         evaluate_generation(
             store,
-            pool,
+            (dispatcher, order),
             config,
             &breeder,
             (experiment_id, run, generation),
             &individuals,
-            study,
+            (&bar, watch),
         )
         .await?;
         let next = generation + 1;
@@ -351,10 +413,11 @@ async fn write_generation(
             shares: b.shares,
         })
         .collect();
-    // Saved with the generation it follows, so that a resumed run breeds the next one exactly.
+    // Saved with the generation it follows, so that a resumed run breeds the next one exactly; placed, so
+    // that runs writing their generations in any order give the ids of runs written one after another.
     let state = breeder.encoding_state();
     store
-        .insert_generation(experiment_id, generation, state.as_deref(), &rows)
+        .insert_placed_generation(experiment_id, generation, state.as_deref(), &rows)
         .await?;
     crate::metrics::get()
         .individuals_stored
@@ -364,12 +427,12 @@ async fn write_generation(
 
 async fn evaluate_generation(
     store: &Store,
-    pool: &mut Pool,
+    (dispatcher, order): (&Dispatcher, u64),
     config: &Config,
     breeder: &Breeder,
     (experiment_id, run, generation): (i64, u32, u32),
     individuals: &[StoredIndividual],
-    study: Option<&StudyProgress>,
+    (bar, watch): (&RunProgress, &Watch),
 ) -> anyhow::Result<()> {
     let pending: Vec<&StoredIndividual> = individuals
         .iter()
@@ -391,27 +454,22 @@ async fn evaluate_generation(
     };
     let started = Instant::now();
     let jobs = jobs_of(&pending, breeder, config)?;
-    let progress =
-        GenerationProgress::new(run, generation, config.generations, pending.len(), study);
-    let (tx, rx) = mpsc::unbounded_channel::<JobResult>();
-    let alive = pool.alive_counter();
+    let progress = bar.generation(generation, pending.len());
     let metrics = crate::metrics::get();
-    metrics.watch_workers(alive.clone());
+    metrics.watch_workers(watch.alive.clone());
     metrics.run.set(run.into());
     metrics.generation.set(generation.into());
-    metrics.in_flight.set(jobs.len() as i64);
-    let writer = store_results(store, config, rx, tally, |t: &Tally| {
+    metrics.in_flight.add(jobs.len() as i64);
+    let rx = dispatcher.evaluate(generation, order, jobs)?;
+    let alive = &watch.alive;
+    let db_seconds = store_results(store, config, rx, tally, |t: &Tally| {
         progress.advance(
             &t.fitness,
             t.failed,
             alive.load(std::sync::atomic::Ordering::Relaxed),
         )
-    });
-    let dispatch = async {
-        pool.run(jobs, tx).await;
-    };
-    let ((), db_seconds) = tokio::join!(dispatch, writer);
-    let db_seconds = db_seconds?;
+    })
+    .await?;
     let wall = started.elapsed().as_secs_f64();
     let summary = progress.finish();
     store
@@ -421,9 +479,7 @@ async fn evaluate_generation(
     store
         .add_master_seconds(experiment_id, generation, db_seconds)
         .await?;
-    if let Some(s) = study {
-        s.generation_done();
-    }
+    watch.progress.generation_done();
     tracing::info!(
         run,
         generation,

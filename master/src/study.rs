@@ -1,6 +1,8 @@
 //! A study: several experiment configs (the arms: one per encoding, and per profile for a sensitivity study),
-//! R runs each, one database per arm in an output folder, then the analysis report. Re-running a stopped study
-//! finishes only what is missing, and gives the databases an uninterrupted study gives.
+//! R runs each, one database per arm in an output folder, then the analysis report. Every run of every arm is
+//! in flight at once over one worker pool (or at most `--concurrent-runs N`, `flight`); the databases are
+//! those of the runs run one after another. Re-running a stopped study finishes only what is missing, and
+//! gives the databases an uninterrupted study gives.
 
 use crate::config::Config;
 use anyhow::{Context, bail};
@@ -185,6 +187,8 @@ impl StudyConfig {
                 encodings.join(", ")
             );
         }
+        check_distinct_databases(&arms)
+            .with_context(|| format!("study {}", study_path.display()))?;
         Ok(arms)
     }
 }
@@ -216,41 +220,60 @@ pub async fn generations(arms: &[Arm]) -> anyhow::Result<(u64, u64)> {
     Ok((total, done))
 }
 
-/// Runs every run of every arm that is not finished yet, one line per finished run.
+/// Runs every run of every arm that is not finished yet, all in flight at once over `pool` or at most
+/// `concurrent` at a time (in the order of arms and runs), one line per finished run.
 pub async fn run_arms(
     arms: &[Arm],
     pool: &mut crate::dispatch::Pool,
-    progress: &crate::progress::StudyProgress,
+    concurrent: Option<std::num::NonZeroU32>,
+    progress: std::sync::Arc<crate::progress::StudyProgress>,
 ) -> anyhow::Result<()> {
+    check_distinct_databases(arms)?;
+    let mut stores = Vec::with_capacity(arms.len());
+    let mut flights = Vec::new();
     for a in arms {
         let store = lineage::Store::open(&a.config.database).await?;
-        for r in 0..a.config.runs {
-            let started = std::time::Instant::now();
-            crate::run::run_one(&store, pool, &a.config, &a.text, r, Some(progress)).await?;
-            let experiment = store
-                .experiments()
-                .await?
-                .into_iter()
-                .find(|e| e.run == r)
-                .context("a run that was just run is not in the database")?;
-            let last = store
-                .load_generation(experiment.id, a.config.generations - 1)
-                .await?;
-            let fitness: Vec<f64> = last.iter().filter_map(|i| i.fitness).collect();
-            let fmt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| format!("{v:.3}"));
-            tracing::info!(
-                arm = %a.name,
-                profile = %a.profile,
-                run = r,
-                best = %fmt(fitness.iter().copied().max_by(f64::total_cmp)),
-                median = %fmt(crate::progress::median(&fitness)),
-                fitness = %a.config.fitness,
-                wall_s = format!("{:.1}", started.elapsed().as_secs_f64()),
-                eta_s = format!("{:.0}", progress.eta_seconds()),
-                "run done"
+        let config = std::sync::Arc::new(a.config.clone());
+        for prepared in crate::run::prepare_runs(&store, &a.config, &a.text)
+            .await
+            .with_context(|| format!("arm {:?}", a.name))?
+        {
+            flights.push(crate::flight::Flight {
+                name: a.name.clone(),
+                store: store.clone(),
+                config: config.clone(),
+                prepared,
+            });
+        }
+        stores.push(store);
+    }
+    crate::flight::fly(pool, flights, concurrent, progress).await?;
+    for store in stores {
+        store.close().await?;
+    }
+    Ok(())
+}
+
+/// Refuses arms that would write one database file: the same path, the same existing file under two
+/// paths, or paths that differ only in case (one file where file names ignore case, as on macOS and
+/// Windows). Runs of two arms in one database would be two experiments in one file, which `master` refuses.
+pub fn check_distinct_databases(arms: &[Arm]) -> anyhow::Result<()> {
+    let key = |p: &Path| {
+        let p = std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+        p.to_string_lossy().to_lowercase()
+    };
+    for (k, a) in arms.iter().enumerate() {
+        let mine = key(&a.config.database);
+        if let Some(b) = arms[..k].iter().find(|b| key(&b.config.database) == mine) {
+            bail!(
+                "arms {:?} and {:?} would share one database file ({} and {}): give every arm a name of its own, \
+                 different in more than letter case",
+                b.name,
+                a.name,
+                b.config.database.display(),
+                a.config.database.display()
             );
         }
-        store.close().await?;
     }
     Ok(())
 }
@@ -420,6 +443,32 @@ mod tests {
             );
             assert_eq!(back.runs, a.config.runs);
         }
+    }
+
+    #[test]
+    fn arms_that_would_share_a_database_are_refused_before_anything_is_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let quick = experiments().join("quick.toml");
+        let path = dir.path().join("s.toml");
+        std::fs::write(
+            &path,
+            format!(
+                "name = \"s\"\n[[arm]]\nname = \"tree\"\nconfig = {quick:?}\n\
+                 [[arm]]\nname = \"Tree\"\nconfig = {quick:?}\n"
+            ),
+        )
+        .unwrap();
+        let study = StudyConfig::load(&path).unwrap();
+        let out = dir.path().join("out");
+        let e = format!(
+            "{:#}",
+            study.arms(&path, Scale::Smoke, &[], &out).unwrap_err()
+        );
+        assert!(
+            e.contains("share one database") && e.contains("\"Tree\"") && e.contains("\"tree\""),
+            "{e}"
+        );
+        assert!(!out.exists());
     }
 
     #[test]

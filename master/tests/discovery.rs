@@ -304,7 +304,7 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
     )
     .await
     .unwrap();
-    master::run::run_one(&store, &mut fixed, &cfg, &text, 0, None)
+    master::run::run_one(&store, &mut fixed, &cfg, &text, 0)
         .await
         .unwrap();
     store.close().await.unwrap();
@@ -357,7 +357,7 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
         w[1].child.start_kill().unwrap();
     };
     let (done, ()) = tokio::join!(
-        master::run::run_one(&store, &mut pool, &cfg, &text, 0, None),
+        master::run::run_one(&store, &mut pool, &cfg, &text, 0),
         killer
     );
     done.unwrap();

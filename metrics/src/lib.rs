@@ -63,6 +63,11 @@ impl Gauge {
         self.0.fetch_sub(1, Ordering::Relaxed);
     }
 
+    /// Adds `n` (which may be negative).
+    pub fn add(&self, n: i64) {
+        self.0.fetch_add(n, Ordering::Relaxed);
+    }
+
     /// The value.
     pub fn get(&self) -> i64 {
         self.0.load(Ordering::Relaxed)
@@ -205,6 +210,9 @@ mod tests {
         assert_eq!(g.get(), 1);
         g.set(-3);
         assert_eq!(g.get(), -3);
+        g.add(5);
+        g.add(-1);
+        assert_eq!(g.get(), 1);
     }
 
     #[test]

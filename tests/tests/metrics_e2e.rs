@@ -259,6 +259,7 @@ fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
                 (0.0..=POPULATION as f64).contains(&in_flight),
                 "{in_flight}"
             );
+            assert_eq!(get(&m, "heredity_master_runs_in_flight"), 1.0);
         }
         if finished == 1 {
             break;
@@ -303,6 +304,7 @@ fn scraped_counts_follow_the_run_and_end_equal_to_the_database() {
         (GENERATIONS - 1) as f64
     );
     assert_eq!(get(&m, "heredity_master_evaluations_in_flight"), 0.0);
+    assert_eq!(get(&m, "heredity_master_runs_in_flight"), 0.0);
     assert_eq!(get(&m, "heredity_master_workers_alive"), 2.0);
     // Every result came back from a worker, so each has a wall time in the histogram.
     assert_eq!(get(&m, "heredity_master_evaluation_seconds_count"), done);
