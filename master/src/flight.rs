@@ -105,6 +105,10 @@ fn launch(
 ) {
     let dispatcher = dispatcher.clone();
     let watch = watch.clone();
+    // Made here, so that the bars of the runs in flight stand in run order.
+    let bar = watch
+        .progress
+        .run(&flight.name, flight.prepared.run, flight.config.generations);
     flying.spawn(async move {
         let started = Instant::now();
         let what = flight.describe();
@@ -114,12 +118,12 @@ fn launch(
             &flight.config,
             flight.prepared,
             order as u64,
-            &flight.name,
+            &bar,
             &watch,
         )
         .await
         .with_context(|| what.clone())?;
-        drop(dispatcher);
+        drop((dispatcher, bar));
         landed(&flight, started, &watch).await.with_context(|| what)
     });
 }

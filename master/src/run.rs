@@ -179,14 +179,15 @@ pub struct Watch {
 }
 
 /// Runs (or resumes) one prepared run of the experiment to its last generation, from its last stored one,
-/// handing each generation's evaluations to `dispatcher` as run `order` of those it serves.
+/// handing each generation's evaluations to `dispatcher` as run `order` of those it serves, its progress on
+/// `bar`.
 pub async fn run_prepared(
     store: &Store,
     dispatcher: &Dispatcher,
     config: &Config,
     prepared: PreparedRun,
     order: u64,
-    name: &str,
+    bar: &RunProgress,
     watch: &Watch,
 ) -> anyhow::Result<()> {
     let PreparedRun { run, experiment_id } = prepared;
@@ -194,7 +195,6 @@ pub async fn run_prepared(
     let mut breeder = Breeder::new(config, seed);
     let mut generation =
         first_generation_to_evaluate(store, &mut breeder, config, experiment_id, run).await?;
-    let bar = watch.progress.run(name, run, config.generations);
     loop {
         let individuals =
             load_whole_generation(store, config, (experiment_id, run, generation)).await?;
@@ -205,7 +205,7 @@ pub async fn run_prepared(
             &breeder,
             (experiment_id, run, generation),
             &individuals,
-            (&bar, watch),
+            (bar, watch),
         )
         .await?;
         let next = generation + 1;
