@@ -105,6 +105,7 @@ async fn workers_follow_the_names_addresses_and_no_job_is_lost_or_done_twice() {
         .map(|p| Job {
             individual_id: i64::from(p),
             environment: 0,
+            cost: 0,
             request: convert::evaluate_request(&EvaluateJob {
                 individual_id: u64::from(p),
                 seed: breeder.eval_seed(0, p),
@@ -303,7 +304,7 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
     )
     .await
     .unwrap();
-    master::run::run_one(&store, &mut fixed, &cfg, &text, 0, None)
+    master::run::run_one(&store, &mut fixed, &cfg, &text, 0)
         .await
         .unwrap();
     store.close().await.unwrap();
@@ -356,7 +357,7 @@ async fn a_run_whose_workers_come_and_go_stores_what_a_run_on_fixed_workers_stor
         w[1].child.start_kill().unwrap();
     };
     let (done, ()) = tokio::join!(
-        master::run::run_one(&store, &mut pool, &cfg, &text, 0, None),
+        master::run::run_one(&store, &mut pool, &cfg, &text, 0),
         killer
     );
     done.unwrap();
