@@ -1,7 +1,8 @@
 # Evaluation workers. Each pod runs 4 simulations at once and asks for 4 cores, so the scheduler packs pods
 # onto nodes without oversubscribing them; scale with `kubectl -n heredity scale deployment/heredity-worker
 # --replicas=N` (the master picks new pods up through DNS). Change --concurrency and the cpu request
-# together.
+# together. A study keeps every run in flight and uses about 25 worker cores per run: the paper's study at
+# --scale paper wants 128 of these pods for tree and L-system, 192 with the hybrid (docker/README.md).
 apiVersion: apps/v1
 kind: Deployment
 metadata:

@@ -4,7 +4,11 @@
 #
 #   sbatch --nodes=4 --cpus-per-task=32 docker/slurm/heredity.sbatch
 #   sbatch docker/slurm/heredity.sbatch run --config experiments/paper-lsystem.toml
-#   sbatch docker/slurm/heredity.sbatch study --config experiments/paper-study.toml --out study --scale paper
+#   sbatch --nodes=16 --cpus-per-task=32 docker/slurm/heredity.sbatch study --config experiments/paper-study.toml \
+#     --out study --scale paper --encodings tree,lsystem
+#
+# A study keeps every run in flight at once: about 25 worker cores per run are worth asking for (512 for the
+# paper's tree and L-system, 768 with the hybrid; docker/README.md, "How many workers").
 #
 # Arguments are the master's (default: run --config experiments/paper-tree.toml); relative paths are relative
 # to the submit directory. `run` without --db writes SUBMIT_DIR/<config name>.sqlite. Submitting the same
