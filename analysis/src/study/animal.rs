@@ -234,6 +234,41 @@ fn run_pedigree(run: &Run, weighting: Weighting) -> Result<RunPedigree> {
     })
 }
 
+/// The id of robot `id` of the `k`-th run of an encoding in the pedigree of the runs pooled
+/// ([`encoding_pedigree`]).
+pub(crate) fn pooled_id(k: usize, id: i64) -> u64 {
+    id as u64 + k as u64 * RUN_STRIDE
+}
+
+/// The pedigree of every complete generation of `runs` (one encoding's), ids by [`pooled_id`], with A for
+/// `inheritance` weighted for trait `t` (its shares under mosaic inheritance); and the number of children
+/// whose shares were unknown and taken as half each.
+pub(crate) fn encoding_pedigree(
+    runs: &[&Run],
+    inheritance: Inheritance,
+    t: Trait,
+) -> Result<(Pedigree, usize)> {
+    let weighting = Weighting::of(inheritance, t);
+    let mut records = Vec::new();
+    let mut unknown = 0;
+    for (k, run) in runs.iter().enumerate() {
+        let (r, u) = pedigree_records(run, pooled_id(k, 0), weighting)?;
+        records.extend(r);
+        unknown += u;
+    }
+    let pedigree =
+        Pedigree::build_with(&records, UnknownParents::Refuse, inheritance).map_err(|e| {
+            AnalysisError::Pedigree {
+                run: match runs {
+                    [run] => run.label(),
+                    _ => format!("{} runs pooled", runs.len()),
+                },
+                reason: e.to_string(),
+            }
+        })?;
+    Ok((pedigree, unknown))
+}
+
 /// The records of trait `t` in the complete generations of `run`: (robot, value), every robot evaluated
 /// successfully with a value.
 fn trait_records(run: &Run, t: Trait) -> impl Iterator<Item = (&Individual, f64)> {

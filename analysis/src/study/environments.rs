@@ -4,6 +4,7 @@
 //! ([`crate::stats::genetic_correlation`]). r_G near 1: the same genes make a robot good in both; clearly
 //! below 1: the ranking of robots changes with the ground.
 
+use super::bivariate::AnimalPair;
 use super::estimate::Estimate;
 use super::first_generation::{HeritabilityRow, heritability_rows};
 use super::genetic_correlations::{Generations, column_records, not_estimable_note};
@@ -193,29 +194,48 @@ pub fn heritability_table(by_environment: &[(String, Vec<HeritabilityRow>)]) -> 
     t
 }
 
-/// Every pair of environments of every trait and encoding, one row each.
-pub fn correlation_table(results: &[CrossEnvironment]) -> Table {
+/// Every pair of environments of every trait and encoding, one row each; with the bivariate animal model's
+/// fits `animal` (any that match a row by encoding, trait and environments), its r_G beside Falconer's.
+pub fn correlation_table(results: &[CrossEnvironment], animal: &[AnimalPair]) -> Table {
+    let mut columns = vec![
+        "encoding",
+        "trait",
+        "generations",
+        "environment_x",
+        "environment_y",
+        "records",
+        "families",
+        "r_g",
+        "ci_low",
+        "ci_high",
+        "r_g_text",
+        "note",
+    ];
+    let with_animal = !animal.is_empty();
+    if with_animal {
+        columns.extend([
+            "animal_records",
+            "animal_r_g",
+            "animal_ci_low",
+            "animal_ci_high",
+            "animal_r_g_text",
+            "animal_loglik_ratio_r_g_1",
+            "animal_note",
+        ]);
+    }
     let mut t = Table::new(
         "cross_environment_correlations",
-        "Genetic correlation r_G of a trait between two environments [95 % bootstrap interval over families]",
-        &[
-            "encoding",
-            "trait",
-            "generations",
-            "environment_x",
-            "environment_y",
-            "records",
-            "families",
-            "r_g",
-            "ci_low",
-            "ci_high",
-            "r_g_text",
-            "note",
-        ],
+        if with_animal {
+            "Genetic correlation r_G of a trait between two environments: Falconer's [95 % bootstrap \
+             interval over families] and the bivariate animal model's [95 % profile-likelihood interval]"
+        } else {
+            "Genetic correlation r_G of a trait between two environments [95 % bootstrap interval over families]"
+        },
+        &columns,
     );
     for c in results {
         for p in &c.pairs {
-            t.push(vec![
+            let mut cells = vec![
                 Cell::text(&c.encoding),
                 Cell::text(c.trait_.name()),
                 Cell::text(c.generations.label()),
@@ -228,10 +248,44 @@ pub fn correlation_table(results: &[CrossEnvironment]) -> Table {
                 Cell::opt(p.interval.map(|i| i.1)),
                 Cell::text(r_text(p)),
                 Cell::text(&p.note),
-            ]);
+            ];
+            if with_animal {
+                cells.extend(animal_cells(matching(animal, c, p)));
+            }
+            t.push(cells);
         }
     }
     t
+}
+
+/// The animal model's fit of the same encoding, trait and environments as a row of Falconer's.
+fn matching<'a>(
+    animal: &'a [AnimalPair],
+    c: &CrossEnvironment,
+    p: &EnvironmentPair,
+) -> Option<&'a AnimalPair> {
+    animal
+        .iter()
+        .find(|a| a.encoding == c.encoding && a.trait_ == c.trait_ && a.x == p.x && a.y == p.y)
+}
+
+fn animal_cells(a: Option<&AnimalPair>) -> Vec<Cell> {
+    let Some(a) = a else {
+        return vec![Cell::Empty; 7];
+    };
+    let lrt = a.fit.as_ref().ok().and_then(|e| {
+        let c = e.correlation.as_ref().ok()?;
+        Some(2.0 * (e.log_likelihood - c.log_likelihood_at_one))
+    });
+    vec![
+        Cell::int(a.records as i64),
+        Cell::opt(a.r()),
+        Cell::opt(a.interval().map(|i| i.0)),
+        Cell::opt(a.interval().map(|i| i.1)),
+        Cell::text(animal_text(a)),
+        Cell::opt(lrt),
+        Cell::text(a.note()),
+    ]
 }
 
 fn r_text(p: &EnvironmentPair) -> String {
@@ -242,37 +296,94 @@ fn r_text(p: &EnvironmentPair) -> String {
     }
 }
 
+/// The animal model's r_G [interval], or "not estimable".
+pub fn animal_text(a: &AnimalPair) -> String {
+    match (a.r(), a.interval()) {
+        (Some(r), Some((l, u))) => with_interval(r, l, u),
+        _ => "not estimable".to_string(),
+    }
+}
+
 /// The reading in words: for each encoding and trait, the pairs of environments whose r_G is clearly below
-/// 1, or that none is.
-pub fn reading(results: &[CrossEnvironment]) -> Vec<String> {
+/// 1 by Falconer's estimator, by the bivariate animal model (`animal`, when fitted) or by both, or that none
+/// is.
+pub fn reading(results: &[CrossEnvironment], animal: &[AnimalPair]) -> Vec<String> {
     results
         .iter()
         .map(|c| {
-            let below: Vec<String> = c
-                .pairs
-                .iter()
-                .filter(|p| p.clearly_below_one())
-                .map(|p| format!("{} and {} ({})", p.x, p.y, r_text(p)))
-                .collect();
+            let (mut both, mut falconer, mut model) = (Vec::new(), Vec::new(), Vec::new());
+            for p in &c.pairs {
+                let a = matching(animal, c, p);
+                let below = (p.clearly_below_one(), a.is_some_and(|a| a.clearly_below_one()));
+                let text = match a {
+                    Some(a) => format!(
+                        "{} and {} ({}; animal model {})",
+                        p.x,
+                        p.y,
+                        r_text(p),
+                        animal_text(a)
+                    ),
+                    None => format!("{} and {} ({})", p.x, p.y, r_text(p)),
+                };
+                match below {
+                    (true, true) => both.push(text),
+                    (true, false) => falconer.push(text),
+                    (false, true) => model.push(text),
+                    (false, false) => {}
+                }
+            }
             let estimable = c.pairs.iter().filter(|p| p.r.is_some()).count();
             let what = format!("{}, {} encoding", c.trait_.name(), c.encoding);
-            if estimable == 0 {
-                format!("{what}: r_G is not estimable ({} offspring).", c.records)
-            } else if below.is_empty() {
+            if animal.is_empty() {
+                return falconer_only(&what, estimable, c.records, &falconer);
+            }
+            let mut clauses = Vec::new();
+            if !both.is_empty() {
+                clauses.push(format!("by both estimators between {}", both.join(", ")));
+            }
+            if !falconer.is_empty() {
+                clauses.push(format!(
+                    "by Falconer's alone between {}",
+                    falconer.join(", ")
+                ));
+            }
+            if !model.is_empty() {
+                clauses.push(format!(
+                    "by the animal model alone between {}",
+                    model.join(", ")
+                ));
+            }
+            if clauses.is_empty() {
                 format!(
-                    "{what}: no r_G is clearly below 1; these environments rank robots alike as far as \
-                     {} offspring tell.",
+                    "{what}: no r_G is clearly below 1 by either estimator; these environments rank robots \
+                     alike as far as {} offspring and the whole pedigree tell.",
                     c.records
                 )
             } else {
                 format!(
-                    "{what}: r_G is clearly below 1 between {}: the ranking of robots changes with the \
-                     ground.",
-                    below.join(", ")
+                    "{what}: r_G is clearly below 1 {}: the ranking of robots changes with the ground.",
+                    clauses.join("; ")
                 )
             }
         })
         .collect()
+}
+
+/// The reading of Falconer's estimates alone.
+fn falconer_only(what: &str, estimable: usize, records: usize, below: &[String]) -> String {
+    if estimable == 0 {
+        format!("{what}: r_G is not estimable ({records} offspring).")
+    } else if below.is_empty() {
+        format!(
+            "{what}: no r_G is clearly below 1; these environments rank robots alike as far as \
+             {records} offspring tell."
+        )
+    } else {
+        format!(
+            "{what}: r_G is clearly below 1 between {}: the ranking of robots changes with the ground.",
+            below.join(", ")
+        )
+    }
 }
 
 #[cfg(test)]
@@ -371,9 +482,9 @@ mod tests {
         assert!(r < -0.8, "r_G {r}");
         assert!(p.clearly_below_one());
         assert!(
-            reading(&c)[0].contains("clearly below 1 between a and b"),
+            reading(&c, &[])[0].contains("clearly below 1 between a and b"),
             "{:?}",
-            reading(&c)
+            reading(&c, &[])
         );
     }
 

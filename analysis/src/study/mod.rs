@@ -4,6 +4,7 @@
 //! everything after it) is left out, so an open run gives the same numbers as the finished run's prefix.
 
 pub mod animal;
+pub mod bivariate;
 pub mod breeder;
 pub mod encoding_comparison;
 pub mod environments;

@@ -4,6 +4,8 @@
 use super::super::assemble::Contents;
 use super::super::{Item, Section};
 use crate::plots::{AnyFigure, NormPanel, ReactionNorms};
+use crate::stats::animal::Inheritance;
+use crate::study::bivariate::animal_cross_environment;
 use crate::study::environments::{
     correlation_table, cross_environment, heritability_by_environment, heritability_table, reading,
     varying_traits,
@@ -24,12 +26,25 @@ pub(in crate::report) fn sections(c: &mut Contents) -> Option<Section> {
     let bootstrap = c.options.bootstrap;
     let first = cross_environment(c.dataset, &traits, Generations::First, &bootstrap);
     let all = cross_environment(c.dataset, &traits, Generations::All, &bootstrap);
-    let mut items: Vec<Item> = vec![Item::Text(reading(&first).join(" "))];
+    let animal = match animal_cross_environment(c.dataset, &traits, Inheritance::Mendelian, |_| {})
+    {
+        Ok(pairs) => pairs,
+        Err(e) => {
+            c.notes.push(format!(
+                "No bivariate animal model between environments: {e}"
+            ));
+            Vec::new()
+        }
+    };
+    let mut items: Vec<Item> = vec![Item::Text(reading(&first, &animal).join(" "))];
     items.push(c.table(
-        correlation_table(&first),
+        correlation_table(&first, &animal),
         None,
-        "r_G of each trait between each pair of environments, generation 1 on 0, runs of an encoding \
-         pooled; \"clearly below 1\" when the whole interval is.",
+        "r_G of each trait between each pair of environments, runs of an encoding pooled. Falconer's \
+         (r_g): generation 1 on 0, 95 % bootstrap interval over families. The bivariate animal model's \
+         (animal_r_g): REML over the whole pedigree (every complete generation, generation and run fixed \
+         effects of each trait, Mendelian A), 95 % profile-likelihood interval; \
+         animal_loglik_ratio_r_g_1 = 2 (ℓ̂ − ℓ(r_G = 1)). \"Clearly below 1\" when the whole interval is.",
         false,
     ));
     let by_environment = heritability_by_environment(c.dataset, &traits, &bootstrap);
@@ -53,7 +68,7 @@ pub(in crate::report) fn sections(c: &mut Contents) -> Option<Section> {
             ),
         ));
     }
-    let mut all_table = correlation_table(&all);
+    let mut all_table = correlation_table(&all, &[]);
     all_table.name = "cross_environment_correlations_all".into();
     items.push(Item::Folded {
         summary: "r_G over every generation".into(),
@@ -72,9 +87,12 @@ pub(in crate::report) fn sections(c: &mut Contents) -> Option<Section> {
             "Every robot was evaluated in each of {} environments ({}). A trait measured in two \
              environments is read as two traits: r_G = ½ [cov(X_mp, Y_o) + cov(Y_mp, X_o)] / \
              √(cov(X_mp, X_o) cov(Y_mp, Y_o)) (Falconer 1952), X and Y the trait in each environment, \
-             midparent (mp) and offspring (o) values, 95 % bootstrap interval over families. r_G near 1: \
-             the genes that make a robot good in one environment make it good in the other; below 1: \
-             selection in one environment is partly wasted in the other.",
+             midparent (mp) and offspring (o) values, 95 % bootstrap interval over families; and by the \
+             bivariate animal model, the trait in the two environments as two traits of the same robots with \
+             genetic covariance G₀ ⊗ A and residual covariance R₀ ⊗ I, r_G = G₀₁₂ / √(G₀₁₁ G₀₂₂) by REML \
+             with its profile-likelihood interval. r_G near 1: the genes that make a robot good in one \
+             environment make it good in the other; below 1: selection in one environment is partly \
+             wasted in the other.",
             environments.len(),
             environments.join(", ")
         ),

@@ -29,6 +29,9 @@ use faer::sparse::linalg::cholesky::{
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
+/// The most right-hand sides one factorisation is solved for (the two traits of the bivariate model).
+pub const MAX_RIGHT_HAND_SIDES: usize = 2;
+
 /// Which kind of sparse Cholesky factorisation to use; `Auto` lets faer choose by the flop count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Factorisation {
@@ -146,7 +149,7 @@ impl Equations {
                 .expect("memory for the symbolic factorisation");
         let scratch = MemBuffer::new(faer::dyn_stack::StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+            symbolic.solve_in_place_scratch::<f64>(MAX_RIGHT_HAND_SIDES, Par::Seq),
         ]));
         let factor = vec![0.0; symbolic.len_val()];
         Equations {
@@ -183,18 +186,29 @@ impl Equations {
         x: &FixedEffects,
         y: &[f64],
     ) -> Result<Solution, NotPositiveDefinite> {
+        let mut solutions = self.solve_each(alpha, x, &[y])?;
+        Ok(solutions.pop().expect("one solution"))
+    }
+
+    /// Factors C̃(α) once and solves for each set of records in `ys` (at most [`MAX_RIGHT_HAND_SIDES`]; the
+    /// bivariate model solves for both of its traits with one factorisation).
+    pub fn solve_each(
+        &mut self,
+        alpha: f64,
+        x: &FixedEffects,
+        ys: &[&[f64]],
+    ) -> Result<Vec<Solution>, NotPositiveDefinite> {
+        assert!(
+            ys.len() <= MAX_RIGHT_HAND_SIDES,
+            "at most {MAX_RIGHT_HAND_SIDES} right-hand sides"
+        );
         let sqrt_alpha = alpha.sqrt();
         for (k, v) in self.values.iter_mut().enumerate() {
             *v = self.constant[k] + sqrt_alpha * self.root[k] + alpha * self.linear[k];
         }
+        let n = self.p + self.q;
         let matrix = SparseColMatRef::new(
-            SymbolicSparseColMatRef::new_checked(
-                self.p + self.q,
-                self.p + self.q,
-                &self.col_ptr,
-                None,
-                &self.row_idx,
-            ),
+            SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx),
             &self.values,
         );
         let stack = MemStack::new(&mut self.scratch);
@@ -210,41 +224,64 @@ impl Equations {
                 Default::default(),
             )
             .map_err(|_| NotPositiveDefinite { alpha })?;
-        let mut rhs = vec![0.0; self.p + self.q];
-        rhs[..self.p].copy_from_slice(&x.transpose_times(y));
-        for (&animal, &v) in self.record_animal.iter().zip(y) {
-            rhs[self.p + animal] += sqrt_alpha * v;
+        // The right-hand sides side by side, column-major.
+        let mut rhs = vec![0.0; n * ys.len()];
+        for (column, y) in rhs.chunks_mut(n).zip(ys) {
+            column[..self.p].copy_from_slice(&x.transpose_times(y));
+            for (&animal, &v) in self.record_animal.iter().zip(y.iter()) {
+                column[self.p + animal] += sqrt_alpha * v;
+            }
         }
-        let n = rhs.len();
         llt.solve_in_place_with_conj(
             Conj::No,
-            MatMut::from_column_major_slice_mut(&mut rhs, n, 1),
+            MatMut::from_column_major_slice_mut(&mut rhs, n, ys.len()),
             Par::Seq,
             MemStack::new(&mut self.scratch),
         );
         let log_det = 2.0 * log_diagonal(&self.symbolic, &self.factor);
-        let scaled_animals = rhs.split_off(self.p);
-        Ok(Solution {
-            log_det,
-            fixed: rhs,
-            scaled_animals,
-        })
+        Ok(rhs
+            .chunks(n)
+            .map(|column| Solution {
+                log_det,
+                fixed: column[..self.p].to_vec(),
+                scaled_animals: column[self.p..].to_vec(),
+            })
+            .collect())
     }
 
     /// The quadratic form Q = ‖y − Xb − √α Z ã‖² + ã'A⁻¹ã = σ²_E y'Py at the solution: a sum of squares,
     /// computed so, without the cancellation of y'y − θ'r.
     pub fn residual_form(&self, alpha: f64, x: &FixedEffects, y: &[f64], s: &Solution) -> f64 {
+        self.residual_cross_form(alpha, x, (y, s), (y, s))
+    }
+
+    /// The bilinear form of [`Equations::residual_form`] for two sets of records on the same animals, each
+    /// with its solution at the same α: y₁'P̃y₂ = ê₁'ê₂ + ã₁'A⁻¹ã₂ (P̃y is the residual ê, and y₁'ê₂ =
+    /// θ̂₁'W'ê₂ + ê₁'ê₂ with W'ê₂ = (0, A⁻¹ã₂/√α)).
+    pub fn residual_cross_form(
+        &self,
+        alpha: f64,
+        x: &FixedEffects,
+        (y1, s1): (&[f64], &Solution),
+        (y2, s2): (&[f64], &Solution),
+    ) -> f64 {
         let sqrt_alpha = alpha.sqrt();
-        let mut sum = 0.0;
-        for (k, (&animal, &v)) in self.record_animal.iter().zip(y).enumerate() {
+        let residual = |k: usize, animal: usize, v: f64, s: &Solution| {
             let fitted: f64 = x.row(k).iter().map(|&c| s.fixed[c]).sum::<f64>()
                 + sqrt_alpha * s.scaled_animals[animal];
-            sum += (v - fitted).powi(2);
+            v - fitted
+        };
+        let mut sum = 0.0;
+        for (k, &animal) in self.record_animal.iter().enumerate() {
+            sum += residual(k, animal, y1[k], s1) * residual(k, animal, y2[k], s2);
         }
-        let a = &s.scaled_animals;
+        let (a1, a2) = (&s1.scaled_animals, &s2.scaled_animals);
         for &(r, c, v) in &self.a_inverse {
-            let term = v * a[r] * a[c];
-            sum += if r == c { term } else { 2.0 * term };
+            sum += if r == c {
+                v * a1[r] * a2[c]
+            } else {
+                v * (a1[r] * a2[c] + a1[c] * a2[r])
+            };
         }
         sum
     }

@@ -11,13 +11,20 @@
 //! - [`fixed`]: the design of the fixed effects (intercept, generation, run).
 //! - [`equations`]: the mixed-model equations and their sparse Cholesky factorisation (faer, AMD ordering).
 //! - [`reml`]: the profile REML likelihood of h², its maximum, standard error and profile interval.
+//! - [`bivariate`]: two traits on the same animals (a trait in two environments): G₀ and R₀ by REML through
+//!   the canonical transformation, and the genetic correlation with its profile interval.
 
+pub mod bivariate;
 pub mod equations;
 pub mod fixed;
 pub mod pedigree;
 pub mod reml;
 mod search;
 
+pub use bivariate::{
+    BivariateError, BivariateEstimate, BivariateModel, CorrelationInterval, GeneticCorrelation,
+    NoGeneticCorrelation,
+};
 pub use pedigree::{
     CLONE_VARIANCE, Inheritance, Pedigree, PedigreeError, PedigreeRecord, UnknownParents,
 };

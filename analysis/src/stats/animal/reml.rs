@@ -26,7 +26,7 @@ pub const H2_MAX: f64 = 0.999;
 
 /// The grid that brackets the maximum before Brent's method refines it (the profile likelihood of one variance
 /// ratio is smooth, and in our data unimodal; the grid guards against a search that starts on the wrong side).
-const GRID: [f64; 9] = [0.0, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 0.95, H2_MAX];
+pub(super) const GRID: [f64; 9] = [0.0, 0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 0.95, H2_MAX];
 
 /// Absolute tolerance on h² of the maximum and of the interval's ends.
 const TOLERANCE: f64 = 1e-5;
@@ -272,27 +272,7 @@ impl AnimalModel {
         factors: &[&str],
         kind: Factorisation,
     ) -> Result<AnimalModel, ModelError> {
-        let mut positions = Vec::with_capacity(observations.len());
-        let mut seen = HashSet::with_capacity(observations.len());
-        for (record, o) in observations.iter().enumerate() {
-            if o.levels.len() != factors.len() {
-                return Err(ModelError::Levels {
-                    record,
-                    got: o.levels.len(),
-                    expected: factors.len(),
-                });
-            }
-            let k = pedigree
-                .position(o.animal)
-                .ok_or(ModelError::UnknownAnimal {
-                    record,
-                    animal: o.animal,
-                })?;
-            if !seen.insert(k) {
-                return Err(ModelError::RepeatedRecord { animal: o.animal });
-            }
-            positions.push(k);
-        }
+        let positions = record_positions(pedigree, observations, factors)?;
         let levels: Vec<Vec<u32>> = observations.iter().map(|o| o.levels.clone()).collect();
         let x = FixedEffects::new(&levels, factors);
         let mut recorded = vec![false; pedigree.len()];
@@ -414,6 +394,37 @@ impl AnimalModel {
         }
         Ok(Ok(Standardised { values, sd }))
     }
+}
+
+/// The pedigree position of each record's animal, after checking that every record has a level of each
+/// factor, is on an animal of the pedigree, and is that animal's only record.
+pub(super) fn record_positions(
+    pedigree: &Pedigree,
+    observations: &[Observation],
+    factors: &[&str],
+) -> Result<Vec<usize>, ModelError> {
+    let mut positions = Vec::with_capacity(observations.len());
+    let mut seen = HashSet::with_capacity(observations.len());
+    for (record, o) in observations.iter().enumerate() {
+        if o.levels.len() != factors.len() {
+            return Err(ModelError::Levels {
+                record,
+                got: o.levels.len(),
+                expected: factors.len(),
+            });
+        }
+        let k = pedigree
+            .position(o.animal)
+            .ok_or(ModelError::UnknownAnimal {
+                record,
+                animal: o.animal,
+            })?;
+        if !seen.insert(k) {
+            return Err(ModelError::RepeatedRecord { animal: o.animal });
+        }
+        positions.push(k);
+    }
+    Ok(positions)
 }
 
 /// The records as the equations see them.
