@@ -507,6 +507,47 @@ mod tests {
     }
 
     #[test]
+    fn the_animal_model_stands_beside_falconer_in_the_table_and_the_reading() {
+        use crate::stats::animal::Inheritance;
+        use crate::study::bivariate::animal_cross_environment;
+        let d = Dataset {
+            runs: vec![run(150, |g| 1.0 - g)],
+        };
+        let c = cross_environment(&d, &[Trait::SPEED], Generations::First, &bootstrap());
+        let animal =
+            animal_cross_environment(&d, &[Trait::SPEED], Inheritance::Mendelian, |_| {}).unwrap();
+        assert_eq!(animal.len(), 1);
+        let a = &animal[0];
+        assert_eq!((a.records, a.animals), (450, 450));
+        assert!(a.r().unwrap() < -0.8, "{a:?}");
+        assert!(a.clearly_below_one());
+        let words = reading(&c, &animal);
+        assert!(
+            words[0].contains("clearly below 1 by both estimators between a and b"),
+            "{words:?}"
+        );
+        assert!(words[0].contains("animal model"), "{words:?}");
+        let table = correlation_table(&c, &animal);
+        let column = table
+            .columns
+            .iter()
+            .position(|c| c == "animal_r_g")
+            .unwrap();
+        assert!(
+            matches!(table.rows[0][column], Cell::Num(_)),
+            "{:?}",
+            table.rows[0]
+        );
+        // Without the animal model the table keeps Falconer's columns alone.
+        assert!(
+            !correlation_table(&c, &[])
+                .columns
+                .iter()
+                .any(|c| c.starts_with("animal"))
+        );
+    }
+
+    #[test]
     fn a_run_evaluated_in_one_environment_alone_reads_its_traits_there() {
         let r = run(3, |g| 1.0 - g);
         let b = r.in_environment("b").unwrap();

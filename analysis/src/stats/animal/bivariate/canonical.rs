@@ -74,7 +74,7 @@ pub fn inverse(m: &Mat2) -> Option<Mat2> {
 
 /// The lower Cholesky factor of a symmetric positive definite matrix.
 pub fn cholesky(m: &Mat2) -> Option<Mat2> {
-    if !(m[0][0] > 0.0) {
+    if m[0][0].is_nan() || m[0][0] <= 0.0 {
         return None;
     }
     let l00 = m[0][0].sqrt();
@@ -111,7 +111,7 @@ pub fn best_transformation(k: [&Kernel; 2], n: f64) -> Option<Part> {
     // C = L⁻¹ S₁ L⁻ᵀ.
     let c = product(&product(&l_inv, &k[0].s), &transpose(&l_inv));
     let (gamma, q) = symmetric_eigen(&c);
-    if !(gamma[0] > 0.0) {
+    if gamma[0].is_nan() || gamma[0] <= 0.0 {
         return None;
     }
     let l_inv_t = transpose(&l_inv);
@@ -142,7 +142,7 @@ pub fn at_angles(k: [&Kernel; 2], n: f64, alpha: f64, beta: f64) -> Option<Part>
     let byy = sa * sa * s1[1][1] + ca * ca * s2[1][1];
     let bxy = -(sb * sa * s1[0][1] + cb * ca * s2[0][1]);
     let q = (bxx * byy).sqrt() + bxy;
-    if !(q > 0.0) || d.abs() < 1e-12 {
+    if q.is_nan() || q <= 0.0 || d.abs() < 1e-12 {
         return None;
     }
     let f = 2.0 * n - 2.0 * n * n.ln() + 2.0 * n * q.ln() - 2.0 * n * d.abs().ln();

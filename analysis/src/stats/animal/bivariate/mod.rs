@@ -328,10 +328,10 @@ fn maximum(likelihood: &mut Likelihood) -> Result<Point, BivariateError> {
     let mut best: Option<Point> = None;
     for (i, &a) in GRID.iter().enumerate() {
         for &b in &GRID[i + 1..] {
-            if let Some(p) = likelihood.free([a, b]) {
-                if best.is_none_or(|q| p.log_likelihood > q.log_likelihood) {
-                    best = Some(p);
-                }
+            if let Some(p) = likelihood.free([a, b])
+                && best.is_none_or(|q| p.log_likelihood > q.log_likelihood)
+            {
+                best = Some(p);
             }
         }
     }
