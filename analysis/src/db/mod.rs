@@ -5,6 +5,7 @@ mod export;
 mod individual;
 mod lineage;
 mod load;
+mod published;
 mod shares;
 
 pub use best::{best, best_table};
@@ -14,6 +15,7 @@ pub use individual::{
 };
 pub use lineage::{Lineage, lineage};
 pub use load::{load, load_all};
+pub use published::read_published;
 pub use shares::{Recovery, lacks_shares, recover_shares};
 
 pub use ::lineage::{Ancestor, Best, SCHEMA_VERSION};
