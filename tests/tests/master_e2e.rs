@@ -350,6 +350,21 @@ fn a_run_in_two_environments_on_two_local_workers_killed_and_resumed_is_the_one_
         "no finite r_G with an interval:\n{csv}"
     );
     assert!(out.join("figures/reaction_norms_speed.png").exists());
+    // Beside Falconer's r_G of the first generation, the bivariate animal model's over the whole pedigree,
+    // and the reading weighs both.
+    let first =
+        std::fs::read_to_string(out.join("tables/cross_environment_correlations.csv")).unwrap();
+    let header = first.lines().next().unwrap();
+    assert!(
+        header.split(',').any(|h| h == "animal_r_g"),
+        "no animal model in {header}"
+    );
+    assert!(
+        md.contains("either estimator")
+            || md.contains("by both estimators")
+            || md.contains("alone between"),
+        "the reading does not weigh the animal model"
+    );
 
     // The export has the results in each environment, one row per individual and environment, as stored.
     let (table, by_ground) = (dir.path().join("all.csv"), dir.path().join("grounds.csv"));

@@ -13,7 +13,7 @@
 //! ratios λ₁ and λ₂: one sparse factorisation for each λ, solved for both traits. For given λ the best
 //! transformation has a closed form, which leaves a smooth function of two canonical heritabilities
 //! h_k = λ_k / (1 + λ_k) ∈ [0, 0.999], maximised by a grid and projected Newton steps ([`maximise`]):
-//! about 40–70 factorisations. G₀ ≥ 0 and R₀ > 0 hold by construction, and r_G = ±1 is the face where a
+//! 30–45 factorisations. G₀ ≥ 0 and R₀ > 0 hold by construction, and r_G = ±1 is the face where a
 //! canonical heritability is 0. This is Meyer's (1985) use of the canonical transformation for REML, with
 //! the transformation profiled out exactly.
 //!
@@ -21,7 +21,7 @@
 //! 2 (ℓ̂ − ℓ_P(r)) ≤ χ²₁(0.95), ℓ_P(r) the likelihood maximised over every other parameter with r_G held
 //! at r. Sound up to the boundary: it reaches 1 exactly when the likelihood-ratio test does not reject
 //! r_G = 1 at 5 % (a boundary test, conservative with χ²₁). Each ℓ_P(r) is a search like the fit's;
-//! the interval takes 10–20 of them, some 600–1,200 factorisations in all.
+//! the interval takes 10–20 of them, 170–500 factorisations.
 //!
 //! ℓ is the REML log-likelihood −½ [log|V| + log|X̃'V⁻¹X̃| + y'Py + 2(N − p) log 2π], X̃ = I₂ ⊗ X, without
 //! a log|X̃'X̃| term, as in the univariate model ([`super::reml`]).
