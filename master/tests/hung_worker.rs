@@ -256,8 +256,9 @@ async fn a_worker_busy_with_large_bodies_on_a_loaded_machine_is_not_set_aside() 
                 seed: 1,
                 genotype: robot::Genotype::Tree(genome.clone()),
                 decode: robot::DecodeSettings::default(),
+                // Long enough to span several probes even on an idle machine (about 7 s on two cores).
                 settings: sim::Settings {
-                    duration: 15.0,
+                    duration: 45.0,
                     ..sim::Settings::default()
                 },
             }),
