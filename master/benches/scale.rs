@@ -252,22 +252,43 @@ fn write_config(dir: &Path, o: &Options) -> PathBuf {
     path
 }
 
-/// The master's CPU seconds (user + system) and peak resident memory in bytes, from `/proc`.
-fn master_usage(pid: u32) -> Option<(f64, u64)> {
-    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
-    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
-    // Fields 14 and 15 of stat (utime, stime), counted after the command's closing parenthesis.
-    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    let hwm_kb: u64 = status
+/// What `/proc` says of the master.
+#[derive(Clone, Copy, Default)]
+struct Usage {
+    /// CPU seconds, user and system.
+    cpu_s: f64,
+    /// Peak resident memory (bytes).
+    peak: u64,
+    /// Resident memory of its own (heap and stacks, not mapped files: SQLite's shared memory and the
+    /// binary), bytes.
+    anon: u64,
+}
+
+/// A `/proc/PID/status` figure in bytes.
+fn status_bytes(status: &str, key: &str) -> Option<u64> {
+    let kb: u64 = status
         .lines()
-        .find_map(|l| l.strip_prefix("VmHWM:"))?
+        .find_map(|l| l.strip_prefix(key))?
         .trim()
         .trim_end_matches("kB")
         .trim()
         .parse()
         .ok()?;
-    Some((ticks / clock_ticks(), hwm_kb * 1024))
+    Some(kb * 1024)
+}
+
+/// The master's CPU time and memory, from `/proc`.
+fn master_usage(pid: u32) -> Option<Usage> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    // Fields 14 and 15 of stat (utime, stime), counted after the command's closing parenthesis.
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    Some(Usage {
+        cpu_s: ticks / clock_ticks(),
+        peak: status_bytes(&status, "VmHWM:")?,
+        anon: status_bytes(&status, "RssAnon:")?,
+    })
 }
 
 fn clock_ticks() -> f64 {
@@ -296,6 +317,7 @@ struct Figures {
     steady_rate: f64,
     cpu_share: f64,
     peak_rss: u64,
+    peak_anon: u64,
     refill_ms: (f64, f64),
     master_s_per_generation: (f64, f64),
     busy: u64,
@@ -333,13 +355,15 @@ async fn measure(o: &Options, connections: usize, delays: &[f64]) -> Figures {
     let launched = Instant::now();
     let mut child = master.spawn().expect("start the master");
     let pid = child.id().expect("a pid");
-    let mut usage = (0.0, 0);
+    let mut usage = Usage::default();
+    let mut peak_anon = 0;
     let status = loop {
         tokio::select! {
             s = child.wait() => break s.expect("wait for the master"),
             () = tokio::time::sleep(Duration::from_millis(200)) => {
                 if let Some(u) = master_usage(pid) {
                     usage = u;
+                    peak_anon = peak_anon.max(u.anon);
                 }
             }
         }
@@ -361,8 +385,9 @@ async fn measure(o: &Options, connections: usize, delays: &[f64]) -> Figures {
         evaluations: n,
         wall_s,
         steady_rate,
-        cpu_share: usage.0 / wall_s,
-        peak_rss: usage.1,
+        cpu_share: usage.cpu_s / wall_s,
+        peak_rss: usage.peak,
+        peak_anon,
         refill_ms: (
             percentile(&refill, 0.5) / 1e3,
             percentile(&refill, 0.99) / 1e3,
@@ -409,14 +434,14 @@ fn main() {
     );
     let rt = tokio::runtime::Runtime::new().expect("runtime");
     let mut table = Table::new(
-        "| connections | slots | evaluations | evaluations/s (steady) | master CPU (of one core) | master peak RSS | slot refill p50 / p99 | master s per generation p50 / p99 |",
+        "| connections | slots | evaluations | evaluations/s (steady) | master CPU (of one core) | master peak RSS (of its own) | slot refill p50 / p99 | master s per generation p50 / p99 |",
         "|---:|---:|---:|---:|---:|---:|---:|---:|",
     );
     for &c in &o.connections {
         let f = rt.block_on(measure(&o, c, &delays));
         println!(
             "{} connections, {} slots: {} evaluations in {:.1} s, {:.0}/s steady, master {:.0} % of a core, \
-             {:.0} MB peak, refill {:.1} / {:.1} ms, master {:.3} / {:.3} s per generation, {} busy answers",
+             {:.0} MB peak ({:.0} MB of its own), refill {:.1} / {:.1} ms, master {:.3} / {:.3} s per generation, {} busy answers",
             f.connections,
             f.slots,
             f.evaluations,
@@ -424,6 +449,7 @@ fn main() {
             f.steady_rate,
             f.cpu_share * 100.0,
             f.peak_rss as f64 / 1e6,
+            f.peak_anon as f64 / 1e6,
             f.refill_ms.0,
             f.refill_ms.1,
             f.master_s_per_generation.0,
@@ -436,7 +462,11 @@ fn main() {
             f.evaluations.to_string(),
             format!("{:.0}", f.steady_rate),
             format!("{:.0} %", f.cpu_share * 100.0),
-            format!("{:.0} MB", f.peak_rss as f64 / 1e6),
+            format!(
+                "{:.0} MB ({:.0} MB)",
+                f.peak_rss as f64 / 1e6,
+                f.peak_anon as f64 / 1e6
+            ),
             format!("{:.1} / {:.1} ms", f.refill_ms.0, f.refill_ms.1),
             format!(
                 "{:.3} / {:.3}",

@@ -132,6 +132,21 @@ fn export(dir: &Path, name: &str, source: RobotSource, environment: &Environment
     );
 }
 
+/// Exports genome file `genome` decoded and simulated under `config` (whose ground is `environment`).
+fn export_genome(dir: &Path, name: &str, genome: &Path, config: &Path, environment: &Environment) {
+    let source = RobotSource::Genome {
+        genome: genome.to_path_buf(),
+        config: Some(config.to_path_buf()),
+    };
+    let args = [
+        "--genome",
+        genome.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+    ];
+    export(dir, name, source, environment, &args);
+}
+
 /// The first genome of an evolved fixture of the sim benches that decodes under `config` into a body of 20
 /// modules or more, as a genome file.
 fn evolved_genome(dir: &Path, fixture: &str, config: &Path) -> PathBuf {
@@ -178,17 +193,7 @@ fn exported_robots_load_in_mujoco_and_a_urdf_parser_as_the_robots_heredity_simul
         let config = root().join("experiments").join(config);
         let genome = evolved_genome(dir.path(), fixture, &config);
         let name = fixture.trim_end_matches(".jsonl");
-        let source = RobotSource::Genome {
-            genome: genome.clone(),
-            config: Some(config.clone()),
-        };
-        let args = [
-            "--genome",
-            genome.to_str().unwrap(),
-            "--config",
-            config.to_str().unwrap(),
-        ];
-        export(&models, name, source, &Environment::default(), &args);
+        export_genome(&models, name, &genome, &config, &Environment::default());
     }
     // The same evolved tree robot on every other ground, from a config that names it.
     let grounds = [
@@ -228,23 +233,13 @@ fn exported_robots_load_in_mujoco_and_a_urdf_parser_as_the_robots_heredity_simul
             + &format!("\n[sim.environment]\n{table}\n");
         let config = dir.path().join(format!("{name}.toml"));
         std::fs::write(&config, text).unwrap();
-        let source = RobotSource::Genome {
-            genome: genome.clone(),
-            config: Some(config.clone()),
-        };
-        let args = [
-            "--genome",
-            genome.to_str().unwrap(),
-            "--config",
-            config.to_str().unwrap(),
-        ];
         let environment = Environment { ground, friction };
-        export(
+        export_genome(
             &models,
             &format!("tree-on-{name}"),
-            source,
+            &genome,
+            &config,
             &environment,
-            &args,
         );
     }
     // The hybrid encoding, bred for two generations: a child of variation, from a database.
