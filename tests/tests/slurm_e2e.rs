@@ -5,9 +5,11 @@
 //! `study --config experiments/paper-study.toml --scale smoke` as a user would, and checks that
 //! - the job ends COMPLETED with exit code 0 and no task is killed on the way out (the workers' step ends
 //!   on the script's signal, without srun's "forcing job termination");
-//! - its databases equal those of `master study --local-workers` on the same study, bit for bit;
-//! - a job cancelled with scancel once a generation is stored, then submitted again, ends with the same
-//!   databases, and the cancelled job leaves no token behind.
+//! - its databases (every run in flight) equal those of `master study --local-workers` on the same study,
+//!   bit for bit;
+//! - a job with three runs in flight (`--concurrent-runs 3`) cancelled with scancel once a generation is
+//!   stored, then submitted again, ends with the same databases, and the cancelled job leaves no token
+//!   behind.
 //!
 //! Needs root, iproute2, util-linux and Debian's `slurm-wlm` and `munge`; anywhere else it says why and
 //! skips, unless `HEREDITY_REQUIRE_SLURM` is set, as `.ci/run` does: there a missing Slurm is a failure.
@@ -661,7 +663,10 @@ fn the_sbatch_script_runs_a_study_to_the_local_runs_databases_and_resumes_after_
     std::fs::create_dir(&submit_b).unwrap();
     let (out_a, out_b) = (d.join("a"), d.join("b"));
     let args_a = study_args(&out_a);
-    let args_b = study_args(&out_b);
+    // The second keeps three runs in flight (the first, every run): with all nine, every run's first
+    // generation ends only as the last of all of them does, about half way, too late to cancel it at.
+    let mut args_b = study_args(&out_b);
+    args_b.extend(["--concurrent-runs".to_string(), "3".to_string()]);
     let env_b = [env[0], env[1], ("HEREDITY_PORT", OsStr::new("50061"))];
     let log_a = d.join("job-a.out");
     let a = cluster.submit(&submit_a, &log_a, &env, &strs(&args_a));
