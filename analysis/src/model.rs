@@ -52,10 +52,11 @@ pub async fn model_files(source: &RobotSource, name: Option<&str>) -> Result<Mod
                 return Err(refuse("a stored individual comes from a database".into()));
             };
             let what = format!(
-                "individual {} (generation {}) of {}",
+                "individual {} (generation {}) of {}{}",
                 g.id,
                 g.generation,
-                db.display()
+                db.display(),
+                g.environment_label()
             );
             (what, g.phenotype()?, g.sim.clone())
         }

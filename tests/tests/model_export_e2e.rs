@@ -137,6 +137,7 @@ fn export_genome(dir: &Path, name: &str, genome: &Path, config: &Path, environme
     let source = RobotSource::Genome {
         genome: genome.to_path_buf(),
         config: Some(config.to_path_buf()),
+        environment: None,
     };
     let args = [
         "--genome",
@@ -159,6 +160,7 @@ fn evolved_genome(dir: &Path, fixture: &str, config: &Path) -> PathBuf {
         let source = RobotSource::Genome {
             genome: out.clone(),
             config: Some(config.to_path_buf()),
+            environment: None,
         };
         if support::db::block_on(body_of(&source)).is_ok_and(|b| b.size() >= 20) {
             return out;
@@ -257,6 +259,7 @@ fn exported_robots_load_in_mujoco_and_a_urdf_parser_as_the_robots_heredity_simul
     let source = RobotSource::Stored {
         db: db.clone(),
         id: child,
+        environment: None,
     };
     let o = analysis(&[
         "export-model",
@@ -420,6 +423,7 @@ fn bad_input_is_one_clear_error_and_leaves_no_file() {
         &RobotSource::Stored {
             db: db.clone(),
             id: ids[2],
+            environment: None,
         },
         Some("x"),
     ))

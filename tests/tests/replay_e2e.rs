@@ -173,3 +173,133 @@ fn a_replay_reproduces_what_the_master_stored_bit_for_bit() {
     assert!(page.contains("data-verdict=\"stored-failure\""));
     assert_eq!(file_names(&bad), ["failed.html"]);
 }
+
+/// In an experiment with a list of environments an individual's record holds the mean of its traits over
+/// them, which no one simulation gives: a replay stands for its evaluation in one environment (the list's
+/// first unless `--environment` names another) and reproduces the result stored there bit for bit.
+#[test]
+fn a_replay_in_a_list_of_environments_reproduces_the_result_stored_in_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let db_path = run_two_workers(
+        dir.path(),
+        "environments",
+        "encoding = \"tree\"\nseed = 4\npopulation_size = 6\ngenerations = 1\n\
+         [sim]\nduration = 2.5\n\
+         [[environments]]\nname = \"flat\"\n\
+         [[environments]]\nname = \"hill\"\nkind = \"slope\"\nangle = 10.0\n",
+    );
+    let ids: Vec<i64> = support::db::individuals(&db_path)
+        .iter()
+        .map(|r| r.id)
+        .collect();
+    let stored = support::db::block_on(async {
+        let database = Database::open(&db_path).await.unwrap();
+        let stored = db::stored_genotypes(&database, &ids).await.unwrap();
+        database.close().await;
+        stored
+    });
+    let mut speeds_differ = false;
+    let mut evaluated = 0;
+    for g in stored.values() {
+        let StoredOutcome::Evaluated(_) = g.outcome else {
+            continue;
+        };
+        evaluated += 1;
+        assert_eq!(g.environment.as_deref(), Some("flat"), "#{}", g.id);
+        let flat = Replay::of_stored(g, &db_path, 15.0).unwrap();
+        let hill =
+            Replay::of_stored(&g.clone().in_environment("hill").unwrap(), &db_path, 15.0).unwrap();
+        for r in [&flat, &hill] {
+            assert_eq!(
+                r.verdict(),
+                Verdict::Reproduced,
+                "#{}: {:?}",
+                g.id,
+                r.summary()
+            );
+        }
+        assert!(
+            hill.title.ends_with("on hill (environment 2 of 2)"),
+            "{}",
+            hill.title
+        );
+        let speed = |r: &Replay| r.outcome.as_ref().unwrap().traits.speed;
+        speeds_differ |= speed(&flat) != speed(&hill);
+    }
+    assert!(evaluated >= 4, "most robots evaluate: {evaluated} of 6");
+    assert!(speeds_differ, "the slope changes how far robots go");
+
+    let id = stored
+        .values()
+        .find(|g| matches!(g.outcome, StoredOutcome::Evaluated(_)))
+        .unwrap()
+        .id
+        .to_string();
+    let replay_in = |environment: &str, out: &Path| {
+        analysis(&[
+            "replay",
+            "--db",
+            db_path.to_str().unwrap(),
+            "--id",
+            &id,
+            "--environment",
+            environment,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let page = dir.path().join("hill.html");
+    let o = replay_in("hill", &page);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("on hill (environment 2 of 2)"), "{stdout}");
+    assert!(
+        stdout.contains("reproduces the stored speed and balance bit for bit"),
+        "{stdout}"
+    );
+    // An environment the experiment does not have is refused with the ones it has, and nothing is written.
+    let none = dir.path().join("none.html");
+    let o = replay_in("crater", &none);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && o.status.code() != Some(101), "{err}");
+    assert!(
+        err.contains("no environment \"crater\"; its environments are flat, hill"),
+        "{err}"
+    );
+    assert!(!none.exists());
+
+    // The exported model of its evaluation on the hill carries the hill: gravity tilted 10 degrees.
+    let models = dir.path().join("models");
+    std::fs::create_dir(&models).unwrap();
+    let o = analysis(&[
+        "export-model",
+        "--db",
+        db_path.to_str().unwrap(),
+        "--id",
+        &id,
+        "--environment",
+        "hill",
+        "--out",
+        models.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mjcf = std::fs::read_to_string(models.join(format!("individual-{id}.xml"))).unwrap();
+    assert!(
+        mjcf.contains("on hill (environment 2 of 2)"),
+        "no provenance of the hill"
+    );
+    let gravity = mjcf
+        .split("gravity=\"")
+        .nth(1)
+        .and_then(|s| s.split('"').next())
+        .expect("a tilted gravity");
+    let g: Vec<f64> = gravity
+        .split_whitespace()
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let angle = (g[0].hypot(g[1]) / -g[2]).atan().to_degrees();
+    assert!(
+        (angle - 10.0).abs() < 1e-6,
+        "gravity {gravity}: {angle} degrees"
+    );
+}

@@ -2,10 +2,11 @@
 
 use super::Database;
 use crate::error::{AnalysisError, Result};
-use lineage::{ExperimentRow, IndividualRow, Status};
+use lineage::{EnvironmentRow, ExperimentRow, IndividualRow, Status};
 use prost::Message;
 use robot::genotype::DecodeSettings;
 use robot::{Body, Genotype, Phenotype};
+use sim::environments::NamedEnvironment;
 use sim::{ConfigError, EvaluationConfig};
 use std::collections::HashMap;
 
@@ -22,10 +23,17 @@ pub struct StoredGenotype {
     pub settings: DecodeSettings,
     /// Its stored fitness, if it was evaluated.
     pub fitness: Option<f64>,
-    /// The simulation settings its experiment sent with every evaluation.
+    /// The simulation settings of the evaluation `outcome` is of: its experiment's `[sim]`, on the
+    /// environment [`environment`](Self::environment) names when the experiment has a list of them.
     pub sim: sim::Settings,
-    /// What its stored evaluation gave.
+    /// What its stored evaluation gave (in a list of environments, its evaluation in the one chosen).
     pub outcome: StoredOutcome,
+    /// In an experiment with a list of environments, the one `sim` and `outcome` are of: the list's first
+    /// unless [`in_environment`](Self::in_environment) chose another; none with `[sim]`'s one environment.
+    pub environment: Option<String>,
+    /// Its experiment's list of environments, each with what its evaluation there gave (empty with `[sim]`'s
+    /// one environment).
+    pub evaluations: Vec<(NamedEnvironment, StoredOutcome)>,
 }
 
 /// The stored result of an individual's evaluation.
@@ -72,6 +80,50 @@ impl StoredGenotype {
             })
     }
 
+    /// It as evaluated in the environment `name` of its experiment's list: that environment's settings and
+    /// stored outcome. A name the list does not have, or an experiment without a list, is refused with the
+    /// names there are.
+    pub fn in_environment(mut self, name: &str) -> Result<StoredGenotype> {
+        let names: Vec<&str> = self
+            .evaluations
+            .iter()
+            .map(|(e, _)| e.name.as_str())
+            .collect();
+        let Some((chosen, outcome)) = self.evaluations.iter().find(|(e, _)| e.name == name) else {
+            return Err(AnalysisError::Argument(if names.is_empty() {
+                format!(
+                    "individual {}'s experiment evaluates every robot in its [sim] environment alone, \
+                     not in a list of them, so there is no environment {name:?} to choose",
+                    self.id
+                )
+            } else {
+                format!(
+                    "individual {}'s experiment has no environment {name:?}; its environments are {}",
+                    self.id,
+                    names.join(", ")
+                )
+            }));
+        };
+        self.sim.environment = chosen.environment;
+        self.outcome = outcome.clone();
+        self.environment = Some(chosen.name.clone());
+        Ok(self)
+    }
+
+    /// Where it is evaluated, for people: " on slope (environment 2 of 3)", or nothing with `[sim]`'s one
+    /// environment.
+    pub fn environment_label(&self) -> String {
+        let Some(name) = &self.environment else {
+            return String::new();
+        };
+        let k = self.evaluations.iter().position(|(e, _)| &e.name == name);
+        format!(
+            " on {name} (environment {} of {})",
+            k.map_or(0, |k| k + 1),
+            self.evaluations.len()
+        )
+    }
+
     /// Simulates it again with its experiment's settings and this build's physics (the workers'), recording
     /// the core's trajectory when `trajectory` is set. With the binary and architecture that evaluated it, the
     /// traits equal the stored ones bit for bit (the determinism contract).
@@ -93,6 +145,7 @@ impl StoredGenotype {
 struct ExperimentSettings {
     decode: DecodeSettings,
     sim: sim::Settings,
+    environments: Vec<NamedEnvironment>,
 }
 
 /// The genotype of individual `id` and its experiment's decode settings.
@@ -129,6 +182,12 @@ pub async fn stored_genotypes_each(
         .filter(|r| wanted.contains(&r.id))
         .collect();
     let experiments = snapshot.experiments().await?;
+    let mut in_environments: HashMap<i64, Vec<EnvironmentRow>> = HashMap::new();
+    for r in snapshot.environment_results().await? {
+        if wanted.contains(&r.individual_id) {
+            in_environments.entry(r.individual_id).or_default().push(r);
+        }
+    }
     // Per experiment its settings, or why they cannot be read (said for each of its individuals).
     let mut settings: HashMap<i64, std::result::Result<ExperimentSettings, String>> =
         HashMap::new();
@@ -144,9 +203,10 @@ pub async fn stored_genotypes_each(
             })
             .clone();
         let id = row.id;
+        let results = in_environments.remove(&id).unwrap_or_default();
         let g = s
             .map_err(|reason| AnalysisError::BadIndividual { id, reason })
-            .and_then(|s| decode(row, s));
+            .and_then(|s| decode(row, s, results));
         out.insert(id, g);
     }
     Ok(out)
@@ -169,10 +229,15 @@ fn experiment_settings(
     Ok(ExperimentSettings {
         decode: config.decode_settings(),
         sim: config.sim,
+        environments: config.environments,
     })
 }
 
-fn decode(row: IndividualRow, settings: ExperimentSettings) -> Result<StoredGenotype> {
+fn decode(
+    row: IndividualRow,
+    settings: ExperimentSettings,
+    in_environments: Vec<EnvironmentRow>,
+) -> Result<StoredGenotype> {
     let bad = |reason: String| AnalysisError::BadIndividual { id: row.id, reason };
     let message = proto::v1::Genotype::decode(row.genotype.as_slice()).map_err(|e| {
         bad(format!(
@@ -181,22 +246,67 @@ fn decode(row: IndividualRow, settings: ExperimentSettings) -> Result<StoredGeno
     })?;
     let genotype = proto::convert::genotype_from_proto(&message, settings.decode.max_modules)
         .map_err(|e| bad(format!("its stored genotype is invalid: {e}")))?;
-    let outcome = match row.status {
-        Status::Pending => StoredOutcome::Pending,
-        Status::Ok => StoredOutcome::Evaluated(row.traits),
-        Status::Failed => StoredOutcome::Failed(
-            row.failure
-                .map(|(_, reason)| reason)
-                .unwrap_or_else(|| "no reason stored".into()),
-        ),
-    };
-    Ok(StoredGenotype {
+    let evaluations = evaluations_in(&row, &settings.environments, in_environments)?;
+    let stored = StoredGenotype {
         id: row.id,
         generation: row.generation,
         genotype,
         settings: settings.decode,
         fitness: row.fitness,
         sim: settings.sim,
-        outcome,
-    })
+        outcome: outcome(row.status, row.traits, row.failure),
+        environment: None,
+        evaluations,
+    };
+    // The record of an individual evaluated in several environments holds the mean of its traits there,
+    // which no one simulation gives: it stands for its evaluation in the list's first environment.
+    match settings.environments.first() {
+        Some(first) => stored.in_environment(&first.name.clone()),
+        None => Ok(stored),
+    }
+}
+
+fn outcome(
+    status: Status,
+    traits: Vec<Option<f64>>,
+    failure: Option<(Option<lineage::FailureCode>, String)>,
+) -> StoredOutcome {
+    match status {
+        Status::Pending => StoredOutcome::Pending,
+        Status::Ok => StoredOutcome::Evaluated(traits),
+        Status::Failed => StoredOutcome::Failed(
+            failure
+                .map(|(_, reason)| reason)
+                .unwrap_or_else(|| "no reason stored".into()),
+        ),
+    }
+}
+
+/// Each environment of the list with what the individual's evaluation there gave: pending while the
+/// individual is; an evaluated individual without a result in one of them is a broken database.
+fn evaluations_in(
+    row: &IndividualRow,
+    list: &[NamedEnvironment],
+    mut results: Vec<EnvironmentRow>,
+) -> Result<Vec<(NamedEnvironment, StoredOutcome)>> {
+    list.iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let found = results.iter().position(|r| r.environment as usize == k);
+            let outcome = match found.map(|i| results.swap_remove(i)) {
+                Some(r) => outcome(r.status, r.traits, r.failure),
+                None if row.status == Status::Pending => StoredOutcome::Pending,
+                None => {
+                    return Err(AnalysisError::BadIndividual {
+                        id: row.id,
+                        reason: format!(
+                            "it is evaluated, but its result in environment {k} ({}) is missing",
+                            e.name
+                        ),
+                    });
+                }
+            };
+            Ok((e.clone(), outcome))
+        })
+        .collect()
 }

@@ -18,6 +18,8 @@ pub enum RobotSource {
         genome: PathBuf,
         /// The experiment config whose decode settings apply.
         config: Option<PathBuf>,
+        /// The environment of the config's list it is simulated in (none: the list's first).
+        environment: Option<String>,
     },
     /// Individual `id` of a run database, decoded with its experiment's settings.
     Stored {
@@ -25,6 +27,9 @@ pub enum RobotSource {
         db: PathBuf,
         /// The individual's row id.
         id: i64,
+        /// The environment of its experiment's list whose evaluation it stands for (none: the list's
+        /// first).
+        environment: Option<String>,
     },
 }
 
@@ -44,11 +49,11 @@ fn read(path: &Path) -> Result<String> {
 pub async fn body_of(source: &RobotSource) -> Result<Body> {
     match source {
         RobotSource::Body(path) => read_body(path),
-        RobotSource::Genome { genome, config } => {
-            let (g, settings, _) = read_genome(genome, config.as_deref())?;
+        RobotSource::Genome { genome, config, .. } => {
+            let (g, settings, _) = read_genome(genome, config.as_deref(), None)?;
             decode_body(&g, &settings).map_err(|reason| bad_file(genome, reason))
         }
-        RobotSource::Stored { db, id } => stored(db, *id).await?.body(),
+        RobotSource::Stored { db, id, .. } => stored(db, *id, None).await?.body(),
     }
 }
 
@@ -57,13 +62,22 @@ pub async fn body_of(source: &RobotSource) -> Result<Body> {
 pub async fn pictured(source: &RobotSource) -> Result<(Body, sim::Environment)> {
     match source {
         RobotSource::Body(path) => Ok((read_body(path)?, sim::Environment::default())),
-        RobotSource::Genome { genome, config } => {
-            let (g, decode, settings) = read_genome(genome, config.as_deref())?;
+        RobotSource::Genome {
+            genome,
+            config,
+            environment,
+        } => {
+            let (g, decode, settings) =
+                read_genome(genome, config.as_deref(), environment.as_deref())?;
             let body = decode_body(&g, &decode).map_err(|reason| bad_file(genome, reason))?;
             Ok((body, settings.environment))
         }
-        RobotSource::Stored { db, id } => {
-            let g = stored(db, *id).await?;
+        RobotSource::Stored {
+            db,
+            id,
+            environment,
+        } => {
+            let g = stored(db, *id, environment.as_deref()).await?;
             Ok((g.body()?, g.sim.environment))
         }
     }
@@ -101,8 +115,13 @@ pub async fn simulated(source: &RobotSource) -> Result<Simulated> {
                 settings: sim::Settings::default(),
             })
         }
-        RobotSource::Genome { genome, config } => {
-            let (g, decode, settings) = read_genome(genome, config.as_deref())?;
+        RobotSource::Genome {
+            genome,
+            config,
+            environment,
+        } => {
+            let (g, decode, settings) =
+                read_genome(genome, config.as_deref(), environment.as_deref())?;
             let phenotype = g
                 .decode(&decode)
                 .map_err(|e| bad_file(genome, format!("does not decode into a robot: {e}")))?;
@@ -112,15 +131,26 @@ pub async fn simulated(source: &RobotSource) -> Result<Simulated> {
                 settings,
             })
         }
-        RobotSource::Stored { db, id } => Ok(Simulated::Stored(Box::new(stored(db, *id).await?))),
+        RobotSource::Stored {
+            db,
+            id,
+            environment,
+        } => Ok(Simulated::Stored(Box::new(
+            stored(db, *id, environment.as_deref()).await?,
+        ))),
     }
 }
 
-async fn stored(db: &Path, id: i64) -> Result<StoredGenotype> {
+/// Stored individual `id`, as evaluated in the environment `environment` of its experiment's list (none:
+/// the list's first).
+async fn stored(db: &Path, id: i64, environment: Option<&str>) -> Result<StoredGenotype> {
     let database = Database::open(db).await?;
     let stored = stored_genotype(&database, id).await;
     database.close().await;
-    stored
+    match environment {
+        Some(name) => stored?.in_environment(name),
+        None => stored,
+    }
 }
 
 fn read_body(path: &Path) -> Result<Body> {
@@ -129,16 +159,26 @@ fn read_body(path: &Path) -> Result<Body> {
     Body::build(&tree).map_err(|e| bad_file(path, format!("not a valid body: {e}")))
 }
 
-/// A genome file with the decode and simulation settings of `config` (the defaults without one).
+/// A genome file with the decode and simulation settings of `config` (the defaults without one), in the
+/// environment `environment` of its list (none: the list's first).
 fn read_genome(
     genome: &Path,
     config: Option<&Path>,
+    environment: Option<&str>,
 ) -> Result<(Genotype, DecodeSettings, sim::Settings)> {
     let (decode, settings) = match config {
+        None if environment.is_some() => {
+            return Err(AnalysisError::Argument(
+                "--environment chooses an environment of an experiment's list: give the genome's \
+                 --config"
+                    .into(),
+            ));
+        }
         None => (DecodeSettings::default(), sim::Settings::default()),
         Some(c) => {
             let e = EvaluationConfig::parse(&read(c)?).map_err(|e| bad_file(c, e))?;
-            (e.decode_settings(), e.sim)
+            let settings = settings_in(&e, environment).map_err(|e| bad_file(c, e))?;
+            (e.decode_settings(), settings)
         }
     };
     let g = Genotype::from_json(&read(genome)?)
@@ -146,9 +186,69 @@ fn read_genome(
     Ok((g, decode, settings))
 }
 
+/// The settings of an evaluation in the environment `name` of the config's list (none: the list's first, or
+/// `[sim]`'s alone without a list).
+fn settings_in(config: &EvaluationConfig, name: Option<&str>) -> Result<sim::Settings, String> {
+    let names: Vec<&str> = config
+        .environments
+        .iter()
+        .map(|e| e.name.as_str())
+        .collect();
+    let k = match name {
+        None => 0,
+        Some(_) if names.is_empty() => {
+            return Err(
+                "it evaluates every robot in its [sim] environment alone, not in a list of them, so \
+                 --environment has nothing to choose"
+                    .into(),
+            );
+        }
+        Some(n) => names.iter().position(|&m| m == n).ok_or_else(|| {
+            format!(
+                "it has no environment {n:?}; its environments are {}",
+                names.join(", ")
+            )
+        })?,
+    };
+    Ok(config.evaluation_settings().swap_remove(k))
+}
+
 /// The body a genotype decodes into.
 fn decode_body(g: &Genotype, settings: &DecodeSettings) -> Result<Body, String> {
     g.decode(settings)
         .map(|p| p.body)
         .map_err(|e| format!("does not decode into a robot: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TREE: &str = "name = \"t\"\nencoding = \"tree\"\nseed = 3\ndatabase = \"t.sqlite\"\n";
+
+    #[test]
+    fn a_genome_is_simulated_in_the_environment_of_the_list_that_is_named() {
+        let listed = EvaluationConfig::parse(&format!(
+            "{TREE}[[environments]]\nname = \"flat\"\n\
+             [[environments]]\nname = \"hill\"\nkind = \"slope\"\nangle = 10.0\n"
+        ))
+        .unwrap();
+        let [flat, hill] = [0, 1].map(|k| listed.environments[k].environment);
+        assert_eq!(settings_in(&listed, None).unwrap().environment, flat);
+        assert_eq!(
+            settings_in(&listed, Some("hill")).unwrap().environment,
+            hill
+        );
+        assert_eq!(
+            settings_in(&listed, Some("crater")).unwrap_err(),
+            "it has no environment \"crater\"; its environments are flat, hill"
+        );
+        let alone = EvaluationConfig::parse(TREE).unwrap();
+        assert_eq!(settings_in(&alone, None).unwrap(), alone.sim);
+        assert!(
+            settings_in(&alone, Some("flat"))
+                .unwrap_err()
+                .contains("--environment has nothing to choose")
+        );
+    }
 }

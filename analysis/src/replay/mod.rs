@@ -106,7 +106,8 @@ impl Replay {
         }
     }
 
-    /// Replays stored individual `g` with its experiment's settings. A pending individual has nothing to
+    /// Replays stored individual `g` with its experiment's settings (in a list of environments, in the one
+    /// it was chosen in, against its stored evaluation there). A pending individual has nothing to
     /// replay against and is refused; one whose evaluation failed is replayed as far as it goes (its start
     /// pose, at least) with the failure stated.
     pub fn of_stored(g: &StoredGenotype, source: &Path, fps: f64) -> Result<Replay> {
@@ -120,10 +121,11 @@ impl Replay {
         }
         let phenotype = g.phenotype()?;
         let title = format!(
-            "individual {} (generation {}) of {}",
+            "individual {} (generation {}) of {}{}",
             g.id,
             g.generation,
-            source.display()
+            source.display(),
+            g.environment_label()
         );
         Ok(Replay::simulate(
             title,

@@ -81,10 +81,12 @@ enum Command {
     /// HTML page (by the extension of --out), saying whether speed and balance equal the stored ones.
     ///
     /// The frames follow the core over the ground it was evaluated on, with its path so far on the ground
-    /// and the time and average speed in a corner; the HTML page can play, pause, scrub and turn the camera (drag). A stored individual is
-    /// simulated with its experiment's settings; a body file gets the reference gait. An individual whose
-    /// evaluation failed is drawn as far as its simulation goes (its start pose at least) with the failure
-    /// stated; one not evaluated yet is refused.
+    /// and the time and average speed in a corner; the HTML page can play, pause, scrub and turn the camera
+    /// (drag). A stored individual is simulated with its experiment's settings (with a list of
+    /// environments, in its first or the one --environment names, and checked against the result stored
+    /// there); a body file gets the reference gait. An individual whose evaluation failed is drawn as far
+    /// as its simulation goes (its start pose at least) with the failure stated; one not evaluated yet is
+    /// refused.
     ///
     /// Example: analysis replay --db runs/quick-tree.sqlite --id 240 --out robot.gif
     Replay(robot::ReplayArgs),

@@ -167,16 +167,30 @@ struct RobotArgs {
     /// The experiment config whose decode and [sim] settings apply to --genome.
     #[arg(long, value_name = "FILE", requires = "genome")]
     config: Option<PathBuf>,
+    /// In an experiment with a list of environments (--db's, or --genome's --config), the one to
+    /// simulate in and compare with (default: the list's first).
+    #[arg(long, value_name = "NAME")]
+    environment: Option<String>,
 }
 impl RobotArgs {
     fn source(self) -> anyhow::Result<render::source::RobotSource> {
         use render::source::RobotSource;
+        let environment = self.environment;
         Ok(match (self.db, self.id, self.body, self.genome) {
-            (Some(db), Some(id), _, _) => RobotSource::Stored { db, id },
+            (Some(db), Some(id), _, _) => RobotSource::Stored {
+                db,
+                id,
+                environment,
+            },
+            (_, _, Some(_), _) if environment.is_some() => bail!(
+                "--environment chooses an environment of an experiment's list; a body file has none \
+                 (give --db and --id, or --genome with its --config)"
+            ),
             (_, _, Some(body), _) => RobotSource::Body(body),
             (_, _, _, Some(genome)) => RobotSource::Genome {
                 genome,
                 config: self.config,
+                environment,
             },
             // clap's argument group makes one of them required.
             _ => bail!("give --db FILE --id N, --body FILE or --genome FILE"),

@@ -158,8 +158,9 @@ fn trajectories_caption(t: &Trajectories) -> String {
     let mut explanation = format!(
         "The core's x-y position at every pose sample of a new simulation of the fittest robot of each \
          run's last complete generation (the fittest {} of them when there are more runs), from its \
-         stored genotype with its experiment's settings and this build's physics; the legend gives the \
-         speed of this simulation and the stored one, which differ only if the physics changed since.",
+         stored genotype with its experiment's settings (on the first of a list of environments) and this \
+         build's physics; the legend gives the speed of this simulation and the one stored for it there, \
+         which differ only if the physics changed since.",
         crate::trajectory::MAX_ROBOTS
     );
     let differ = t
