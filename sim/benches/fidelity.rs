@@ -448,7 +448,7 @@ fn main() {
 
     let ranks_pass = report_ranks(&setup, &robots, &references, &candidates);
     report_other_solve(&setup, &robots, &references, &candidates, &cache);
-    let speeds_pass = report_speeds(&robots, &references, &candidates);
+    let speeds_pass = report_speeds(&setup, &robots, &references, &candidates);
     report_largest_differences(&robots, &references, &candidates);
     report_cost(&setup, &robots, &candidates);
     let bodies = reference_bodies_stay_down(&setup.candidate, &setup.physics);
@@ -815,7 +815,12 @@ fn report_other_solve(
 
 /// The random generation-0 robots' ranks (apart), the median speed error and the symmetric drift, the
 /// last two gated. Whether both pass.
-fn report_speeds(robots: &[Robot], refs: &ReferenceRuns, cands: &CandidateRuns) -> bool {
+fn report_speeds(
+    setup: &Setup,
+    robots: &[Robot],
+    refs: &ReferenceRuns,
+    cands: &CandidateRuns,
+) -> bool {
     let (speeds, judged) = (&cands.speeds, &refs.judged);
     let (r, n) = rho(speeds, judged, |i| robots[i].group == Group::Random);
     println!("  rho vs reference, random generation 0 (apart)      {r:.3} over {n:3}");
@@ -830,19 +835,60 @@ fn report_speeds(robots: &[Robot], refs: &ReferenceRuns, cands: &CandidateRuns) 
     );
 
     let (drift, wave) = symmetric_drift(robots, speeds);
-    let drift_ok = drift < GATE_DRIFT * wave;
+    let held = Drift::of(setup, robots, refs, cands);
     println!(
-        "  symmetric gait: spider in phase drifts {drift:.4} cm/s, its wave walks {wave:.4} cm/s (ratio {:.2}) -> {}",
-        drift / wave,
-        verdict(drift_ok)
+        "  symmetric gait: spider in phase drifts {drift:.4} cm/s, its wave walks {wave:.4} cm/s (ratio {:.2}, \
+         the reference's {:.2}; {}) -> {}",
+        held.candidate,
+        held.reference,
+        held.target(),
+        verdict(held.pass())
     );
-    error < GATE_ERROR && drift_ok
+    error < GATE_ERROR && held.pass()
 }
 
 /// The spider's speed with every joint in phase and under its travelling wave (cm/s), in `speeds`.
 fn symmetric_drift(robots: &[Robot], speeds: &[f64]) -> (f64, f64) {
     let speed_of = |name: &str| speeds[robots.iter().position(|r| r.name == name).unwrap()];
     (speed_of("spider/in-phase"), speed_of("spider/wave"))
+}
+
+/// The symmetric gait's drift as a share of its wave's speed, the candidate's and the reference's, and
+/// what it is held to.
+struct Drift {
+    candidate: f64,
+    reference: f64,
+    on_flat: bool,
+}
+
+impl Drift {
+    fn of(setup: &Setup, robots: &[Robot], refs: &ReferenceRuns, cands: &CandidateRuns) -> Drift {
+        let ratio = |(drift, wave): (f64, f64)| drift / wave;
+        Drift {
+            candidate: ratio(symmetric_drift(robots, &cands.speeds)),
+            reference: ratio(symmetric_drift(robots, &refs.reference)),
+            on_flat: setup.candidate.environment.ground == sim::Ground::Flat,
+        }
+    }
+
+    /// On flat ground a symmetric gait has nowhere to go, so its drift is the engine's own bias. On a slope
+    /// gravity pulls it one way and rough ground's relief another: there it has a drift of its own, and the
+    /// candidate is held to the reference's.
+    fn pass(&self) -> bool {
+        if self.on_flat {
+            self.candidate < GATE_DRIFT
+        } else {
+            (self.candidate - self.reference).abs() < GATE_DRIFT
+        }
+    }
+
+    fn target(&self) -> String {
+        if self.on_flat {
+            format!("under {GATE_DRIFT}")
+        } else {
+            format!("within {GATE_DRIFT} of the reference's")
+        }
+    }
 }
 
 /// The five robots of the moving sample whose speed differs most from the reference's.
@@ -1051,19 +1097,11 @@ fn gate_figures(
             pass_word(error < GATE_ERROR)
         ),
     ]);
-    let (drift, wave) = symmetric_drift(robots, &cands.speeds);
-    let (reference_drift, reference_wave) = symmetric_drift(robots, &refs.reference);
+    let drift = Drift::of(setup, robots, refs, cands);
     t.row(&[
         "symmetric drift: the spider in phase over its wave (the reference's own)".to_string(),
-        format!(
-            "**{:.2}** ({:.2})",
-            drift / wave,
-            reference_drift / reference_wave
-        ),
-        format!(
-            "under {GATE_DRIFT}: {}",
-            pass_word(drift < GATE_DRIFT * wave)
-        ),
+        format!("**{:.2}** ({:.2})", drift.candidate, drift.reference),
+        format!("{}: {}", drift.target(), pass_word(drift.pass())),
     ]);
     t.row(&[
         "the reference bodies' core height, the fixed gait".to_string(),
