@@ -350,6 +350,14 @@ fn a_run_in_two_environments_on_two_local_workers_killed_and_resumed_is_the_one_
         "no finite r_G with an interval:\n{csv}"
     );
     assert!(out.join("figures/reaction_norms_speed.png").exists());
+    // Each environment's own heritability over the whole pedigree and from each generation to the next.
+    let animal =
+        std::fs::read_to_string(out.join("tables/heritability_by_environment_animal.csv")).unwrap();
+    assert_eq!(
+        animal.lines().next().unwrap(),
+        "encoding,trait,generations,records,flat,hill"
+    );
+    assert!(out.join("figures/heritability_by_environment_speed.png").exists());
     // Beside Falconer's r_G of the first generation, the bivariate animal model's over the whole pedigree,
     // and the reading weighs both.
     let first =

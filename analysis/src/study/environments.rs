@@ -387,14 +387,14 @@ fn falconer_only(what: &str, estimable: usize, records: usize, below: &[String])
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::dataset::{Environments, Status};
     use robot::Shares;
 
     /// A run of `n` parent pairs in generation 0 and one child each in generation 1, in two environments:
     /// speed in "a" is the genetic value g, in "b" it is `b_of(g)`; the child inherits the midparent g.
-    fn run(n: usize, b_of: impl Fn(f64) -> f64) -> Run {
+    pub(crate) fn run(n: usize, b_of: impl Fn(f64) -> f64) -> Run {
         let mut individuals = Vec::new();
         let mut values = std::collections::HashMap::new();
         let mut traits_of = |id: i64, speed_a: f64, speed_b: f64| {

@@ -7,6 +7,7 @@ pub mod animal;
 pub mod bivariate;
 pub mod breeder;
 pub mod encoding_comparison;
+pub mod environment_heritability;
 pub mod environments;
 pub mod estimate;
 pub mod extremes;

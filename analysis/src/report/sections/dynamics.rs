@@ -162,7 +162,7 @@ fn breeders_equation(c: &mut Contents) -> Section {
 }
 
 /// "tree (10 runs)".
-fn runs_label(encoding: &str, runs: usize) -> String {
+pub(super) fn runs_label(encoding: &str, runs: usize) -> String {
     format!(
         "{encoding} ({runs} run{})",
         if runs == 1 { "" } else { "s" }

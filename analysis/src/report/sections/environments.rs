@@ -1,11 +1,16 @@
 //! Genotype by environment, for runs that evaluated every robot in several environments: each trait's
-//! heritability in each, its genetic correlation r_G between them, and each robot's trait across them.
+//! heritability in each (the first generation, the whole pedigree, each generation to the next), its genetic
+//! correlation r_G between them, and each robot's trait across them.
 
 use super::super::assemble::Contents;
 use super::super::{Item, Section};
-use crate::plots::{AnyFigure, NormPanel, ReactionNorms};
+use crate::plots::{self, AnyFigure, BandFigure, Line, NormPanel, Panel, ReactionNorms};
 use crate::stats::animal::Inheritance;
 use crate::study::bivariate::animal_cross_environment;
+use crate::study::environment_heritability::{
+    SeriesByEnvironment, animal_by_environment, animal_by_environment_table,
+    heritability_series_by_environment, series_by_environment_table,
+};
 use crate::study::environments::{
     correlation_table, cross_environment, heritability_by_environment, heritability_table, reading,
     varying_traits,
@@ -54,6 +59,50 @@ pub(in crate::report) fn sections(c: &mut Contents) -> Option<Section> {
         "The first-generation table of each environment alone: h² of offspring on midparent there.",
         false,
     ));
+    match animal_by_environment(c.dataset, &traits) {
+        Ok(animal) => items.push(c.table(
+            animal_by_environment_table(&animal),
+            None,
+            "The animal model of each environment's records alone (REML over the whole pedigree, \
+             Mendelian A, generation and run fixed effects, runs of an encoding pooled), 95 % \
+             profile-likelihood interval: how heritable the trait is on each ground over every generation.",
+            false,
+        )),
+        Err(e) => c
+            .notes
+            .push(format!("No animal model in each environment: {e}")),
+    }
+    let mut series_tables = Vec::new();
+    for &t in &traits {
+        let series = heritability_series_by_environment(c.dataset, t);
+        if series
+            .iter()
+            .any(|s| s.series.iter().any(|(_, b)| b.len() > 1))
+        {
+            items.push(c.figure(
+                AnyFigure::Bands(series_figure(t, &series)),
+                &crate::report::stem(&["heritability_by_environment", t.name()]),
+                &format!("h² of {} over the generations in each environment", t.name()),
+                &format!(
+                    "h² of {t} from each generation to the next, offspring on midparent, the runs as \
+                     evaluated in each environment alone; lines: median over runs; bands: inter-quartile \
+                     range over runs; gaps: undefined values."
+                ),
+            ));
+            series_tables.push(c.table(
+                series_by_environment_table(t, &series),
+                None,
+                "The same series as numbers (median over runs).",
+                true,
+            ));
+        }
+    }
+    if !series_tables.is_empty() {
+        items.push(Item::Folded {
+            summary: "h² over the generations in each environment, as numbers".into(),
+            items: series_tables,
+        });
+    }
     for &t in &traits {
         let figure = reaction_norms(c, &environments, t);
         items.push(c.figure(
@@ -99,6 +148,34 @@ pub(in crate::report) fn sections(c: &mut Contents) -> Option<Section> {
         grid: false,
         items,
     })
+}
+
+/// A panel per encoding, a line per environment.
+fn series_figure(t: Trait, series: &[SeriesByEnvironment]) -> BandFigure {
+    BandFigure {
+        title: None,
+        panels: series
+            .iter()
+            .map(|s| Panel {
+                title: super::dynamics::runs_label(&format!("{} encoding", s.encoding), s.runs),
+                x_label: "generation".into(),
+                y_label: format!("h² of {t} (g → g+1)"),
+                lines: s
+                    .series
+                    .iter()
+                    .enumerate()
+                    .map(|(k, (name, bands))| Line {
+                        label: name.clone(),
+                        colour: plots::colour(k),
+                        bands: bands.clone(),
+                    })
+                    .collect(),
+                zero_line: true,
+            })
+            .collect(),
+        columns: series.len().min(3),
+        panel_size: (520, 360),
+    }
 }
 
 /// Each encoding's first `NORM_LINES` robots of generation 0 evaluated in every environment.
