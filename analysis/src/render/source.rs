@@ -60,27 +60,14 @@ pub async fn body_of(source: &RobotSource) -> Result<Body> {
 /// The body of the robot and the environment it is evaluated in: a stored individual's experiment's, a
 /// genome's config's, flat ground for a body file or a genome without a config.
 pub async fn pictured(source: &RobotSource) -> Result<(Body, sim::Environment)> {
-    match source {
-        RobotSource::Body(path) => Ok((read_body(path)?, sim::Environment::default())),
-        RobotSource::Genome {
-            genome,
-            config,
-            environment,
-        } => {
-            let (g, decode, settings) =
-                read_genome(genome, config.as_deref(), environment.as_deref())?;
-            let body = decode_body(&g, &decode).map_err(|reason| bad_file(genome, reason))?;
-            Ok((body, settings.environment))
-        }
-        RobotSource::Stored {
-            db,
-            id,
-            environment,
-        } => {
-            let g = stored(db, *id, environment.as_deref()).await?;
-            Ok((g.body()?, g.sim.environment))
-        }
-    }
+    Ok(match simulated(source).await? {
+        Simulated::File {
+            phenotype,
+            settings,
+            ..
+        } => (phenotype.body, settings.environment),
+        Simulated::Stored(g) => (g.body()?, g.sim.environment),
+    })
 }
 
 /// A robot to simulate: its body and brain, and the simulation settings that apply.
