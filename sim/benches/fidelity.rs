@@ -36,8 +36,9 @@
 //! The gate: rho >= 0.9 against the (mean) reference over the moving sample (gaits + evolved) and over the
 //! evolved fixture alone; median relative speed error < 15 % over robots faster than 0.5 cm/s at the
 //! reference; the spider with every joint in phase (a body and gait with four-fold symmetry, whose exact
-//! motion goes nowhere) drifts less than a tenth of its travelling-wave speed; and the reference bodies stay
-//! on the ground and finite. Reference speeds are kept in `benches/fixtures/fidelity-reference.tsv`
+//! motion goes nowhere) drifts less than a tenth of its travelling-wave speed on flat ground (on a slope or
+//! rough ground the ground itself moves it, so there the ratio is shown, not gated); and the reference bodies
+//! stay on the ground and finite. Reference speeds are kept in `benches/fixtures/fidelity-reference.tsv`
 //! (committed) so that candidate physics can be compared without re-running the reference (`--fresh`
 //! recomputes it; commit the file again after an engine change).
 
@@ -838,11 +839,14 @@ fn report_speeds(
     let held = Drift::of(setup, robots, refs, cands);
     println!(
         "  symmetric gait: spider in phase drifts {drift:.4} cm/s, its wave walks {wave:.4} cm/s (ratio {:.2}, \
-         the reference's {:.2}; {}) -> {}",
+         the reference's {:.2}) -> {}",
         held.candidate,
         held.reference,
-        held.target(),
-        verdict(held.pass())
+        if held.on_flat {
+            verdict(held.pass()).to_string()
+        } else {
+            held.target()
+        }
     );
     error < GATE_ERROR && held.pass()
 }
@@ -854,7 +858,7 @@ fn symmetric_drift(robots: &[Robot], speeds: &[f64]) -> (f64, f64) {
 }
 
 /// The symmetric gait's drift as a share of its wave's speed, the candidate's and the reference's, and
-/// what it is held to.
+/// whether it is gated.
 struct Drift {
     candidate: f64,
     reference: f64,
@@ -872,21 +876,17 @@ impl Drift {
     }
 
     /// On flat ground a symmetric gait has nowhere to go, so its drift is the engine's own bias. On a slope
-    /// gravity pulls it one way and rough ground's relief another: there it has a drift of its own, and the
-    /// candidate is held to the reference's.
+    /// gravity pulls it and on rough ground the relief pushes it (and its wave may hardly walk): there its
+    /// speed is one more of the moving sample's, judged with them, and the ratio is shown, not gated.
     fn pass(&self) -> bool {
-        if self.on_flat {
-            self.candidate < GATE_DRIFT
-        } else {
-            (self.candidate - self.reference).abs() < GATE_DRIFT
-        }
+        !self.on_flat || self.candidate < GATE_DRIFT
     }
 
     fn target(&self) -> String {
         if self.on_flat {
             format!("under {GATE_DRIFT}")
         } else {
-            format!("within {GATE_DRIFT} of the reference's")
+            "not gated off flat ground".into()
         }
     }
 }
@@ -1101,7 +1101,11 @@ fn gate_figures(
     t.row(&[
         "symmetric drift: the spider in phase over its wave (the reference's own)".to_string(),
         format!("**{:.2}** ({:.2})", drift.candidate, drift.reference),
-        format!("{}: {}", drift.target(), pass_word(drift.pass())),
+        if drift.on_flat {
+            format!("{}: {}", drift.target(), pass_word(drift.pass()))
+        } else {
+            drift.target()
+        },
     ]);
     t.row(&[
         "the reference bodies' core height, the fixed gait".to_string(),

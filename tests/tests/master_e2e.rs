@@ -357,7 +357,10 @@ fn a_run_in_two_environments_on_two_local_workers_killed_and_resumed_is_the_one_
         animal.lines().next().unwrap(),
         "encoding,trait,generations,records,flat,hill"
     );
-    assert!(out.join("figures/heritability_by_environment_speed.png").exists());
+    assert!(
+        out.join("figures/heritability_by_environment_speed.png")
+            .exists()
+    );
     // Beside Falconer's r_G of the first generation, the bivariate animal model's over the whole pedigree,
     // and the reading weighs both.
     let first =
