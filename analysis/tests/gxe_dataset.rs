@@ -132,3 +132,76 @@ fn the_gxe_dataset_gives_the_reports_falconer_table_and_the_documented_animal_mo
         assert_eq!(a.clearly_below_one(), high < 1.0, "{encoding} {t} {x}–{y}");
     }
 }
+
+/// `analysis report --dataset` reports a published dataset without its databases: the same Falconer table
+/// the databases' report has, the bivariate animal model beside it, no robot pictures or simulations, and a
+/// runs appendix that says what the tables do not hold. A dataset it cannot read leaves nothing behind.
+#[test]
+fn a_published_dataset_is_reported_without_its_databases() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let data = gxe().join("data");
+    let report = |individuals: &Path, out: &Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_analysis"))
+            .args(["report", "--dataset"])
+            .arg(individuals)
+            .arg("--environments")
+            .arg(data.join("gxe-study-environments.csv.gz"))
+            .arg("--out")
+            .arg(out)
+            .args([
+                "--trait",
+                "speed",
+                "--trait",
+                "balance",
+                "--bootstrap",
+                "200",
+            ])
+            .output()
+            .unwrap()
+    };
+    let o = report(&data.join("gxe-study.csv.gz"), &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text =
+        std::fs::read_to_string(out.join("tables/cross_environment_correlations.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let expected = committed();
+    let mut compared = 0;
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let key = ["encoding", "trait", "environment_x", "environment_y"]
+            .map(|c| f[column(c)].to_string());
+        let key = (
+            key[0].clone(),
+            key[1].clone(),
+            key[2].clone(),
+            key[3].clone(),
+        );
+        // The point estimate does not depend on the bootstrap; the committed report's is the databases'.
+        assert_eq!(
+            f[column("r_g")].parse::<f64>().unwrap(),
+            expected[&key][0],
+            "{key:?}"
+        );
+        assert!(
+            f[column("animal_r_g")]
+                .parse::<f64>()
+                .is_ok_and(f64::is_finite),
+            "{line}"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, 18);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("read from a published dataset"), "no caveat");
+    assert!(md.contains("h² by the animal model over the whole pedigree in each environment"));
+    assert!(!out.join("gallery").exists() && !out.join("replays").exists());
+
+    let missing = dir.path().join("missing");
+    let o = report(&dir.path().join("no-such.csv.gz"), &missing);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && o.status.code() != Some(101), "{err}");
+    assert!(err.contains("no-such.csv.gz"), "{err}");
+    assert!(!missing.exists(), "a report of nothing was started");
+}

@@ -39,6 +39,8 @@ pub struct ReportOptions {
     pub trajectories: Option<Trajectories>,
     /// Whether every gallery robot gets a replay page (`replays/`), simulated on `threads` threads.
     pub replays: bool,
+    /// Whether the runs were read from a published dataset rather than their databases.
+    pub published: bool,
 }
 
 impl Default for ReportOptions {
@@ -52,6 +54,7 @@ impl Default for ReportOptions {
             bodies: None,
             trajectories: None,
             replays: true,
+            published: false,
         }
     }
 }

@@ -67,17 +67,49 @@ pub async fn report_databases(
 ) -> Result<Written> {
     let started = Instant::now();
     let mut dataset = db::load_all(dbs).await?;
-    report_dataset(&mut dataset, out, request, started).await
+    report_dataset(&mut dataset, out, request, Sources::Databases, started).await
+}
+
+/// Writes the report of a published dataset (the tables `analysis export` writes: `individuals`, and the
+/// results in every environment of a list from `environments`) into `out`, without the databases. The
+/// tables hold no genotypes and no crossover shares: the report has no robot pictures, trajectories or
+/// replays, and its mosaic animal model takes every child as half of each parent (it says so).
+pub async fn report_published(
+    individuals: &Path,
+    environments: Option<&Path>,
+    out: &Path,
+    request: &ReportRequest,
+) -> Result<Written> {
+    let started = Instant::now();
+    let mut dataset = db::read_published(individuals, environments)?;
+    let request = ReportRequest {
+        robots: false,
+        ..request.clone()
+    };
+    report_dataset(&mut dataset, out, &request, Sources::Published, started).await
+}
+
+/// Where a dataset's runs came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Sources {
+    /// Run databases, which hold the genotypes.
+    Databases,
+    /// A published dataset's tables.
+    Published,
 }
 
 async fn report_dataset(
     dataset: &mut Dataset,
     out: &Path,
     request: &ReportRequest,
+    sources: Sources,
     started: Instant,
 ) -> Result<Written> {
-    // The report's mosaic animal model needs every child's shares.
-    let recoveries = db::recover_shares(dataset).await?;
+    // The report's mosaic animal model needs every child's shares, which a database's genotypes give back.
+    let recoveries = match sources {
+        Sources::Databases => db::recover_shares(dataset).await?,
+        Sources::Published => Vec::new(),
+    };
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let (gallery, bodies) = if request.robots {
         let shown = if request.traits.is_empty() {
@@ -111,6 +143,7 @@ async fn report_dataset(
         trajectories,
         threads,
         replays: request.replays,
+        published: sources == Sources::Published,
     };
     let summary = write_report(dataset, out, &options)?;
     Ok(Written {
@@ -140,7 +173,14 @@ pub async fn report_profiles(
     for (profile, dbs) in profiles {
         let started = Instant::now();
         let mut dataset = db::load_all(dbs).await?;
-        let mut w = report_dataset(&mut dataset, &out.join(profile), request, started).await?;
+        let mut w = report_dataset(
+            &mut dataset,
+            &out.join(profile),
+            request,
+            Sources::Databases,
+            started,
+        )
+        .await?;
         w.profile = Some(profile.clone());
         written.push(w);
         datasets.push((profile.clone(), dataset));

@@ -11,7 +11,7 @@ mod sections;
 
 pub(crate) use assemble::stem;
 pub use assemble::{ReportOptions, ReportSummary, default_traits, write_report};
-pub use databases::{ReportRequest, Written, report_databases, report_profiles};
+pub use databases::{ReportRequest, Written, report_databases, report_profiles, report_published};
 
 use crate::plots::FigureFiles;
 use crate::table::Table;

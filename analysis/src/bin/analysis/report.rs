@@ -1,4 +1,5 @@
-//! `analysis report`: every table and figure of a set of databases, one report per profile.
+//! `analysis report`: every table and figure of a set of databases (one report per profile), or of a
+//! published dataset.
 
 use crate::{parse_traits, report_recoveries};
 use analysis::Trait;
@@ -8,7 +9,7 @@ use anyhow::Context;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
-#[command(group(clap::ArgGroup::new("databases").required(true).args(["dbs", "profiles"])))]
+#[command(group(clap::ArgGroup::new("databases").required(true).args(["dbs", "profiles", "dataset"])))]
 pub(crate) struct ReportArgs {
     /// A run database; repeat for several (runs of one encoding are pooled, encodings compared).
     #[arg(long = "db", value_name = "FILE")]
@@ -18,6 +19,13 @@ pub(crate) struct ReportArgs {
     /// their first-generation heritability side by side in OUT/sensitivity.md.
     #[arg(long = "profile", value_name = "NAME=FILE", value_parser = profile_database, conflicts_with = "dbs")]
     profiles: Vec<(String, PathBuf)>,
+    /// A published dataset instead of databases: the individuals table `analysis export --out` wrote
+    /// (.csv or .csv.gz). It holds no genotypes, so the report has no robot pictures or simulations.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["dbs", "profiles"])]
+    dataset: Option<PathBuf>,
+    /// With --dataset, the results in every environment of a list (`analysis export --environments`).
+    #[arg(long, value_name = "FILE", requires = "dataset")]
+    environments: Option<PathBuf>,
     /// Directory to write (created if missing; files in it are overwritten).
     #[arg(long, value_name = "DIR", default_value = "report")]
     out: PathBuf,
@@ -51,6 +59,8 @@ impl ReportArgs {
         let Self {
             dbs,
             profiles,
+            dataset,
+            environments,
             out,
             traits,
             space,
@@ -76,6 +86,24 @@ impl ReportArgs {
             trajectories: !no_trajectories,
             replays: !no_replays,
         };
+        if let Some(individuals) = dataset {
+            let written = analysis::report::report_published(
+                &individuals,
+                environments.as_deref(),
+                &out,
+                &request,
+            )
+            .await
+            .with_context(|| {
+                format!(
+                    "cannot report the dataset {} into {}",
+                    individuals.display(),
+                    out.display()
+                )
+            })?;
+            print_written(&written);
+            return Ok(());
+        }
         let profiles = if profiles.is_empty() {
             vec![(String::new(), dbs)]
         } else {

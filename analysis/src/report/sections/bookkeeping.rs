@@ -12,9 +12,18 @@ pub(in crate::report) fn sections(c: &mut Contents) -> (Vec<Section>, Vec<Config
     let runs = Section {
         id: "runs",
         title: "Appendix: runs".into(),
-        intro: "Every run read. Only completely evaluated generations are analysed, so a run still being \
-                written counts up to its last complete generation."
-            .into(),
+        intro: format!(
+            "Every run read. Only completely evaluated generations are analysed, so a run still being \
+             written counts up to its last complete generation.{}",
+            if c.options.published {
+                " These runs were read from a published dataset, whose tables hold no seeds, configs, code \
+                 or engines (shown as 0 and unknown), nor genotypes or crossover shares: the report has no \
+                 robot pictures or simulations, and its mosaic animal model takes every child as half of \
+                 each parent."
+            } else {
+                ""
+            }
+        ),
         grid: false,
         items: vec![c.table(
             runs,
