@@ -1,6 +1,6 @@
 //! The published dataset of the G×E study (`docs/study/gxe/data/`) reads back into its runs: Falconer's
 //! cross-environment r_G computed from it is the committed report's table to the last digit, and the bivariate
-//! animal model's r_G are those docs/study.md gives (its "Genotype by environment" table).
+//! animal model's r_G are those docs/study-gxe.md gives (its r_G table).
 
 use analysis::Trait;
 use analysis::db::read_published;
@@ -43,7 +43,7 @@ fn committed() -> HashMap<(String, String, String, String), [f64; 3]> {
         .collect()
 }
 
-/// docs/study.md's animal-model r_G [interval] of each trait, encoding and pair of grounds.
+/// docs/study-gxe.md's animal-model r_G [interval] of each trait, encoding and pair of grounds.
 const DOCUMENTED: [(&str, &str, &str, &str, f64, f64, f64); 18] = [
     ("tree", "speed", "flat", "slope", 0.79, 0.71, 0.87),
     ("tree", "speed", "flat", "rough", 0.82, 0.76, 0.88),
@@ -125,7 +125,7 @@ fn the_gxe_dataset_gives_the_reports_falconer_table_and_the_documented_animal_mo
         for (ours, documented) in [(a.r().unwrap(), r), (l, low), (h, high)] {
             assert!(
                 (ours - documented).abs() <= 0.005 + 1e-9,
-                "{encoding} {t} {x}–{y}: {ours:.4} where docs/study.md has {documented}"
+                "{encoding} {t} {x}–{y}: {ours:.4} where docs/study-gxe.md has {documented}"
             );
         }
         // Bold in the table exactly when the interval is wholly below 1.

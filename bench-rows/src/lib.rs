@@ -35,7 +35,7 @@ impl Table {
 }
 
 /// Prints, at the end of a bench's output, the provenance line and `tables` as the doc section `section`
-/// (`docs/performance.md, "Throughput"`) holds them.
+/// (`docs/performance-simulation.md, "Throughput"`) holds them.
 pub fn print(section: &str, tables: &[&Table]) {
     println!("\nRows for {section}:\n\n{}", provenance());
     for table in tables {

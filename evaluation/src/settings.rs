@@ -75,7 +75,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             duration: 30.0,
-            // Chosen in the fidelity study against a converged reference (docs/performance.md, "Simulation").
+            // Chosen in the fidelity study against a converged reference (docs/performance-simulation.md).
             timestep: 1.0 / 120.0,
             control_rate: 8.0,
             sample_rate: 5.0,

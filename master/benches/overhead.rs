@@ -3,7 +3,8 @@
 //!
 //! `cargo bench -p master --bench overhead [-- --config master/benches/late-workload.toml] [--pairs N]`
 //! (runs the experiment with one and with two local workers, N times each in alternating order; a few
-//! minutes per pair). The output ends with the row of docs/performance.md, "Master (overhead and scaling)".
+//! minutes per pair). The output ends with the row of docs/performance-master.md, "Master (overhead and
+//! scaling)".
 
 use bench_rows::Table;
 use std::process::Command;
@@ -197,7 +198,7 @@ fn print_row(workload: &str, ratios: &[f64], measured: &[[f64; 4]]) {
         range(3, 2, "%"),
     ]);
     bench_rows::print(
-        "docs/performance.md, \"Master (overhead and scaling)\"",
+        "docs/performance-master.md, \"Master (overhead and scaling)\"",
         &[&table],
     );
 }

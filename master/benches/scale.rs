@@ -12,7 +12,7 @@
 //! connections (at least one each). The master is the release binary, a child process given every
 //! connection with `--worker`, running `--runs` runs of a tree experiment with `--population` robots and
 //! `--generations` generations into a fresh database; its CPU time and resident memory are read from
-//! `/proc`. The output ends with the rows of docs/performance.md, "The master at scale".
+//! `/proc`. The output ends with the rows of docs/performance-master.md, "The master at scale".
 
 use bench_rows::Table;
 use flate2::read::GzDecoder;
@@ -474,5 +474,8 @@ fn main() {
             ),
         ]);
     }
-    bench_rows::print("docs/performance.md, \"The master at scale\"", &[&table]);
+    bench_rows::print(
+        "docs/performance-master.md, \"The master at scale\"",
+        &[&table],
+    );
 }

@@ -366,8 +366,8 @@ fn decode_stored(p: &StoredIndividual, breeder: &Breeder) -> anyhow::Result<Geno
 }
 
 /// What an evaluation of `genotype` is expected to cost, in modules: simulation time grows about linearly
-/// with the body's size (docs/performance.md, "Cost by body size"). A genotype that does not decode costs
-/// nothing here; its worker reports why.
+/// with the body's size (docs/performance-simulation.md, "Cost by body size"). A genotype that does not
+/// decode costs nothing here; its worker reports why.
 fn expected_cost(genotype: &Genotype, decode: &robot::DecodeSettings) -> usize {
     genotype.decode(decode).map_or(0, |p| p.body.size())
 }

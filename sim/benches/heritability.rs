@@ -32,8 +32,8 @@
 //! worse): the figure the per-generation panels report. A fixture is `NAME-ENCODING.jsonl` for each encoding that
 //! has one, its reference `NAME-reference.tsv`; an offspring is an individual whose parents are all in it.
 //!
-//! The output ends with the rows of docs/study.md, "Do the results depend on the physics?" (the table of
-//! the fixture asked for).
+//! The output ends with the rows of docs/study-physics.md, "Do the results depend on the physics?" (the
+//! table of the fixture asked for).
 
 mod common;
 
@@ -526,7 +526,7 @@ fn print_rows(fixture: &str, columns: &[(&str, Vec<String>)]) {
         table.row(&[vec![label.to_string()], cells].concat());
     }
     bench_rows::print(
-        &format!("docs/study.md, \"Do the results depend on the physics?\" ({fixture})"),
+        &format!("docs/study-physics.md, \"Do the results depend on the physics?\" ({fixture})"),
         &[&table],
     );
 }

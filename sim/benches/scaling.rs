@@ -13,12 +13,12 @@
 //! `--export-bodies DIR [--export-evolved tree|lsystem]` writes each body (of the fidelity gate's evolved
 //! fixture of that encoding, if given) as a body file (`bodies/*.json`'s format, `DIR/<name>.json`, with
 //! its size and joint count in `DIR/index.tsv`) instead of timing, so that another simulator can be timed
-//! on the very same bodies (`docs/performance.md`, "Against Revolve2 on the same bodies").
+//! on the very same bodies (`docs/performance-simulation.md`, "Against Revolve2 on the same bodies").
 //!
-//! The output ends with the rows of docs/performance.md, "Cost by body size (scaling)".
+//! The output ends with the rows of docs/performance-simulation.md, "Cost by body size (scaling)".
 //!
 //! `--environments N` also times the bodies of N modules on a slope, rough ground and steps beside flat
-//! ground (the rows of docs/performance.md, "Cost by environment").
+//! ground (the rows of docs/performance-simulation.md, "Cost by environment").
 //!
 //! `--size N` runs only the bodies of N modules. `--digest true` also prints a hash of every evaluation's traits (their exact bits), so that an engine
 //! change meant to change no result can be checked against the build before it.
@@ -148,7 +148,7 @@ fn main() {
         println!("digest of every result: {:016x}", digest.finish());
     }
     bench_rows::print(
-        "docs/performance.md, \"Cost by body size (scaling)\"",
+        "docs/performance-simulation.md, \"Cost by body size (scaling)\"",
         &[&table],
     );
     if let Some(size) = opts.get::<usize>("environments") {
@@ -157,7 +157,10 @@ fn main() {
             .filter(|(_, p)| p.body.size() == size)
             .collect();
         let table = by_environment(&bodies, &settings, &physics, runs);
-        bench_rows::print("docs/performance.md, \"Cost by environment\"", &[&table]);
+        bench_rows::print(
+            "docs/performance-simulation.md, \"Cost by environment\"",
+            &[&table],
+        );
     }
 }
 

@@ -6,7 +6,7 @@
 //! reported with the real-time factor. Times are CPU seconds of the evaluating thread (Linux), so that other
 //! work on a shared machine does not count; elsewhere they are wall seconds. Then random tree individuals of about 5, 10, 20 and 50 modules show
 //! how the cost grows with body size. Everything runs on this one thread. The output ends with the rows of
-//! docs/performance.md, "Throughput (reference bodies)".
+//! docs/performance-simulation.md, "Throughput (reference bodies)".
 
 mod common;
 
@@ -82,7 +82,7 @@ fn main() {
         growth(&settings, &physics, runs);
     }
     bench_rows::print(
-        "docs/performance.md, \"Throughput (reference bodies)\"",
+        "docs/performance-simulation.md, \"Throughput (reference bodies)\"",
         &[&table],
     );
 }

@@ -1,8 +1,8 @@
 //! Engine choices behind every evaluation: joint formulation, solver effort and rapier tolerances.
 //!
 //! They are fixed per build by [`Physics::default`], chosen in the fidelity and throughput studies
-//! (docs/performance.md), so that the traits stay a function of phenotype and [`crate::Settings`] alone.
-//! Benches vary them through [`crate::evaluate_with`].
+//! (docs/performance-simulation.md), so that the traits stay a function of phenotype and
+//! [`crate::Settings`] alone. Benches vary them through [`crate::evaluate_with`].
 
 use crate::SettingsError;
 use serde::{Deserialize, Serialize};

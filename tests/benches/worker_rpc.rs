@@ -1,6 +1,6 @@
 //! What a gRPC round trip to a real worker process on loopback costs next to the simulation itself.
 //! Run with `cargo bench -p heredity-tests --bench worker_rpc`; prints a table, then the rows of
-//! docs/performance.md, "Worker round trips (gRPC on loopback)".
+//! docs/performance-master.md, "Worker round trips (gRPC on loopback)".
 
 use bench_rows::{Table, significant};
 use heredity_tests::WorkerProcess;
@@ -141,7 +141,7 @@ async fn main() {
         ]);
     }
     bench_rows::print(
-        "docs/performance.md, \"Worker round trips (gRPC on loopback)\"",
+        "docs/performance-master.md, \"Worker round trips (gRPC on loopback)\"",
         &[&table],
     );
 }

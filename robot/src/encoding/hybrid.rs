@@ -14,7 +14,7 @@ pub const NAME: &str = "hybrid";
 ///
 /// Each purpose's stream is shared by the body and the brain, the body drawing first: genesis grows the
 /// tree body and then the initial CPPN, crossover crosses the bodies and then the CPPNs, mutation mutates
-/// the body and then the CPPN (`docs/deviations.md`).
+/// the body and then the CPPN (`docs/deviations-encodings.md`).
 #[derive(Debug, Clone)]
 pub struct HybridEncoding {
     params: HybridParams,

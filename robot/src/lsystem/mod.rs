@@ -5,7 +5,7 @@
 //! attaches modules; every attachment is checked on the grid, so any grammar develops into a valid
 //! body of at most `max_modules` modules. The brain has one CPG oscillator per joint and a coupling
 //! between joints whose cells are close; the CPPN is queried at the joints' cells. Choices the paper
-//! leaves open are listed in `docs/deviations.md` under "L-system encoding".
+//! leaves open are listed in `docs/deviations-encodings.md` under "L-system encoding".
 
 mod brain;
 mod crossover;

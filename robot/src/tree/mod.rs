@@ -3,7 +3,7 @@
 //! Every operator takes valid parents (bodies within `max_modules`, no two modules in one cell) to valid
 //! children: changes are checked against the parent's layout before they are made, and a change that
 //! does not fit is retried a bounded number of times, then skipped. Parents that are not valid bodies get
-//! no structural change. Choices the paper leaves open are listed in `docs/deviations.md`.
+//! no structural change. Choices the paper leaves open are listed in `docs/deviations-encodings.md`.
 
 pub(crate) mod choose;
 mod crossover;
