@@ -268,6 +268,53 @@ fn a_replay_in_a_list_of_environments_reproduces_the_result_stored_in_each() {
     );
     assert!(!none.exists());
 
+    // In a copy: an individual that failed before it reached the environments (no results in them) shows
+    // its failure; one stored as evaluated whose result in an environment is missing is a broken database.
+    let edited = dir.path().join("edited.sqlite");
+    std::fs::copy(&db_path, &edited).unwrap();
+    let others: Vec<i64> = stored
+        .values()
+        .filter(|g| matches!(g.outcome, StoredOutcome::Evaluated(_)) && g.id.to_string() != id)
+        .map(|g| g.id)
+        .take(2)
+        .collect();
+    let (failed, broken) = (others[0], others[1]);
+    support::db::block_on(lineage::testing::execute(
+        &edited,
+        &format!(
+            "UPDATE individuals SET status = 'failed', fitness = NULL, failure_code = 'decode',
+                 failure = 'does not decode: too many modules' WHERE id = {failed};
+             DELETE FROM environment_results WHERE individual_id IN ({failed}, {broken});"
+        ),
+    ))
+    .unwrap();
+    let replay_of = |id: i64, out: &Path| {
+        analysis(&[
+            "replay",
+            "--db",
+            edited.to_str().unwrap(),
+            "--id",
+            &id.to_string(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    let o = replay_of(failed, &dir.path().join("failed.html"));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stdout)
+            .contains("The stored evaluation failed (does not decode: too many modules)"),
+        "{o:?}"
+    );
+    let o = replay_of(broken, &dir.path().join("broken.html"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && o.status.code() != Some(101), "{err}");
+    assert!(
+        err.contains("its result in environment 0 (flat) is missing"),
+        "{err}"
+    );
+    assert!(!dir.path().join("broken.html").exists());
+
     // The exported model of its evaluation on the hill carries the hill: gravity tilted 10 degrees.
     let models = dir.path().join("models");
     std::fs::create_dir(&models).unwrap();

@@ -283,7 +283,8 @@ fn outcome(
 }
 
 /// Each environment of the list with what the individual's evaluation there gave: pending while the
-/// individual is; an evaluated individual without a result in one of them is a broken database.
+/// individual is, its own failure where it failed before reaching them; an evaluated individual without a
+/// result in one of them is a broken database.
 fn evaluations_in(
     row: &IndividualRow,
     list: &[NamedEnvironment],
@@ -296,6 +297,11 @@ fn evaluations_in(
             let outcome = match found.map(|i| results.swap_remove(i)) {
                 Some(r) => outcome(r.status, r.traits, r.failure),
                 None if row.status == Status::Pending => StoredOutcome::Pending,
+                // Failed before it reached the environments (a genotype that does not decode): the
+                // individual's failure is its failure in each.
+                None if row.status == Status::Failed => {
+                    outcome(row.status, Vec::new(), row.failure.clone())
+                }
                 None => {
                     return Err(AnalysisError::BadIndividual {
                         id: row.id,
