@@ -3,7 +3,7 @@
 //! fixed). The bar: under a minute on one core and under 2 GB.
 //!
 //! `cargo bench -p analysis --bench animal` prints the time of each stage and the peak resident memory (VmHWM),
-//! then the row of analysis/README.md's animal-model bench.
+//! then the row of docs/animal-model.md, "Checks".
 //! `ANIMAL_BENCH_RUNS=2 ANIMAL_BENCH_GENERATIONS=10` makes a smaller pedigree (e.g. for a debug build);
 //! `ANIMAL_BENCH_FACTORISATION=simplicial` (or `supernodal`) overrides faer's choice, to compare the two.
 
@@ -198,5 +198,5 @@ fn main() {
         factorisations,
         peak.map_or("unknown".into(), |m| format!("{m:.0} MiB")),
     ]);
-    bench_rows::print("analysis/README.md, \"The animal model\"", &[&table]);
+    bench_rows::print("docs/animal-model.md, \"Checks\"", &[&table]);
 }

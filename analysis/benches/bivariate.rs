@@ -3,8 +3,8 @@
 //! run and generation fixed) and one 50-generation run (5,000 robots, generation fixed), parents picked by
 //! size-2 tournaments as the master does, 3 % of the robots without records.
 //!
-//! `cargo bench -p analysis --bench bivariate` prints the time of each fit and the row of analysis/README.md's
-//! bivariate bench. `BIVARIATE_BENCH_FULL=1` adds a full study's encoding (10 runs × 50 generations,
+//! `cargo bench -p analysis --bench bivariate` prints the time of each fit and the row of
+//! docs/animal-model-bivariate.md, "Cost". `BIVARIATE_BENCH_FULL=1` adds a full study's encoding (10 runs × 50 generations,
 //! 50,000 robots).
 
 use analysis::stats::animal::{BivariateModel, Observation, Pedigree, PedigreeRecord};
@@ -169,8 +169,5 @@ fn main() {
             text,
         ]);
     }
-    bench_rows::print(
-        "analysis/README.md, \"The bivariate animal model\"",
-        &[&table],
-    );
+    bench_rows::print("docs/animal-model-bivariate.md, \"Cost\"", &[&table]);
 }

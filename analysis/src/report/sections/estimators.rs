@@ -37,7 +37,7 @@ fn animal_model(c: &mut Contents, h: &Heritabilities) -> Option<Section> {
                 Mendelian, each parent giving half of the child, and mosaic, each parent giving the share \
                 of the child's genes crossover gave it (stored with each child, or recovered by breeding \
                 it again). Both fits have the same records and parameters, so the higher log-likelihood \
-                is the matrix the data support (analysis/README.md, \"The animal model\")."
+                is the matrix the data support (docs/animal-model.md)."
             .into(),
         grid: false,
         items: vec![c.table(
