@@ -361,6 +361,49 @@ fn a_run_in_two_environments_on_two_local_workers_killed_and_resumed_is_the_one_
         out.join("figures/heritability_by_environment_speed.png")
             .exists()
     );
+    // The estimators' commands read one environment's traits with --environment: the h² the report's
+    // table of that environment is made from.
+    let h2_of = |args: &[&str]| {
+        let mut all = vec![
+            "heritability",
+            "--db",
+            one.to_str().unwrap(),
+            "--trait",
+            "speed",
+        ];
+        all.extend(args);
+        let o = support::analysis(&all);
+        (o.status.success(), o)
+    };
+    let (ok, o) = h2_of(&["--method", "midparent", "--environment", "hill", "--json"]);
+    assert!(ok, "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let on_hill = json["rows"][0]["h2"].as_f64().unwrap();
+    let rows = analysis::study::first_generation::heritability_rows(
+        &dataset.in_environment("hill"),
+        &[analysis::Trait::SPEED],
+        1,
+        &analysis::stats::bootstrap::BootstrapConfig::default(),
+    );
+    let analysis::stats::heritability::Heritability::Defined(expected) = &rows[0].value else {
+        panic!("no h² on the hill: {:?}", rows[0].value);
+    };
+    assert_eq!(on_hill, expected.h2());
+    for (args, expected) in [
+        (
+            &["--method", "midparent", "--environment", "crater"][..],
+            "theirs are flat, hill",
+        ),
+        (
+            &["--method", "realised", "--environment", "hill"][..],
+            "--environment does not apply",
+        ),
+    ] {
+        let (ok, o) = h2_of(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!ok && o.status.code() != Some(101), "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
     // Beside Falconer's r_G of the first generation, the bivariate animal model's over the whole pedigree,
     // and the reading weighs both.
     let first =

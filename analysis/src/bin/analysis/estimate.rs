@@ -31,6 +31,8 @@ pub(crate) struct HeritabilityArgs {
     /// Only this trait; repeat for several (default: every trait with values; fitness once if = speed).
     #[arg(long = "trait", value_name = "NAME")]
     traits: Vec<String>,
+    #[command(flatten)]
+    environment: EnvironmentArg,
     /// Print the rows as JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -44,16 +46,23 @@ impl HeritabilityArgs {
             scale,
             dbs,
             traits,
+            environment,
             json,
         } = self;
         let requested = parse_traits(&traits)?;
+        if method == Method::Realised && environment.name.is_some() {
+            bail!(
+                "--method realised is of the fitness selection acted on, made from every environment of \
+                 the list; --environment does not apply to it"
+            );
+        }
         if method == Method::Realised && requested.iter().any(|&t| t != Trait::FITNESS) {
             bail!(
                 "--method realised estimates the heritability of fitness, the trait the runs selected \
                      on, only: leave out --trait or give --trait fitness"
             );
         }
-        let dataset = db::load_all(&dbs).await?;
+        let dataset = environment.select(db::load_all(&dbs).await?)?;
         let traits = if method == Method::Realised {
             vec![Trait::FITNESS]
         } else if requested.is_empty() {
@@ -93,6 +102,38 @@ impl HeritabilityArgs {
             print!("{}", table.to_markdown());
         }
         Ok(())
+    }
+}
+
+/// Which environment's traits to analyse, in runs evaluated in a list of them.
+#[derive(clap::Args, Debug)]
+struct EnvironmentArg {
+    /// In runs evaluated in a list of environments, the traits measured in this one alone (default: each
+    /// robot's mean over them, as stored with the individual).
+    #[arg(long = "environment", value_name = "NAME")]
+    name: Option<String>,
+}
+
+impl EnvironmentArg {
+    /// The runs as evaluated in the environment named, or as they are without one.
+    fn select(&self, dataset: analysis::Dataset) -> anyhow::Result<analysis::Dataset> {
+        let Some(name) = &self.name else {
+            return Ok(dataset);
+        };
+        let names = dataset.environment_names();
+        if names.is_empty() {
+            bail!(
+                "these runs evaluate every robot in one environment, not a list of them, so there is no \
+                 environment {name:?} to choose"
+            );
+        }
+        if !names.contains(name) {
+            bail!(
+                "no run of these databases has an environment {name:?}; theirs are {}",
+                names.join(", ")
+            );
+        }
+        Ok(dataset.in_environment(name))
     }
 }
 
@@ -187,6 +228,8 @@ pub(crate) struct GeneticCorrelationsArgs {
     /// The scale of the trait values: raw, or log(x + c) with c 1 % of the trait's median.
     #[arg(long, value_enum, default_value_t = Scale::Raw)]
     scale: Scale,
+    #[command(flatten)]
+    environment: EnvironmentArg,
     /// Print the matrices as JSON instead of tables.
     #[arg(long)]
     json: bool,
@@ -201,6 +244,7 @@ impl GeneticCorrelationsArgs {
             bootstrap,
             seed,
             scale,
+            environment,
             json,
         } = self;
         use analysis::study::genetic_correlations as gc;
@@ -213,7 +257,7 @@ impl GeneticCorrelationsArgs {
         if traits.len() < 2 {
             bail!("a genetic correlation needs two traits: give --trait at least twice");
         }
-        let dataset = db::load_all(&dbs).await?;
+        let dataset = environment.select(db::load_all(&dbs).await?)?;
         if dataset.runs.is_empty() {
             let dbs: Vec<String> = dbs.iter().map(|d| d.display().to_string()).collect();
             bail!("no experiment run in {}", dbs.join(", "));
